@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.22)
+project(coordkit VERSION 0.1.0 DESCRIPTION "When should a team of agents coordinate?" LANGUAGES CXX)
+
+option(COORDKIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(COORDKIT_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+option(COORDKIT_BUILD_APP "Build the coordkit command line" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+include(cmake/CoordkitDependencies.cmake)
+include(GNUInstallDirs)
+
+# Warnings are errors in no one's build but are kept at zero (see README).
+add_library(coordkit_warnings INTERFACE)
+target_compile_options(coordkit_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+add_subdirectory(problems)
+add_subdirectory(solvers)
+add_subdirectory(classify)
+add_subdirectory(interval)
+
+add_library(coordkit INTERFACE)
+add_library(coordkit::coordkit ALIAS coordkit)
+target_link_libraries(coordkit INTERFACE coordkit_problems coordkit_solvers coordkit_classify
+                                         coordkit_interval)
+
+if(COORDKIT_BUILD_APP)
+  add_subdirectory(app)
+endif()
+if(COORDKIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(COORDKIT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/CoordkitInstall.cmake)

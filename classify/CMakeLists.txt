@@ -1,0 +1,7 @@
+add_library(coordkit_classify src/definiteness.cpp)
+add_library(coordkit::classify ALIAS coordkit_classify)
+set_target_properties(coordkit_classify PROPERTIES EXPORT_NAME classify)
+target_include_directories(coordkit_classify PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(coordkit_classify PUBLIC coordkit_solvers Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:coordkit_warnings>)

@@ -1,0 +1,50 @@
+#include "coordkit/classify/definiteness.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace coordkit::classify {
+
+namespace {
+Definiteness of_symmetric(const Eigen::MatrixXd& M, const DefinitenessSettings& s) {
+  Definiteness d;
+  if (M.rows() == 0) {
+    d.positive_definite = true;
+    return d;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M, Eigen::EigenvaluesOnly);
+  const Eigen::VectorXd& ev = eig.eigenvalues();
+  d.min_eigenvalue = ev.minCoeff();
+  d.max_abs_eigenvalue = ev.cwiseAbs().maxCoeff();
+  d.positive_definite = d.min_eigenvalue > s.relative_tolerance * std::max(1.0, d.max_abs_eigenvalue);
+  return d;
+}
+}  // namespace
+
+Definiteness definiteness_on(const Eigen::MatrixXd& H, const std::vector<int>& indices,
+                             const DefinitenessSettings& s) {
+  const auto k = static_cast<Eigen::Index>(indices.size());
+  Eigen::MatrixXd sub(k, k);
+  for (Eigen::Index i = 0; i < k; ++i)
+    for (Eigen::Index j = 0; j < k; ++j)
+      sub(i, j) = H(indices[static_cast<size_t>(i)], indices[static_cast<size_t>(j)]);
+  return of_symmetric(sub, s);
+}
+
+Definiteness definiteness_on_basis(const Eigen::MatrixXd& H, const Eigen::MatrixXd& Z,
+                                   const DefinitenessSettings& s) {
+  const Eigen::MatrixXd R = Z.transpose() * H * Z;
+  return of_symmetric(0.5 * (R + R.transpose()), s);
+}
+
+Eigen::MatrixXd null_space_basis(const Eigen::MatrixXd& A, double rank_tolerance) {
+  const Eigen::Index n = A.cols();
+  if (A.rows() == 0) return Eigen::MatrixXd::Identity(n, n);
+  Eigen::FullPivHouseholderQR<Eigen::MatrixXd> qr(A.transpose());
+  qr.setThreshold(rank_tolerance);
+  const Eigen::Index r = qr.rank();
+  const Eigen::MatrixXd Q = qr.matrixQ();
+  return Q.rightCols(n - r);
+}
+
+}  // namespace coordkit::classify

@@ -1,0 +1,20 @@
+#include "coordkit/interval/interval.hpp"
+
+#include <stdexcept>
+
+namespace coordkit::interval {
+
+std::string Interval::to_string() const {
+  return "[" + std::to_string(start) + ", " + std::to_string(end) + "]";
+}
+
+std::vector<Interval> contiguous_intervals(int horizon) {
+  if (horizon < 1) throw std::invalid_argument("contiguous_intervals: horizon must be >= 1");
+  std::vector<Interval> out;
+  out.reserve(static_cast<size_t>(horizon) * static_cast<size_t>(horizon + 1) / 2);
+  for (int s = 1; s <= horizon; ++s)
+    for (int e = s; e <= horizon; ++e) out.push_back({s, e});
+  return out;
+}
+
+}  // namespace coordkit::interval

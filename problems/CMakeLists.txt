@@ -1,0 +1,18 @@
+add_library(coordkit_problems
+  src/expr.cpp
+  src/builder.cpp
+  src/parse.cpp
+  src/graph.cpp
+  src/tape.cpp
+  src/input_error.cpp
+  src/game.cpp
+  src/sparse_pattern.cpp
+  src/compile.cpp
+  src/compiled_game.cpp
+  src/loader.cpp)
+add_library(coordkit::problems ALIAS coordkit_problems)
+set_target_properties(coordkit_problems PROPERTIES EXPORT_NAME problems)
+target_include_directories(coordkit_problems PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(coordkit_problems PUBLIC Eigen3::Eigen PRIVATE yaml-cpp $<BUILD_INTERFACE:coordkit_warnings>)

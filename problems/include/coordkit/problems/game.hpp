@@ -1,0 +1,140 @@
+#pragma once
+// The symbolic game model: agents with per-stage controls and states, dynamics, objectives,
+// constraints and bounds over a horizon T. Built in C++ (this header and builder.hpp) or by the
+// YAML loader (loader.hpp); turned into numbers by compile() (compiled_game.hpp).
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "coordkit/problems/expr.hpp"
+#include "coordkit/problems/input_error.hpp"
+#include "coordkit/problems/parse.hpp"
+
+namespace coordkit::problems {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Bounds {
+  double lower = -kInf;
+  double upper = kInf;
+};
+
+struct ControlSpec {
+  std::string name;
+  Bounds bounds;
+  SourceLocation where;
+};
+
+struct StateSpec {
+  std::string name;
+  Expr next;     // next-state expression, evaluated at stage t in the agent's context
+  Expr initial;  // value at stage 1 (numbers and parameters only)
+  Bounds bounds;
+  SourceLocation where_next, where_initial;
+};
+
+struct AgentSpec {
+  std::string name;
+  std::string type;  // the agent type it was made from ("" when defined inline)
+  std::vector<ControlSpec> controls;
+  std::vector<StateSpec> states;
+  SourceLocation where;
+
+  AgentSpec& add_control(std::string control, Bounds b = {});
+  AgentSpec& add_state(std::string state, Expr next, Expr initial, Bounds b = {});
+};
+
+// The stages a term or constraint is summed or imposed over.
+struct StageSet {
+  enum class Kind { Controls, States, Final, List };
+  Kind kind = Kind::Controls;
+  std::vector<int> list;  // Kind::List only, 1-based
+
+  static StageSet controls() { return {Kind::Controls, {}}; }
+  static StageSet states() { return {Kind::States, {}}; }
+  static StageSet final_stage() { return {Kind::Final, {}}; }
+  static StageSet of(std::vector<int> stages) { return {Kind::List, std::move(stages)}; }
+  std::vector<int> resolve(int horizon) const;
+  std::string to_string() const;
+};
+
+struct Term {
+  Expr expr;
+  StageSet stages;
+  SourceLocation where;
+};
+
+struct Objective {
+  std::vector<Term> terms;
+};
+
+enum class Sharing {
+  Auto,     // private when it involves one agent's variables only, shared otherwise
+  Shared,   // one multiplier for all agents
+  Private,  // private to `owner`
+};
+
+struct ConstraintSpec {
+  std::string name;
+  Comparison comparison;
+  StageSet stages;
+  Sharing sharing = Sharing::Auto;
+  std::string owner;  // Sharing::Private only
+  SourceLocation where;
+};
+
+enum class Formulation {
+  Substituted,  // states eliminated through the dynamics; decision variables are the controls
+  Constrained,  // states are variables; dynamics are private equality constraints
+};
+const char* to_string(Formulation f);
+std::optional<Formulation> formulation_from_string(const std::string& s);
+
+// Settings of the analysis section of a problem file; later stages of the pipeline read them.
+// Unset fields mean "use the solver's documented default".
+struct AnalysisSettings {
+  std::optional<int> starts;
+  std::optional<unsigned long long> seed;
+  std::optional<std::string> start_distribution;  // "normal" or "uniform"
+  std::optional<double> start_scale;
+  std::optional<double> tolerance;
+  std::optional<int> max_iterations;
+  std::optional<double> duplicate_tolerance;
+};
+
+class Game {
+ public:
+  std::string name;
+  int horizon = 1;
+  Formulation formulation = Formulation::Substituted;
+  std::vector<std::pair<std::string, double>> parameters;
+  std::vector<AgentSpec> agents;
+  // One objective: the team objective (common interest). One per agent, in agent order:
+  // a general-sum game.
+  std::vector<Objective> objectives;
+  std::vector<ConstraintSpec> constraints;
+  AnalysisSettings analysis;
+  std::string source_file;  // the problem file, when loaded from one
+
+  Game& set_parameter(const std::string& name, double value);
+  AgentSpec& add_agent(std::string agent_name, std::string type = "");
+  // Adds a term to the team objective (creating it).
+  Game& add_team_term(Expr expr, StageSet stages = StageSet::controls());
+  // Adds a term to agent `agent`'s own objective (making the game general-sum).
+  Game& add_agent_term(const std::string& agent, Expr expr, StageSet stages = StageSet::controls());
+  Game& add_constraint(std::string constraint_name, Comparison c,
+                       StageSet stages = StageSet::controls(), Sharing sharing = Sharing::Auto,
+                       std::string owner = "");
+
+  bool is_team_game() const { return objectives.size() == 1; }
+  int agent_index(const std::string& agent) const;  // -1 when there is none
+  std::optional<double> parameter(const std::string& p) const;
+
+  // Structural checks (names, bounds, horizon, objectives, owners); throws InputError.
+  // References inside expressions are checked by compile(), which knows every stage.
+  void validate() const;
+};
+
+}  // namespace coordkit::problems

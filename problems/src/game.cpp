@@ -1,0 +1,211 @@
+#include "coordkit/problems/game.hpp"
+
+#include <set>
+#include <sstream>
+
+namespace coordkit::problems {
+
+const char* to_string(Formulation f) {
+  return f == Formulation::Substituted ? "substituted" : "constrained";
+}
+
+std::optional<Formulation> formulation_from_string(const std::string& s) {
+  if (s == "substituted") return Formulation::Substituted;
+  if (s == "constrained") return Formulation::Constrained;
+  return std::nullopt;
+}
+
+AgentSpec& AgentSpec::add_control(std::string control, Bounds b) {
+  controls.push_back({std::move(control), b, {}});
+  return *this;
+}
+
+AgentSpec& AgentSpec::add_state(std::string state, Expr next, Expr initial, Bounds b) {
+  StateSpec s;
+  s.name = std::move(state);
+  s.next = std::move(next);
+  s.initial = std::move(initial);
+  s.bounds = b;
+  states.push_back(std::move(s));
+  return *this;
+}
+
+std::vector<int> StageSet::resolve(int horizon) const {
+  std::vector<int> out;
+  switch (kind) {
+    case Kind::Controls:
+      for (int t = 1; t <= horizon; ++t) out.push_back(t);
+      break;
+    case Kind::States:
+      for (int t = 1; t <= horizon + 1; ++t) out.push_back(t);
+      break;
+    case Kind::Final:
+      out.push_back(horizon + 1);
+      break;
+    case Kind::List:
+      out = list;
+      break;
+  }
+  return out;
+}
+
+std::string StageSet::to_string() const {
+  switch (kind) {
+    case Kind::Controls:
+      return "controls";
+    case Kind::States:
+      return "states";
+    case Kind::Final:
+      return "final";
+    case Kind::List: {
+      std::ostringstream os;
+      os << '[';
+      for (size_t i = 0; i < list.size(); ++i) os << (i ? ", " : "") << list[i];
+      os << ']';
+      return os.str();
+    }
+  }
+  return "?";
+}
+
+Game& Game::set_parameter(const std::string& p, double value) {
+  for (auto& [n, v] : parameters) {
+    if (n == p) {
+      v = value;
+      return *this;
+    }
+  }
+  parameters.emplace_back(p, value);
+  return *this;
+}
+
+AgentSpec& Game::add_agent(std::string agent_name, std::string type) {
+  AgentSpec a;
+  a.name = std::move(agent_name);
+  a.type = std::move(type);
+  agents.push_back(std::move(a));
+  return agents.back();
+}
+
+Game& Game::add_team_term(Expr expr, StageSet stages) {
+  if (objectives.empty()) objectives.resize(1);
+  Term t{std::move(expr), std::move(stages), {}};
+  t.where.what = "team objective term " + std::to_string(objectives[0].terms.size() + 1);
+  objectives[0].terms.push_back(std::move(t));
+  return *this;
+}
+
+Game& Game::add_agent_term(const std::string& agent, Expr expr, StageSet stages) {
+  const int i = agent_index(agent);
+  if (i < 0)
+    throw InputError(SourceLocation::named("objective of '" + agent + "'"), -1,
+                     "unknown agent '" + agent + "' (add agents before their objectives)");
+  objectives.resize(agents.size());
+  Term t{std::move(expr), std::move(stages), {}};
+  t.where.what = "objective of " + agent + ", term " +
+                 std::to_string(objectives[static_cast<size_t>(i)].terms.size() + 1);
+  objectives[static_cast<size_t>(i)].terms.push_back(std::move(t));
+  return *this;
+}
+
+Game& Game::add_constraint(std::string constraint_name, Comparison c, StageSet stages,
+                           Sharing sharing, std::string owner) {
+  ConstraintSpec s;
+  s.where.what = "constraint '" + constraint_name + "'";
+  s.name = std::move(constraint_name);
+  s.comparison = std::move(c);
+  s.stages = std::move(stages);
+  s.sharing = sharing;
+  s.owner = std::move(owner);
+  constraints.push_back(std::move(s));
+  return *this;
+}
+
+int Game::agent_index(const std::string& agent) const {
+  for (size_t i = 0; i < agents.size(); ++i)
+    if (agents[i].name == agent) return static_cast<int>(i);
+  return -1;
+}
+
+std::optional<double> Game::parameter(const std::string& p) const {
+  for (const auto& [n, v] : parameters)
+    if (n == p) return v;
+  return std::nullopt;
+}
+
+namespace {
+void check_bounds(const Bounds& b, const std::string& what, const SourceLocation& where) {
+  if (b.lower > b.upper) {
+    std::ostringstream os;
+    os << "lower bound " << b.lower << " exceeds upper bound " << b.upper << " for " << what;
+    throw InputError(where, -1, os.str());
+  }
+}
+bool reserved(const std::string& n) { return n == "t" || n == "T"; }
+}  // namespace
+
+void Game::validate() const {
+  const SourceLocation here =
+      SourceLocation::named(name.empty() ? "game" : "game '" + name + "'");
+  if (horizon < 1)
+    throw InputError(here, -1, "horizon must be at least 1, got " + std::to_string(horizon));
+  if (agents.empty()) throw InputError(here, -1, "the game has no agents");
+  std::set<std::string> names;
+  for (const auto& [p, v] : parameters) {
+    if (reserved(p)) throw InputError(here, -1, "'" + p + "' is reserved for the stage index");
+    if (!names.insert(p).second) throw InputError(here, -1, "duplicate parameter '" + p + "'");
+  }
+  std::set<std::string> agent_names;
+  for (const auto& a : agents) {
+    if (!agent_names.insert(a.name).second)
+      throw InputError(a.where, -1, "duplicate agent name '" + a.name + "'");
+    if (names.count(a.name))
+      throw InputError(a.where, -1, "agent '" + a.name + "' has the name of a parameter");
+    if (a.controls.empty() && a.states.empty())
+      throw InputError(a.where, -1, "agent '" + a.name + "' has neither controls nor states");
+    std::set<std::string> vars;
+    for (const auto& c : a.controls) {
+      if (reserved(c.name) || !vars.insert(c.name).second)
+        throw InputError(c.where, -1,
+                         "duplicate or reserved variable name '" + c.name + "' in " + a.name);
+      check_bounds(c.bounds, a.name + "." + c.name, c.where);
+    }
+    for (const auto& s : a.states) {
+      if (reserved(s.name) || !vars.insert(s.name).second)
+        throw InputError(s.where_next, -1,
+                         "duplicate or reserved variable name '" + s.name + "' in " + a.name);
+      check_bounds(s.bounds, a.name + "." + s.name, s.where_next);
+      if (!s.next) throw InputError(s.where_next, -1, "state " + a.name + "." + s.name + " has no dynamics");
+      if (!s.initial)
+        throw InputError(s.where_initial, -1,
+                         "state " + a.name + "." + s.name + " has no initial value");
+    }
+  }
+  if (objectives.empty()) throw InputError(here, -1, "the game has no objective");
+  if (objectives.size() != 1 && objectives.size() != agents.size())
+    throw InputError(here, -1,
+                     "a game has one team objective or one objective per agent; got " +
+                         std::to_string(objectives.size()) + " for " +
+                         std::to_string(agents.size()) + " agents");
+  std::set<std::string> constraint_names;
+  for (const auto& c : constraints) {
+    if (!constraint_names.insert(c.name).second)
+      throw InputError(c.where, -1, "duplicate constraint name '" + c.name + "'");
+    if (c.sharing == Sharing::Private && agent_index(c.owner) < 0)
+      throw InputError(c.where, -1, "unknown owner agent '" + c.owner + "'");
+  }
+  auto check_list = [this](const StageSet& s, const SourceLocation& where) {
+    if (s.kind != StageSet::Kind::List) return;
+    if (s.list.empty()) throw InputError(where, -1, "the list of stages is empty");
+    for (int t : s.list)
+      if (t < 1 || t > horizon + 1)
+        throw InputError(where, -1,
+                         "stage " + std::to_string(t) + " is outside the horizon 1.." +
+                             std::to_string(horizon + 1));
+  };
+  for (const auto& o : objectives)
+    for (const auto& t : o.terms) check_list(t.stages, t.where);
+  for (const auto& c : constraints) check_list(c.stages, c.where);
+}
+
+}  // namespace coordkit::problems

@@ -1,0 +1,480 @@
+#include "coordkit/problems/loader.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "coordkit/problems/parse.hpp"
+#include "op_eval.hpp"
+
+namespace coordkit::problems {
+
+namespace {
+
+class Loader {
+ public:
+  Loader(std::string text, std::string file) : text_(std::move(text)), file_(std::move(file)) {
+    std::istringstream is(text_);
+    for (std::string line; std::getline(is, line);) lines_.push_back(line);
+  }
+
+  Game load() {
+    YAML::Node root;
+    try {
+      root = YAML::Load(text_);
+    } catch (const YAML::ParserException& e) {
+      throw InputError(file_, e.mark.line + 1, e.mark.column + 1, line_text(e.mark.line + 1),
+                       "YAML syntax: " + e.msg);
+    }
+    if (!root.IsDefined() || root.IsNull()) throw error_at(root, "the file is empty: expected a mapping with 'agents' and an objective");
+    expect_map(root, "the problem (a mapping)");
+    check_keys(root, {"name", "horizon", "formulation", "parameters", "types", "agents",
+                      "objective", "objectives", "constraints", "analysis"});
+    Game g;
+    g.source_file = file_;
+    if (root["name"]) g.name = scalar(root["name"], "a name (string)");
+    g.horizon = root["horizon"] ? integer(root["horizon"], "the horizon T (an integer >= 1)") : 1;
+    if (g.horizon < 1) throw error_at(root["horizon"], "expected the horizon T to be at least 1");
+    horizon_ = g.horizon;
+    if (root["formulation"]) {
+      const auto f = formulation_from_string(scalar(root["formulation"], "a formulation"));
+      if (!f) throw error_at(root["formulation"], "expected 'substituted' or 'constrained'");
+      g.formulation = *f;
+    }
+    if (root["parameters"]) load_parameters(root["parameters"], g);
+    if (root["types"]) load_types(root["types"]);
+    if (!root["agents"]) throw error_at(root, "missing key 'agents' (a list of agents)");
+    load_agents(root["agents"], g);
+    if (root["objective"] && root["objectives"])
+      throw error_at(root["objectives"], "give either 'objective' (team) or 'objectives' (one per agent), not both");
+    if (root["objective"]) {
+      g.objectives.resize(1);
+      load_terms(root["objective"], g.objectives[0], "team objective");
+    } else if (root["objectives"]) {
+      load_agent_objectives(root["objectives"], g);
+    } else {
+      throw error_at(root, "missing key 'objective' (team objective) or 'objectives' (one per agent)");
+    }
+    if (root["constraints"]) load_constraints(root["constraints"], g);
+    if (root["analysis"]) load_analysis(root["analysis"], g.analysis);
+    g.validate();
+    return g;
+  }
+
+ private:
+  std::string line_text(int line) const {
+    return line >= 1 && static_cast<size_t>(line) <= lines_.size() ? lines_[static_cast<size_t>(line) - 1] : "";
+  }
+  SourceLocation where(const YAML::Node& n, const std::string& what, const std::string& text = "") const {
+    SourceLocation w;
+    w.file = file_;
+    const YAML::Mark m = n.Mark();
+    w.line = m.line >= 0 ? m.line + 1 : 1;
+    w.column = m.column >= 0 ? m.column + 1 : 1;
+    w.line_text = line_text(w.line);
+    // The mark of a quoted scalar points at the quote; expression offsets start after it.
+    if (!text.empty() && static_cast<size_t>(w.column - 1) < w.line_text.size()) {
+      const char q = w.line_text[static_cast<size_t>(w.column - 1)];
+      if (q == '"' || q == '\'') ++w.column;
+    }
+    w.what = what;
+    w.text = text;
+    return w;
+  }
+  InputError error_at(const YAML::Node& n, const std::string& msg) const {
+    return InputError(where(n, ""), -1, msg);
+  }
+
+  static const char* type_name(const YAML::Node& n) {
+    switch (n.Type()) {
+      case YAML::NodeType::Map:
+        return "a mapping";
+      case YAML::NodeType::Sequence:
+        return "a list";
+      case YAML::NodeType::Scalar:
+        return "a scalar";
+      case YAML::NodeType::Null:
+        return "nothing (null)";
+      default:
+        return "nothing";
+    }
+  }
+  void expect_map(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsMap()) throw error_at(n, std::string("expected ") + what + ", got " + type_name(n));
+  }
+  void expect_seq(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsSequence()) throw error_at(n, std::string("expected ") + what + ", got " + type_name(n));
+  }
+  void check_keys(const YAML::Node& map, std::initializer_list<const char*> allowed) const {
+    std::set<std::string> seen;
+    for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) throw error_at(kv.first, "expected a key (a name)");
+      const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) throw error_at(kv.first, "duplicate key '" + key + "'");
+      bool ok = false;
+      std::string list;
+      for (const char* a : allowed) {
+        ok = ok || key == a;
+        list += (list.empty() ? "" : ", ") + std::string(a);
+      }
+      if (!ok) throw error_at(kv.first, "unknown key '" + key + "': expected one of " + list);
+    }
+  }
+  std::string scalar(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsScalar()) throw error_at(n, "expected " + what + ", got " + type_name(n));
+    return n.Scalar();
+  }
+  long long integer(const YAML::Node& n, const std::string& what) const {
+    const std::string s = scalar(n, what);
+    long long v = 0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (r.ec != std::errc() || r.ptr != s.data() + s.size())
+      throw error_at(n, "expected " + what + ", got '" + s + "'");
+    return v;
+  }
+  static bool parse_double(const std::string& s, double& v) {
+    if (s == "inf" || s == ".inf" || s == "+inf" || s == "+.inf") return v = kInf, true;
+    if (s == "-inf" || s == "-.inf") return v = -kInf, true;
+    const char* b = s.c_str();
+    char* e = nullptr;
+    v = std::strtod(b, &e);
+    return e != b && *e == '\0';
+  }
+  // A number, or an expression of numbers and already-defined parameters.
+  double constant(const YAML::Node& n, const std::string& what) const {
+    const std::string s = scalar(n, what);
+    double v;
+    if (parse_double(s, v)) return v;
+    const SourceLocation w = where(n, what, s);
+    Expr e;
+    try {
+      e = parse_expression(s);
+    } catch (const ExprSyntaxError& err) {
+      throw InputError(w, err.offset(), err.what());
+    }
+    return evaluate_constant(e, w);
+  }
+  double evaluate_constant(const Expr& e, const SourceLocation& w) const {
+    switch (e->kind) {
+      case ExprNode::Kind::Number:
+        return e->number;
+      case ExprNode::Kind::Symbol: {
+        const auto it = params_.find(e->name);
+        if (it == params_.end())
+          throw InputError(w, e->pos, "unknown parameter '" + e->name + "' (expected a number or an expression of parameters)");
+        return it->second;
+      }
+      case ExprNode::Kind::Apply: {
+        const double a = evaluate_constant(e->args[0], w);
+        const double b = e->args.size() > 1 ? evaluate_constant(e->args[1], w) : 0.0;
+        return detail::eval_op(e->op, a, b);
+      }
+      default:
+        throw InputError(w, e->pos, "expected a number or an expression of parameters");
+    }
+  }
+  Expr expression(const YAML::Node& n, const std::string& what, SourceLocation& w) const {
+    const std::string s = scalar(n, what + " (an expression)");
+    w = where(n, what, s);
+    try {
+      return parse_expression(s);
+    } catch (const ExprSyntaxError& err) {
+      throw InputError(w, err.offset(), err.what());
+    }
+  }
+
+  void load_parameters(const YAML::Node& n, Game& g) {
+    expect_map(n, "a mapping of parameter names to numbers");
+    for (const auto& kv : n) {
+      const std::string name = scalar(kv.first, "a parameter name");
+      if (params_.count(name)) throw error_at(kv.first, "duplicate parameter '" + name + "'");
+      if (name == "t" || name == "T") throw error_at(kv.first, "'" + name + "' is reserved for the stage index");
+      const double v = constant(kv.second, "the value of parameter '" + name + "'");
+      params_[name] = v;
+      g.parameters.emplace_back(name, v);
+    }
+  }
+
+  Bounds bounds(const YAML::Node& spec, const std::string& what) const {
+    Bounds b;
+    if (spec["lower"]) b.lower = constant(spec["lower"], "the lower bound of " + what);
+    if (spec["upper"]) b.upper = constant(spec["upper"], "the upper bound of " + what);
+    if (b.lower > b.upper) {
+      std::ostringstream os;
+      os << "lower bound " << b.lower << " exceeds upper bound " << b.upper << " for " << what;
+      throw error_at(spec["lower"], os.str());
+    }
+    return b;
+  }
+
+  // controls: [u, v] | {u: {lower, upper}, v: null} | [{name: u, lower: ...}]
+  std::vector<ControlSpec> load_controls(const YAML::Node& n, const std::string& owner) const {
+    std::vector<ControlSpec> out;
+    auto one = [&](const YAML::Node& name_node, const YAML::Node* spec) {
+      ControlSpec c;
+      c.name = scalar(name_node, "a control name");
+      c.where = where(name_node, "control " + owner + "." + c.name);
+      if (spec && spec->IsDefined() && !spec->IsNull()) {
+        expect_map(*spec, "a mapping with 'lower' and/or 'upper'");
+        check_keys(*spec, {"name", "lower", "upper"});
+        c.bounds = bounds(*spec, owner + "." + c.name);
+      }
+      for (const auto& other : out)
+        if (other.name == c.name) throw error_at(name_node, "duplicate control '" + c.name + "'");
+      out.push_back(std::move(c));
+    };
+    if (n.IsSequence()) {
+      for (const auto& item : n) {
+        if (item.IsMap()) {
+          if (!item["name"]) throw error_at(item, "missing key 'name' of the control");
+          one(item["name"], &item);
+        } else {
+          one(item, nullptr);
+        }
+      }
+    } else if (n.IsMap()) {
+      for (const auto& kv : n) one(kv.first, &kv.second);
+    } else {
+      throw error_at(n, std::string("expected a list or mapping of controls, got ") + type_name(n));
+    }
+    return out;
+  }
+
+  // states: {z: {next: "z + u", initial: 0, lower, upper}} | [{name: z, next: ..., ...}]
+  std::vector<StateSpec> load_states(const YAML::Node& n, const std::string& owner) const {
+    std::vector<StateSpec> out;
+    auto one = [&](const YAML::Node& name_node, const YAML::Node& spec) {
+      StateSpec s;
+      s.name = scalar(name_node, "a state name");
+      expect_map(spec, "a mapping with 'next' (the dynamics) and 'initial'");
+      check_keys(spec, {"name", "next", "initial", "lower", "upper"});
+      if (!spec["next"]) throw error_at(spec, "missing key 'next' (the next-state expression) of state " + s.name);
+      s.next = expression(spec["next"], "dynamics of " + owner + "." + s.name, s.where_next);
+      if (spec["initial"]) {
+        s.initial = expression(spec["initial"], "initial value of " + owner + "." + s.name, s.where_initial);
+      }
+      s.bounds = bounds(spec, owner + "." + s.name);
+      for (const auto& other : out)
+        if (other.name == s.name) throw error_at(name_node, "duplicate state '" + s.name + "'");
+      out.push_back(std::move(s));
+    };
+    if (n.IsSequence()) {
+      for (const auto& item : n) {
+        expect_map(item, "a state (a mapping with 'name', 'next', 'initial')");
+        if (!item["name"]) throw error_at(item, "missing key 'name' of the state");
+        one(item["name"], item);
+      }
+    } else if (n.IsMap()) {
+      for (const auto& kv : n) one(kv.first, kv.second);
+    } else {
+      throw error_at(n, std::string("expected a list or mapping of states, got ") + type_name(n));
+    }
+    return out;
+  }
+
+  void load_types(const YAML::Node& n) {
+    expect_map(n, "a mapping of agent types");
+    for (const auto& kv : n) {
+      const std::string name = scalar(kv.first, "a type name");
+      if (types_.count(name)) throw error_at(kv.first, "duplicate type '" + name + "'");
+      expect_map(kv.second, "a type (a mapping with 'controls' and/or 'states')");
+      check_keys(kv.second, {"controls", "states"});
+      AgentSpec t;
+      t.type = name;
+      if (kv.second["controls"]) t.controls = load_controls(kv.second["controls"], name);
+      if (kv.second["states"]) t.states = load_states(kv.second["states"], name);
+      types_[name] = std::move(t);
+    }
+  }
+
+  void load_agents(const YAML::Node& n, Game& g) {
+    expect_seq(n, "a list of agents");
+    if (n.size() == 0) throw error_at(n, "expected at least one agent");
+    for (const auto& item : n) {
+      expect_map(item, "an agent (a mapping with 'name' and 'type' or 'controls'/'states')");
+      check_keys(item, {"name", "type", "controls", "states", "initial"});
+      if (!item["name"]) throw error_at(item, "missing key 'name' of the agent");
+      AgentSpec a;
+      a.name = scalar(item["name"], "an agent name");
+      if (g.agent_index(a.name) >= 0) throw error_at(item["name"], "duplicate agent name '" + a.name + "'");
+      if (item["type"]) {
+        const std::string type = scalar(item["type"], "a type name");
+        const auto it = types_.find(type);
+        if (it == types_.end()) throw error_at(item["type"], "unknown agent type '" + type + "'");
+        if (item["controls"] || item["states"])
+          throw error_at(item, "an agent of a type takes its controls and states from the type");
+        const std::string name = a.name;
+        a = it->second;
+        a.name = name;
+      } else {
+        if (item["controls"]) a.controls = load_controls(item["controls"], a.name);
+        if (item["states"]) a.states = load_states(item["states"], a.name);
+      }
+      a.where = where(item["name"], "agent " + a.name);
+      if (item["initial"]) {
+        expect_map(item["initial"], "a mapping of state names to initial values");
+        for (const auto& kv : item["initial"]) {
+          const std::string s = scalar(kv.first, "a state name");
+          auto st = std::find_if(a.states.begin(), a.states.end(), [&](const StateSpec& x) { return x.name == s; });
+          if (st == a.states.end()) throw error_at(kv.first, "agent '" + a.name + "' has no state '" + s + "'");
+          st->initial = expression(kv.second, "initial value of " + a.name + "." + s, st->where_initial);
+        }
+      }
+      for (const auto& st : a.states)
+        if (!st.initial)
+          throw error_at(item["name"], "state " + a.name + "." + st.name + " has no initial value: give 'initial' in its type or in the agent");
+      g.agents.push_back(std::move(a));
+    }
+  }
+
+  StageSet stages(const YAML::Node& n) const {
+    if (n.IsSequence()) {
+      StageSet s = StageSet::of({});
+      for (const auto& item : n) s.list.push_back(static_cast<int>(integer(item, "a stage (an integer)")));
+      if (s.list.empty()) throw error_at(n, "expected at least one stage in the list");
+      return s;
+    }
+    const std::string v = scalar(n, "'controls', 'states', 'final' or a list of stages");
+    if (v == "controls") return StageSet::controls();
+    if (v == "states") return StageSet::states();
+    if (v == "final") return StageSet::final_stage();
+    throw error_at(n, "expected 'controls', 'states', 'final' or a list of stages, got '" + v + "'");
+  }
+
+  void check_stage_list(const YAML::Node& n, const StageSet& s, int horizon) const {
+    if (s.kind != StageSet::Kind::List) return;
+    for (int t : s.list)
+      if (t < 1 || t > horizon + 1)
+        throw error_at(n, "stage " + std::to_string(t) + " is outside the horizon: stages are 1.." + std::to_string(horizon + 1));
+  }
+
+  void load_terms(const YAML::Node& n, Objective& o, const std::string& what) {
+    expect_seq(n, "a list of terms (each a mapping with 'expr' and 'over')");
+    for (const auto& item : n) {
+      expect_map(item, "a term (a mapping with 'expr' and 'over')");
+      check_keys(item, {"expr", "over", "name"});
+      if (!item["expr"]) throw error_at(item, "missing key 'expr' of the term");
+      Term t;
+      t.expr = expression(item["expr"], what + " term " + std::to_string(o.terms.size() + 1), t.where);
+      t.stages = item["over"] ? stages(item["over"]) : StageSet::controls();
+      if (item["over"]) check_stage_list(item["over"], t.stages, horizon_);
+      o.terms.push_back(std::move(t));
+    }
+  }
+
+  void load_agent_objectives(const YAML::Node& n, Game& g) {
+    expect_map(n, "a mapping of agent names to their objectives");
+    g.objectives.resize(g.agents.size());
+    std::vector<bool> given(g.agents.size(), false);
+    for (const auto& kv : n) {
+      const std::string a = scalar(kv.first, "an agent name");
+      const int i = g.agent_index(a);
+      if (i < 0) throw error_at(kv.first, "unknown agent '" + a + "'");
+      given[static_cast<size_t>(i)] = true;
+      load_terms(kv.second, g.objectives[static_cast<size_t>(i)], "objective of " + a + ",");
+    }
+    for (size_t i = 0; i < given.size(); ++i)
+      if (!given[i]) throw error_at(n, "missing the objective of agent '" + g.agents[i].name + "'");
+  }
+
+  void load_constraints(const YAML::Node& n, Game& g) {
+    expect_seq(n, "a list of constraints");
+    for (const auto& item : n) {
+      expect_map(item, "a constraint (a mapping with 'name', 'expr' and 'over')");
+      check_keys(item, {"name", "expr", "over", "shared", "owner"});
+      if (!item["name"]) throw error_at(item, "missing key 'name' of the constraint");
+      if (!item["expr"]) throw error_at(item, "missing key 'expr' of the constraint (e.g. \"a.x - b.x >= d\")");
+      ConstraintSpec c;
+      c.name = scalar(item["name"], "a constraint name");
+      for (const auto& other : g.constraints)
+        if (other.name == c.name) throw error_at(item["name"], "duplicate constraint name '" + c.name + "'");
+      const std::string s = scalar(item["expr"], "a comparison (lhs >= rhs, lhs <= rhs or lhs == rhs)");
+      c.where = where(item["expr"], "constraint '" + c.name + "'", s);
+      try {
+        c.comparison = parse_comparison(s);
+      } catch (const ExprSyntaxError& err) {
+        throw InputError(c.where, err.offset(), err.what());
+      }
+      c.stages = item["over"] ? stages(item["over"]) : StageSet::controls();
+      if (item["over"]) check_stage_list(item["over"], c.stages, horizon_);
+      if (item["shared"] && item["owner"]) throw error_at(item["owner"], "give 'shared' or 'owner', not both");
+      if (item["shared"]) {
+        const std::string v = scalar(item["shared"], "true or false");
+        if (v == "true") {
+          c.sharing = Sharing::Shared;
+        } else if (v == "false") {
+          throw error_at(item["shared"], "to make a constraint private, give its 'owner' agent");
+        } else {
+          throw error_at(item["shared"], "expected true or false, got '" + v + "'");
+        }
+      }
+      if (item["owner"]) {
+        c.owner = scalar(item["owner"], "an agent name");
+        if (g.agent_index(c.owner) < 0) throw error_at(item["owner"], "unknown agent '" + c.owner + "'");
+        c.sharing = Sharing::Private;
+      }
+      g.constraints.push_back(std::move(c));
+    }
+  }
+
+  void load_analysis(const YAML::Node& n, AnalysisSettings& a) const {
+    expect_map(n, "a mapping of analysis settings");
+    check_keys(n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
+                   "duplicate_tolerance"});
+    if (n["starts"]) {
+      a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
+      if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
+    }
+    if (n["seed"]) {
+      const long long s = integer(n["seed"], "a seed (a non-negative integer)");
+      if (s < 0) throw error_at(n["seed"], "expected a non-negative seed");
+      a.seed = static_cast<unsigned long long>(s);
+    }
+    if (n["distribution"]) {
+      const std::string d = scalar(n["distribution"], "'normal' or 'uniform'");
+      if (d != "normal" && d != "uniform") throw error_at(n["distribution"], "expected 'normal' or 'uniform', got '" + d + "'");
+      a.start_distribution = d;
+    }
+    auto positive = [&](const char* key, std::optional<double>& out) {
+      if (!n[key]) return;
+      out = constant(n[key], std::string("a positive number for ") + key);
+      if (!(*out > 0.0)) throw error_at(n[key], std::string("expected a positive number for ") + key);
+    };
+    positive("scale", a.start_scale);
+    positive("tolerance", a.tolerance);
+    positive("duplicate_tolerance", a.duplicate_tolerance);
+    if (n["max_iterations"]) {
+      a.max_iterations = static_cast<int>(integer(n["max_iterations"], "an iteration limit (an integer >= 1)"));
+      if (*a.max_iterations < 1) throw error_at(n["max_iterations"], "expected at least one iteration");
+    }
+  }
+
+  std::string text_, file_;
+  std::vector<std::string> lines_;
+  std::map<std::string, double> params_;
+  std::map<std::string, AgentSpec> types_;
+  int horizon_ = 1;
+};
+
+}  // namespace
+
+Game load_game_from_string(const std::string& text, const std::string& name) {
+  Loader loader(text, name);
+  return loader.load();
+}
+
+Game load_game(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, "", "cannot open the problem file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return load_game_from_string(ss.str(), path);
+}
+
+}  // namespace coordkit::problems

@@ -1,0 +1,239 @@
+#include "coordkit/problems/parse.hpp"
+
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
+
+namespace coordkit::problems {
+
+const char* to_string(Relation r) {
+  switch (r) {
+    case Relation::GreaterEqual:
+      return ">=";
+    case Relation::LessEqual:
+      return "<=";
+    case Relation::Equal:
+      return "==";
+  }
+  return "?";
+}
+
+namespace {
+
+// Recursive-descent parser. Precedence, loosest first: comparison, + -, * /, unary minus, ^.
+// `^` is right-associative and binds tighter than unary minus, so -x^2 is -(x^2).
+class Parser {
+ public:
+  explicit Parser(std::string_view text) : s_(text) {}
+
+  Expr expression_only() {
+    Expr e = sum();
+    skip_space();
+    if (at_relation()) fail("a comparison (>=, <=, ==) is not allowed here");
+    expect_end();
+    return e;
+  }
+
+  Comparison comparison() {
+    Comparison c;
+    c.lhs = sum();
+    skip_space();
+    if (!at_relation()) fail("expected a comparison operator (>=, <= or ==)");
+    const char a = s_[i_];
+    c.relation = a == '>' ? Relation::GreaterEqual : a == '<' ? Relation::LessEqual : Relation::Equal;
+    i_ += 2;
+    c.rhs = sum();
+    skip_space();
+    if (at_relation()) fail("only one comparison operator is allowed");
+    expect_end();
+    return c;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ExprSyntaxError(static_cast<int>(i_), what);
+  }
+  [[noreturn]] void fail_at(size_t pos, const std::string& what) const {
+    throw ExprSyntaxError(static_cast<int>(pos), what);
+  }
+
+  void skip_space() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  bool peek(char c) {
+    skip_space();
+    return i_ < s_.size() && s_[i_] == c;
+  }
+  bool accept(char c) {
+    if (!peek(c)) return false;
+    ++i_;
+    return true;
+  }
+  bool at_relation() const {
+    if (i_ + 1 >= s_.size()) return false;
+    const char a = s_[i_], b = s_[i_ + 1];
+    return b == '=' && (a == '>' || a == '<' || a == '=');
+  }
+  void expect_end() {
+    skip_space();
+    if (i_ < s_.size()) {
+      if (s_[i_] == '>' || s_[i_] == '<' || s_[i_] == '=')
+        fail("expected '>=', '<=' or '==' (a single '" + std::string(1, s_[i_]) +
+             "' is not an operator)");
+      fail("unexpected '" + std::string(1, s_[i_]) + "': expected an operator or the end");
+    }
+  }
+
+  Expr sum() {
+    Expr e = product();
+    for (;;) {
+      skip_space();
+      const size_t pos = i_;
+      if (accept('+')) {
+        e = apply(Op::Add, {e, product()}, static_cast<int>(pos));
+      } else if (peek('-')) {
+        ++i_;
+        e = apply(Op::Sub, {e, product()}, static_cast<int>(pos));
+      } else {
+        return e;
+      }
+    }
+  }
+
+  Expr product() {
+    Expr e = unary();
+    for (;;) {
+      skip_space();
+      const size_t pos = i_;
+      if (accept('*')) {
+        e = apply(Op::Mul, {e, unary()}, static_cast<int>(pos));
+      } else if (accept('/')) {
+        e = apply(Op::Div, {e, unary()}, static_cast<int>(pos));
+      } else {
+        return e;
+      }
+    }
+  }
+
+  Expr unary() {
+    skip_space();
+    const size_t pos = i_;
+    if (accept('-')) return apply(Op::Neg, {unary()}, static_cast<int>(pos));
+    if (accept('+')) return unary();
+    return power();
+  }
+
+  Expr power() {
+    Expr base = primary();
+    skip_space();
+    const size_t pos = i_;
+    if (accept('^')) return apply(Op::Pow, {base, unary()}, static_cast<int>(pos));
+    return base;
+  }
+
+  static bool ident_start(char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; }
+  static bool ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+
+  std::string identifier() {
+    const size_t start = i_;
+    while (i_ < s_.size() && ident_char(s_[i_])) ++i_;
+    return std::string(s_.substr(start, i_ - start));
+  }
+
+  int integer() {
+    skip_space();
+    const size_t start = i_;
+    while (i_ < s_.size() && std::isdigit(static_cast<unsigned char>(s_[i_]))) ++i_;
+    if (start == i_) fail("expected an integer");
+    int value = 0;
+    std::from_chars(s_.data() + start, s_.data() + i_, value);
+    return value;
+  }
+
+  // [t], [t-1], [t+2], [3], [T], [T+1]
+  StageRef stage_ref() {
+    StageRef ref;
+    skip_space();
+    if (i_ < s_.size() && (s_[i_] == 't' || s_[i_] == 'T') &&
+        (i_ + 1 >= s_.size() || !ident_char(s_[i_ + 1]))) {
+      ref.base = s_[i_] == 't' ? StageRef::Base::Current : StageRef::Base::Horizon;
+      ++i_;
+      if (accept('+')) {
+        ref.offset = integer();
+      } else if (accept('-')) {
+        ref.offset = -integer();
+      }
+    } else if (i_ < s_.size() && std::isdigit(static_cast<unsigned char>(s_[i_]))) {
+      ref.base = StageRef::Base::Absolute;
+      ref.offset = integer();
+    } else {
+      fail("expected a stage: t, t+k, t-k, T, T+k, T-k or a number");
+    }
+    if (!accept(']')) fail("expected ']' to close the stage index");
+    return ref;
+  }
+
+  Expr primary() {
+    skip_space();
+    const size_t pos = i_;
+    const int ipos = static_cast<int>(pos);
+    if (i_ >= s_.size()) fail("expected a number, a name or '(' but the expression ended");
+    const char c = s_[i_];
+    if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') {
+      char* end = nullptr;
+      const std::string copy(s_.substr(i_));
+      const double v = std::strtod(copy.c_str(), &end);
+      const size_t used = static_cast<size_t>(end - copy.c_str());
+      if (used == 0) fail("malformed number");
+      i_ += used;
+      return number(v, ipos);
+    }
+    if (accept('(')) {
+      Expr e = sum();
+      if (!accept(')')) fail("expected ')'");
+      return e;
+    }
+    if (!ident_start(c)) fail("unexpected '" + std::string(1, c) + "': expected a number, a name or '('");
+    std::string name = identifier();
+    if (peek('(')) {
+      Op op;
+      if (!function_from_name(name, op)) fail_at(pos, "unknown function '" + name + "'");
+      ++i_;
+      std::vector<Expr> args;
+      if (!peek(')')) {
+        do {
+          args.push_back(sum());
+        } while (accept(','));
+      }
+      if (!accept(')')) fail("expected ',' or ')' in the arguments of " + name + "()");
+      if (static_cast<int>(args.size()) != arity(op))
+        fail_at(pos, name + "() takes " + std::to_string(arity(op)) + " argument" +
+                         (arity(op) == 1 ? "" : "s") + ", got " + std::to_string(args.size()));
+      return apply(op, std::move(args), ipos);
+    }
+    std::string agent;
+    if (i_ < s_.size() && s_[i_] == '.') {
+      ++i_;
+      if (i_ >= s_.size() || !ident_start(s_[i_])) fail("expected a variable name after '.'");
+      agent = std::move(name);
+      name = identifier();
+    }
+    if (agent.empty() && (name == "t" || name == "T")) {
+      if (peek('[')) fail("the stage index " + name + " cannot be indexed");
+      return name == "t" ? stage_index(ipos) : horizon(ipos);
+    }
+    if (accept('[')) return var(std::move(agent), std::move(name), stage_ref(), ipos);
+    if (!agent.empty()) return var(std::move(agent), std::move(name), StageRef{}, ipos);
+    return symbol(std::move(name), ipos);
+  }
+
+  std::string_view s_;
+  size_t i_ = 0;
+};
+
+}  // namespace
+
+Expr parse_expression(std::string_view text) { return Parser(text).expression_only(); }
+Comparison parse_comparison(std::string_view text) { return Parser(text).comparison(); }
+
+}  // namespace coordkit::problems

@@ -1,0 +1,9 @@
+add_library(coordkit_solvers src/linear_solver.cpp)
+add_library(coordkit::solvers ALIAS coordkit_solvers)
+set_target_properties(coordkit_solvers PROPERTIES EXPORT_NAME solvers)
+target_include_directories(coordkit_solvers PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(coordkit_solvers
+  PUBLIC coordkit_problems Eigen3::Eigen
+  PRIVATE SuiteSparse::KLU Ipopt::Ipopt NLopt::nlopt $<BUILD_INTERFACE:coordkit_warnings>)

@@ -1,0 +1,40 @@
+#pragma once
+// Square linear systems behind one small interface: dense LU (Eigen) for small systems and
+// SuiteSparse KLU for large sparse ones. KLU analyses the pattern once and refactors numerically
+// afterwards; it factors afresh when the reciprocal pivot growth degrades.
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+
+namespace coordkit::solvers {
+
+enum class LinearSolverKind { DenseLu, Klu };
+const char* to_string(LinearSolverKind k);
+
+struct FactorStats {
+  int symbolic_analyses = 0;
+  int fresh_factorizations = 0;
+  int refactorizations = 0;
+};
+
+class LinearSolver {
+ public:
+  virtual ~LinearSolver() = default;
+  // Factors A (square; for KLU the pattern must stay fixed between calls). False when A is
+  // numerically singular; `last_error()` says why.
+  virtual bool factor(const Eigen::SparseMatrix<double>& A) = 0;
+  // Solves A x = b with the last factorisation.
+  virtual bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
+  virtual LinearSolverKind kind() const = 0;
+  const std::string& last_error() const { return error_; }
+  const FactorStats& stats() const { return stats_; }
+
+ protected:
+  std::string error_;
+  FactorStats stats_;
+};
+
+std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverKind kind);
+
+}  // namespace coordkit::solvers
