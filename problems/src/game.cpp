@@ -89,7 +89,7 @@ AgentSpec& Game::add_agent(std::string agent_name, std::string type) {
 
 Game& Game::add_team_term(Expr expr, StageSet stages) {
   if (objectives.empty()) objectives.resize(1);
-  Term t{std::move(expr), std::move(stages), {}};
+  Term t{std::move(expr), std::move(stages), {}, {}};
   t.where.what = "team objective term " + std::to_string(objectives[0].terms.size() + 1);
   objectives[0].terms.push_back(std::move(t));
   return *this;
@@ -101,7 +101,7 @@ Game& Game::add_agent_term(const std::string& agent, Expr expr, StageSet stages)
     throw InputError(SourceLocation::named("objective of '" + agent + "'"), -1,
                      "unknown agent '" + agent + "' (add agents before their objectives)");
   objectives.resize(agents.size());
-  Term t{std::move(expr), std::move(stages), {}};
+  Term t{std::move(expr), std::move(stages), {}, {}};
   t.where.what = "objective of " + agent + ", term " +
                  std::to_string(objectives[static_cast<size_t>(i)].terms.size() + 1);
   objectives[static_cast<size_t>(i)].terms.push_back(std::move(t));

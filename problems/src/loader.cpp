@@ -364,6 +364,7 @@ class Loader {
       t.expr = expression(item["expr"], what + " term " + std::to_string(o.terms.size() + 1), t.where);
       t.stages = item["over"] ? stages(item["over"]) : StageSet::controls();
       if (item["over"]) check_stage_list(item["over"], t.stages, horizon_);
+      if (item["name"]) t.name = scalar(item["name"], "a term name");
       o.terms.push_back(std::move(t));
     }
   }

@@ -64,6 +64,7 @@ struct Term {
   Expr expr;
   StageSet stages;
   SourceLocation where;
+  std::string name;  // optional, for reports
 };
 
 struct Objective {

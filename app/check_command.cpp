@@ -1,0 +1,110 @@
+// coordkit check FILE: load, validate, compile; print the structure of the compiled game.
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli.hpp"
+#include "coordkit/problems/loader.hpp"
+
+namespace coordkit::app {
+
+namespace {
+
+std::string describe(const problems::Game& game, const problems::CompiledGame& cg) {
+  using problems::ConstraintKind;
+  std::ostringstream os;
+  os << "problem: " << (game.name.empty() ? "(unnamed)" : game.name) << '\n';
+  os << "horizon: T = " << cg.horizon() << ", formulation: " << to_string(cg.formulation())
+     << ", " << (cg.is_team_game() ? "team objective" : "one objective per agent (general-sum)")
+     << '\n';
+  os << "parameters:";
+  if (cg.parameters().empty()) os << " none";
+  for (const auto& [n, v] : cg.parameters()) os << ' ' << n << " = " << v << ';';
+  os << '\n';
+  os << "agents: " << cg.num_agents() << '\n';
+  for (size_t i = 0; i < game.agents.size(); ++i) {
+    const auto& a = game.agents[i];
+    os << "  " << a.name;
+    if (!a.type.empty()) os << " (type " << a.type << ")";
+    os << ": " << cg.agent_variables(static_cast<int>(i)).size() << " decision variables;";
+    os << " controls";
+    for (const auto& c : a.controls) os << ' ' << c.name;
+    if (a.controls.empty()) os << " none";
+    os << "; states";
+    for (const auto& s : a.states) os << ' ' << s.name;
+    if (a.states.empty()) os << " none";
+    if (!a.states.empty())
+      os << (cg.formulation() == problems::Formulation::Substituted ? " (eliminated)"
+                                                                    : " (variables at 2..T+1)");
+    os << '\n';
+  }
+  os << "variables: " << cg.num_variables() << '\n';
+  std::map<std::string, int> by_origin;
+  int shared = 0, priv = 0, ineq = 0, eq = 0;
+  for (const auto& c : cg.constraints()) {
+    (c.shared() ? shared : priv)++;
+    (c.kind == ConstraintKind::Inequality ? ineq : eq)++;
+    by_origin[to_string(c.origin)]++;
+  }
+  os << "constraints: " << cg.num_constraints() << " (" << shared << " shared, " << priv
+     << " private; " << ineq << " inequalities, " << eq << " equalities)";
+  for (const auto& [o, k] : by_origin) os << "; " << k << ' ' << o;
+  if (cg.stats().constant_constraints_dropped)
+    os << "; " << cg.stats().constant_constraints_dropped
+       << " constant instances dropped (they depend on no decision variable and hold)";
+  os << '\n';
+  for (const auto& spec : game.constraints) {
+    int n = 0, s = 0;
+    for (const auto& c : cg.constraints())
+      if (c.origin == problems::ConstraintOrigin::User && game.constraints[static_cast<size_t>(c.spec)].name == spec.name) {
+        ++n;
+        s += c.shared() ? 1 : 0;
+      }
+    os << "  " << spec.name << ": " << n << " instances over " << spec.stages.to_string() << ", "
+       << (s == n ? "shared" : (s == 0 ? "private" : "mixed")) << '\n';
+  }
+  size_t bounded = 0;
+  for (const auto& v : cg.variables())
+    if (std::isfinite(v.bounds.lower) || std::isfinite(v.bounds.upper)) ++bounded;
+  os << "variable bounds: " << bounded << " of " << cg.num_variables() << " variables bounded\n";
+  os << "derivative nonzeros: gradient " << cg.gradient_pattern().nnz() << ", constraint Jacobian "
+     << cg.jacobian_pattern().nnz() << ", Lagrangian Hessian " << cg.hessian_pattern().nnz()
+     << " (lower triangle)\n";
+  os << "compiled: " << cg.stats().graph_nodes << " graph nodes; tape instructions: values "
+     << cg.stats().value_instructions << ", first order " << cg.stats().first_order_instructions
+     << ", Hessian " << cg.stats().hessian_instructions << '\n';
+  os << "non-smooth functions:";
+  if (cg.nonsmooth_functions().empty()) os << " none";
+  for (const auto& f : cg.nonsmooth_functions()) os << ' ' << f;
+  os << '\n';
+  return os.str();
+}
+
+}  // namespace
+
+int run_check(const std::vector<std::string>& args) {
+  po::options_description d("coordkit check options");
+  d.add_options()("file", po::value<std::vector<std::string>>()->required(), "problem file(s)");
+  add_compile_options(d);
+  po::positional_options_description pos;
+  pos.add("file", -1);
+  po::variables_map vm;
+  if (!parse_command_line(args, d, pos,
+                          "usage: coordkit check FILE... [--param NAME=VALUE] [--formulation F]\n"
+                          "Loads, validates and compiles each problem file and prints its agents,\n"
+                          "variables, constraints, derivative nonzeros and non-smooth functions.\n"
+                          "Exit code 1 names the first file with an error (file:line:column).",
+                          vm))
+    return kOk;
+  const auto options = compile_options(vm);
+  const auto files = vm["file"].as<std::vector<std::string>>();
+  for (size_t i = 0; i < files.size(); ++i) {
+    const problems::Game game = problems::load_game(files[i]);
+    const problems::CompiledGame cg = problems::compile(game, options);
+    std::cout << (i ? "\n" : "") << "file: " << files[i] << '\n' << describe(game, cg);
+  }
+  return kOk;
+}
+
+}  // namespace coordkit::app

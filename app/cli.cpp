@@ -1,0 +1,82 @@
+#include "cli.hpp"
+
+#include "coordkit/problems/input_error.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace coordkit::app {
+
+void add_compile_options(po::options_description& d) {
+  d.add_options()("param", po::value<std::vector<std::string>>()->composing(),
+                  "override a parameter: NAME=VALUE (repeatable)")(
+      "formulation", po::value<std::string>(),
+      "override the file's formulation: substituted or constrained");
+}
+
+problems::CompileOptions compile_options(const po::variables_map& vm) {
+  problems::CompileOptions o;
+  if (vm.count("formulation")) {
+    const auto f = problems::formulation_from_string(vm["formulation"].as<std::string>());
+    if (!f) throw UsageError("--formulation must be 'substituted' or 'constrained'");
+    o.formulation = *f;
+  }
+  if (vm.count("param")) {
+    for (const std::string& p : vm["param"].as<std::vector<std::string>>()) {
+      const auto eq = p.find('=');
+      if (eq == std::string::npos || eq == 0) throw UsageError("--param expects NAME=VALUE, got '" + p + "'");
+      const std::string value = p.substr(eq + 1);
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0') throw UsageError("--param " + p + ": '" + value + "' is not a number");
+      o.parameters.emplace_back(p.substr(0, eq), v);
+    }
+  }
+  return o;
+}
+
+bool parse_command_line(const std::vector<std::string>& args, const po::options_description& d,
+                        const po::positional_options_description& pos, const std::string& usage,
+                        po::variables_map& vm) {
+  po::options_description all = d;
+  all.add_options()("help,h", "show this help");
+  try {
+    po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+    if (vm.count("help")) {
+      std::cout << usage << "\n\n" << all << '\n';
+      return false;
+    }
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw UsageError(std::string(e.what()) + "\n\n" + usage);
+  }
+  return true;
+}
+
+void write_output(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    std::cout.flush();
+    return;
+  }
+  const std::filesystem::path target(path);
+  std::filesystem::path tmp = target;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw problems::InputError(tmp.string(), 0, 0, "", "cannot open the output file for writing");
+    out << text;
+    out.flush();
+    if (!out) throw problems::InputError(tmp.string(), 0, 0, "", "writing the output file failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    throw problems::InputError(path, 0, 0, "", "cannot move the output into place: " + ec.message());
+  }
+}
+
+}  // namespace coordkit::app

@@ -1,0 +1,43 @@
+#pragma once
+// Shared pieces of the coordkit command line: exit codes, common options, atomic output.
+#include <boost/program_options.hpp>
+#include <string>
+#include <vector>
+
+#include "coordkit/problems/compiled_game.hpp"
+
+namespace coordkit::app {
+
+// Documented exit codes (README, `coordkit --help`).
+enum ExitCode : int {
+  kOk = 0,
+  kBadInput = 1,  // a problem file, point file or report that cannot be used
+  kUsage = 2,     // bad command line
+  kFailure = 3,   // the computation ran and failed (e.g. a check did not hold)
+  kInternal = 4,  // a bug: please report it
+};
+
+// A usage error: printed with the command's help, exit code kUsage.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+namespace po = boost::program_options;
+
+// --param NAME=VALUE (repeatable) and --formulation, shared by every command that compiles.
+void add_compile_options(po::options_description& d);
+problems::CompileOptions compile_options(const po::variables_map& vm);
+
+// Parses argv for one command; `--help` prints `usage` and the options and returns false.
+bool parse_command_line(const std::vector<std::string>& args, const po::options_description& d,
+                        const po::positional_options_description& pos, const std::string& usage,
+                        po::variables_map& vm);
+
+// Writes `text` to `path` through a temporary file and a rename, so a failure never leaves a
+// half-written output; "-" writes to stdout.
+void write_output(const std::string& path, const std::string& text);
+
+int run_check(const std::vector<std::string>& args);
+int run_eval(const std::vector<std::string>& args);
+
+}  // namespace coordkit::app

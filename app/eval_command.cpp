@@ -1,0 +1,112 @@
+// coordkit eval FILE --at POINT.json: values and exact derivatives at a point, as JSON.
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "point_file.hpp"
+
+namespace coordkit::app {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json sparse_entries(const problems::SparsePattern& p, const std::vector<double>& values,
+                    const std::vector<std::string>& row_names,
+                    const std::vector<std::string>& col_names) {
+  json entries = json::array();
+  for (int r = 0; r < p.rows; ++r)
+    for (int k = p.row_start[static_cast<size_t>(r)]; k < p.row_start[static_cast<size_t>(r) + 1]; ++k)
+      if (values[static_cast<size_t>(k)] != 0.0)
+        entries.push_back({row_names[static_cast<size_t>(r)],
+                           col_names[static_cast<size_t>(p.col[static_cast<size_t>(k)])],
+                           values[static_cast<size_t>(k)]});
+  return entries;
+}
+
+json evaluate(const problems::CompiledGame& cg, const Point& p) {
+  auto ws = cg.make_workspace();
+  std::vector<double> f(cg.num_objectives()), c(cg.num_constraints());
+  cg.evaluate(p.x, f, c, ws);
+  std::vector<double> grad(cg.gradient_pattern().nnz()), jac(cg.jacobian_pattern().nnz());
+  cg.first_derivatives(p.x, grad, jac, ws);
+  std::vector<std::string> var_names, con_names, obj_names;
+  for (const auto& v : cg.variables()) var_names.push_back(v.label);
+  for (const auto& k : cg.constraints()) con_names.push_back(k.label);
+  for (size_t k = 0; k < cg.num_objectives(); ++k)
+    obj_names.push_back(cg.is_team_game() ? "team" : cg.agents()[k]);
+
+  json out;
+  out["schema"] = "coordkit.eval/1";
+  out["formulation"] = to_string(cg.formulation());
+  json objectives = json::array();
+  for (size_t k = 0; k < f.size(); ++k) {
+    json g = json::object();
+    const auto& gp = cg.gradient_pattern();
+    for (int e = gp.row_start[k]; e < gp.row_start[k + 1]; ++e)
+      g[var_names[static_cast<size_t>(gp.col[static_cast<size_t>(e)])]] = grad[static_cast<size_t>(e)];
+    objectives.push_back({{"name", obj_names[k]}, {"value", f[k]}, {"gradient", g}});
+  }
+  out["objectives"] = objectives;
+  json constraints = json::array();
+  for (size_t j = 0; j < c.size(); ++j) {
+    const auto& info = cg.constraints()[j];
+    const bool ineq = info.kind == problems::ConstraintKind::Inequality;
+    constraints.push_back({{"name", info.label},
+                           {"kind", to_string(info.kind)},
+                           {"owner", info.shared() ? "shared" : cg.agents()[static_cast<size_t>(info.owner)]},
+                           {"origin", to_string(info.origin)},
+                           {"value", c[j]},
+                           {"violation", ineq ? std::max(0.0, -c[j]) : std::fabs(c[j])}});
+  }
+  out["constraints"] = constraints;
+  out["jacobian"] = {{"structural_nonzeros", cg.jacobian_pattern().nnz()},
+                     {"entries", sparse_entries(cg.jacobian_pattern(), jac, con_names, var_names)}};
+  json hessians = json::array();
+  std::vector<double> h(cg.hessian_pattern().nnz());
+  for (size_t i = 0; i < cg.num_agents(); ++i) {
+    cg.lagrangian_hessian(static_cast<int>(i), p.x, p.multipliers, h, ws);
+    const json entries = sparse_entries(cg.hessian_pattern(), h, var_names, var_names);
+    hessians.push_back({{"agent", cg.agents()[i]},
+                        {"structural_nonzeros", cg.hessian_pattern().nnz()},
+                        {"nonzeros", entries.size()},
+                        {"lower_triangle", entries}});
+  }
+  out["lagrangian_hessians"] = hessians;
+  std::vector<double> z(cg.states().size());
+  cg.state_trajectory(p.x, z, ws);
+  json states = json::object();
+  for (size_t s = 0; s < z.size(); ++s) states[cg.states()[s].label] = z[s];
+  out["states"] = states;
+  return out;
+}
+
+}  // namespace
+
+int run_eval(const std::vector<std::string>& args) {
+  po::options_description d("coordkit eval options");
+  d.add_options()("file", po::value<std::string>()->required(), "problem file")(
+      "at", po::value<std::string>()->required(),
+      "POINT.json: {\"variables\": {\"a.u[1]\": 0.5, ...}, \"multipliers\": {...}}")(
+      "out,o", po::value<std::string>()->default_value("-"), "output file (default: stdout)");
+  add_compile_options(d);
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  po::variables_map vm;
+  if (!parse_command_line(args, d, pos,
+                          "usage: coordkit eval FILE --at POINT.json [--out FILE]\n"
+                          "Prints objectives with gradients, constraint values and Jacobian,\n"
+                          "each agent's Lagrangian Hessian (nonzero entries) and the states, as JSON.",
+                          vm))
+    return kOk;
+  const problems::Game game = problems::load_game(vm["file"].as<std::string>());
+  const problems::CompiledGame cg = problems::compile(game, compile_options(vm));
+  const Point p = read_point(vm["at"].as<std::string>(), cg);
+  json out = evaluate(cg, p);
+  out["problem"] = vm["file"].as<std::string>();
+  write_output(vm["out"].as<std::string>(), out.dump(2) + "\n");
+  return kOk;
+}
+
+}  // namespace coordkit::app

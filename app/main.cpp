@@ -1,0 +1,47 @@
+// coordkit: the command line. Thin: parses arguments, calls the libraries, writes JSON and maps
+// every error to a documented exit code in one place.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "coordkit/problems/input_error.hpp"
+
+namespace {
+const char* kMainUsage =
+    "usage: coordkit <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  check FILE               load, validate and compile a problem file; print its structure\n"
+    "  eval FILE --at POINT     objectives, gradients, constraints and Hessian at a point (JSON)\n"
+    "\n"
+    "`coordkit <command> --help` describes a command's options.\n"
+    "exit codes: 0 success, 1 bad input (problem, point or report file), 2 bad command line,\n"
+    "            3 a computation or check failed, 4 internal error";
+}
+
+int main(int argc, char** argv) {
+  using namespace coordkit::app;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::cout << kMainUsage << '\n';
+    return args.empty() ? kUsage : kOk;
+  }
+  const std::string command = args[0];
+  args.erase(args.begin());
+  try {
+    if (command == "check") return run_check(args);
+    if (command == "eval") return run_eval(args);
+    std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
+    return kUsage;
+  } catch (const UsageError& e) {
+    std::cerr << "coordkit " << command << ": " << e.what() << '\n';
+    return kUsage;
+  } catch (const coordkit::problems::InputError& e) {
+    std::cerr << e.what() << '\n';
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "coordkit " << command << ": internal error: " << e.what() << '\n';
+    return kInternal;
+  }
+}

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs coordkit's dependencies on Debian 12 (only the missing packages; quick when all are
+# there) and builds Release into ${COORDKIT_BUILD_DIR:-build}. Idempotent.
+#   COORDKIT_CMAKE_ARGS  extra arguments for the CMake configure step
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libeigen3-dev libsuitesparse-dev libnlopt-dev libnlopt-cxx-dev coinor-libipopt-dev
+  libboost-dev libboost-program-options-dev
+  googletest libgtest-dev libbenchmark-dev
+  libyaml-cpp-dev nlohmann-json3-dev gnuplot-nox
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  SUDO=""
+  if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+BUILD_DIR=${COORDKIT_BUILD_DIR:-build}
+# shellcheck disable=SC2086
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release ${COORDKIT_CMAKE_ARGS:-} >/dev/null
+cmake --build "$BUILD_DIR" -j "$(nproc)"
