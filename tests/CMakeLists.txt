@@ -1,1 +1,32 @@
+include(GoogleTest)
 
+add_executable(coordkit_tests
+  test_parse.cpp test_graph.cpp test_loader.cpp test_derivatives.cpp test_closed_forms.cpp
+  test_threads.cpp test_builder.cpp test_modules.cpp test_cli.cpp)
+target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
+                                             nlohmann_json::nlohmann_json coordkit_warnings)
+target_compile_definitions(coordkit_tests PRIVATE
+  COORDKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COORDKIT_TEST_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/inputs"
+  COORDKIT_CLI="$<TARGET_FILE:coordkit_cli>")
+add_dependencies(coordkit_tests coordkit_cli)
+gtest_discover_tests(coordkit_tests DISCOVERY_TIMEOUT 60)
+
+# The README's builder example, compiled and run.
+add_executable(example_dynamic_separation ${PROJECT_SOURCE_DIR}/examples/dynamic_separation.cpp)
+target_link_libraries(example_dynamic_separation PRIVATE coordkit::coordkit coordkit_warnings)
+add_test(NAME example.dynamic_separation COMMAND example_dynamic_separation)
+set_tests_properties(example.dynamic_separation PROPERTIES PASS_REGULAR_EXPRESSION "12 variables, f = ")
+
+# The main job's command over every paper problem.
+add_test(NAME cli.check_paper_data COMMAND coordkit_cli check ${PROJECT_SOURCE_DIR}/data/paper/static.yaml
+         ${PROJECT_SOURCE_DIR}/data/paper/dynamic_T6.yaml ${PROJECT_SOURCE_DIR}/data/paper/dynamic_T10.yaml
+         ${PROJECT_SOURCE_DIR}/data/paper/remark_quadratic.yaml ${PROJECT_SOURCE_DIR}/data/robots/swap_2d.yaml)
+
+# find_package(coordkit) against the installed tree, from a separate project.
+add_test(NAME install.consumer_project
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)

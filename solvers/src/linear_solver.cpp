@@ -17,7 +17,11 @@ class DenseLu final : public LinearSolver {
     const Eigen::MatrixXd M(A);
     lu_.compute(M);
     ++stats_.fresh_factorizations;
-    const double rc = lu_.rcond();
+    // A zero pivot makes the condition estimate meaningless, so test the pivots first.
+    const Eigen::VectorXd pivots = lu_.matrixLU().diagonal().cwiseAbs();
+    const double rc = pivots.size() == 0 || !(pivots.minCoeff() > 1e-14 * pivots.maxCoeff())
+                          ? 0.0
+                          : lu_.rcond();
     if (!(rc > 1e-14)) {
       error_ = "singular matrix (reciprocal condition estimate " + std::to_string(rc) + ")";
       return false;

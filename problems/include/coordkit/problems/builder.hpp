@@ -11,6 +11,9 @@ inline StageRef at_t(int offset = 0) { return {StageRef::Base::Current, offset};
 inline StageRef at(int stage) { return {StageRef::Base::Absolute, stage}; }
 inline StageRef at_T(int offset = 0) { return {StageRef::Base::Horizon, offset}; }
 
+// var("a", "u") is a.u[t]; var("a", "u", at_t(-1)) is a.u[t-1]; var("a", "z", at(1)) is a.z[1].
+using problems::var;
+
 inline Expr param(std::string name) { return symbol(std::move(name)); }
 inline Expr t() { return stage_index(); }
 inline Expr T() { return horizon(); }

@@ -1,0 +1,163 @@
+// Exact derivatives of every problem file in data/ against central finite differences at seeded
+// random points, and the two formulations of the paper's dynamic game against each other.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <map>
+
+#include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "test_support.hpp"
+
+namespace cp = coordkit::problems;
+using coordkit::test::fd_tolerance;
+
+namespace {
+
+struct Derivatives {
+  std::vector<double> f, c;
+  Eigen::MatrixXd grad;  // objectives x variables
+  Eigen::MatrixXd jac;   // constraints x variables
+};
+
+Derivatives at(const cp::CompiledGame& g, const std::vector<double>& x,
+               cp::CompiledGame::Workspace& ws) {
+  Derivatives d;
+  d.f.resize(g.num_objectives());
+  d.c.resize(g.num_constraints());
+  g.evaluate(x, d.f, d.c, ws);
+  std::vector<double> gv(g.gradient_pattern().nnz()), jv(g.jacobian_pattern().nnz());
+  g.first_derivatives(x, gv, jv, ws);
+  d.grad = cp::to_dense(g.gradient_pattern(), gv);
+  d.jac = cp::to_dense(g.jacobian_pattern(), jv);
+  return d;
+}
+
+// Gradient in x of sum_k w_k f_k - sum_j y_j c_j, from exact first derivatives.
+Eigen::VectorXd weighted_gradient(const Derivatives& d, const Eigen::VectorXd& w,
+                                  const Eigen::VectorXd& y) {
+  Eigen::VectorXd g = d.grad.transpose() * w;
+  if (d.jac.rows() > 0) g -= d.jac.transpose() * y;
+  return g;
+}
+
+class DataFileDerivatives : public ::testing::TestWithParam<const char*> {};
+
+}  // namespace
+
+TEST_P(DataFileDerivatives, MatchFiniteDifferences) {
+  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path(GetParam())));
+  auto ws = g.make_workspace();
+  const size_t n = g.num_variables(), m = g.num_constraints(), K = g.num_objectives();
+  const double h = 1e-5;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const auto x = coordkit::test::random_point(n, seed);
+    const auto yv = coordkit::test::random_point(m, seed + 100);
+    const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(yv.data(), static_cast<long>(m));
+    const Derivatives d = at(g, x, ws);
+    // Gradients and Jacobian: column by column.
+    for (size_t i = 0; i < n; ++i) {
+      auto xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      const Derivatives dp = at(g, xp, ws), dm = at(g, xm, ws);
+      for (size_t k = 0; k < K; ++k)
+        ASSERT_NEAR(d.grad(static_cast<long>(k), static_cast<long>(i)), (dp.f[k] - dm.f[k]) / (2 * h),
+                    fd_tolerance(h, std::abs(d.f[k])))
+            << "objective " << k << " d/d" << g.variables()[i].label;
+      for (size_t j = 0; j < m; ++j)
+        ASSERT_NEAR(d.jac(static_cast<long>(j), static_cast<long>(i)), (dp.c[j] - dm.c[j]) / (2 * h),
+                    fd_tolerance(h, std::abs(d.c[j])))
+            << g.constraints()[j].label << " d/d" << g.variables()[i].label;
+    }
+    // Each agent's Lagrangian Hessian: differences of the exact Lagrangian gradient.
+    for (int a = 0; a < static_cast<int>(g.num_agents()); ++a) {
+      Eigen::VectorXd w = Eigen::VectorXd::Zero(static_cast<long>(K));
+      w(g.objective_of(a)) = 1.0;
+      Eigen::VectorXd ya = y;
+      for (size_t j = 0; j < m; ++j)
+        if (!g.in_lagrangian(a, static_cast<int>(j))) ya(static_cast<long>(j)) = 0.0;
+      std::vector<double> hv(g.hessian_pattern().nnz());
+      g.lagrangian_hessian(a, x, yv, hv, ws);
+      const Eigen::MatrixXd H = cp::to_dense(g.hessian_pattern(), hv, true);
+      const Eigen::VectorXd g0 = weighted_gradient(d, w, ya);
+      for (size_t i = 0; i < n; ++i) {
+        auto xp = x, xm = x;
+        xp[i] += h;
+        xm[i] -= h;
+        const Eigen::VectorXd fd =
+            (weighted_gradient(at(g, xp, ws), w, ya) - weighted_gradient(at(g, xm, ws), w, ya)) / (2 * h);
+        for (size_t r = 0; r < n; ++r)
+          ASSERT_NEAR(H(static_cast<long>(r), static_cast<long>(i)), fd(static_cast<long>(r)),
+                      fd_tolerance(h, std::abs(g0(static_cast<long>(r)))))
+              << "agent " << a << " d2L/d" << g.variables()[r].label << " d" << g.variables()[i].label;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Data, DataFileDerivatives,
+                         ::testing::Values("paper/static.yaml", "paper/dynamic_T6.yaml",
+                                           "paper/dynamic_T10.yaml", "paper/remark_quadratic.yaml",
+                                           "robots/swap_2d.yaml"));
+
+// The substituted Hessian in the controls equals the reduced Hessian of the constrained
+// formulation's Lagrangian, Z' H_L Z with Z = [I; dz/du], at multipliers that make the
+// Lagrangian stationary in the states.
+TEST(Formulations, SubstitutedHessianIsTheReducedConstrainedHessian) {
+  const cp::Game game = cp::load_game(coordkit::test::data_path("paper/dynamic_T6.yaml"));
+  cp::CompileOptions constrained_options;
+  constrained_options.formulation = cp::Formulation::Constrained;
+  const cp::CompiledGame sub = cp::compile(game), con = cp::compile(game, constrained_options);
+  auto ws_s = sub.make_workspace();
+  auto ws_c = con.make_workspace();
+  const auto u = coordkit::test::random_point(sub.num_variables(), 11, 1.5);
+  // The constrained point: same controls, states from the dynamics.
+  std::map<std::string, double> value;
+  for (size_t i = 0; i < u.size(); ++i) value[sub.variables()[i].label] = u[i];
+  std::vector<double> z(sub.states().size());
+  sub.state_trajectory(u, z, ws_s);
+  for (size_t s = 0; s < z.size(); ++s) value[sub.states()[s].label] = z[s];
+  std::vector<double> x(con.num_variables());
+  std::vector<int> controls, states;
+  for (size_t i = 0; i < x.size(); ++i) {
+    x[i] = value.at(con.variables()[i].label);
+    (con.variables()[i].kind == cp::VariableInfo::Kind::Control ? controls : states).push_back(static_cast<int>(i));
+  }
+  const Derivatives d = at(con, x, ws_c);
+  for (double c : d.c) ASSERT_NEAR(c, 0.0, 1e-12);  // dynamics hold
+  auto cols = [](const Eigen::MatrixXd& M, const std::vector<int>& idx) {
+    Eigen::MatrixXd out(M.rows(), static_cast<long>(idx.size()));
+    for (size_t k = 0; k < idx.size(); ++k) out.col(static_cast<long>(k)) = M.col(idx[k]);
+    return out;
+  };
+  const Eigen::MatrixXd Ju = cols(d.jac, controls), Jz = cols(d.jac, states);
+  const Eigen::VectorXd grad_z = cols(d.grad, states).row(0).transpose();
+  // Stationarity in the states: grad_z f - Jz' mu = 0.
+  const Eigen::VectorXd mu = Jz.transpose().fullPivLu().solve(grad_z);
+  std::vector<double> muv(mu.data(), mu.data() + mu.size());
+  std::vector<double> hv(con.hessian_pattern().nnz());
+  con.weighted_hessian(x, std::vector<double>{1.0}, muv, hv, ws_c);
+  const Eigen::MatrixXd HL = cp::to_dense(con.hessian_pattern(), hv, true);
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(static_cast<long>(x.size()), static_cast<long>(controls.size()));
+  const Eigen::MatrixXd dz_du = -Jz.fullPivLu().solve(Ju);
+  for (size_t k = 0; k < controls.size(); ++k) Z(controls[k], static_cast<long>(k)) = 1.0;
+  for (size_t k = 0; k < states.size(); ++k) Z.row(states[k]) = dz_du.row(static_cast<long>(k));
+  const Eigen::MatrixXd reduced = Z.transpose() * HL * Z;
+  // The substituted Hessian, with its variables in the constrained order of the controls.
+  std::vector<double> hs(sub.hessian_pattern().nnz());
+  sub.lagrangian_hessian(0, u, {}, hs, ws_s);
+  const Eigen::MatrixXd Hs = cp::to_dense(sub.hessian_pattern(), hs, true);
+  std::map<std::string, long> sub_index;
+  for (size_t i = 0; i < u.size(); ++i) sub_index[sub.variables()[i].label] = static_cast<long>(i);
+  for (size_t r = 0; r < controls.size(); ++r)
+    for (size_t c = 0; c < controls.size(); ++c)
+      EXPECT_NEAR(reduced(static_cast<long>(r), static_cast<long>(c)),
+                  Hs(sub_index.at(con.variables()[controls[r]].label),
+                     sub_index.at(con.variables()[controls[c]].label)),
+                  1e-10);
+  // And the objective values agree.
+  std::vector<double> fs(1), cs;
+  sub.evaluate(u, fs, cs, ws_s);
+  EXPECT_NEAR(fs[0], d.f[0], 1e-12);
+}

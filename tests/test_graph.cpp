@@ -1,0 +1,151 @@
+// The expression graph: common-subexpression elimination, simplification, and exact first and
+// second derivatives of every operator against central finite differences.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <functional>
+
+#include "coordkit/problems/graph.hpp"
+#include "coordkit/problems/tape.hpp"
+#include "test_support.hpp"
+
+namespace cp = coordkit::problems;
+
+TEST(Graph, HashConsingSharesEqualSubexpressions) {
+  cp::Graph g;
+  const auto x = g.input(0), y = g.input(1);
+  const auto a = g.mul(x, y), b = g.mul(y, x);
+  EXPECT_EQ(a, b);  // commutative canonical form
+  EXPECT_EQ(g.unary(cp::Op::Exp, a), g.unary(cp::Op::Exp, b));
+  const size_t before = g.size();
+  g.add(g.unary(cp::Op::Exp, a), x);
+  g.add(g.unary(cp::Op::Exp, b), x);
+  EXPECT_EQ(g.size(), before + 1);
+}
+
+TEST(Graph, IdentitiesWithConstantsAreApplied) {
+  cp::Graph g;
+  const auto x = g.input(0);
+  EXPECT_EQ(g.mul(g.one(), x), x);
+  EXPECT_EQ(g.add(x, g.zero()), x);
+  EXPECT_EQ(g.mul(x, g.zero()), g.zero());
+  EXPECT_EQ(g.sub(x, x), g.zero());
+  EXPECT_EQ(g.neg(g.neg(x)), x);
+  EXPECT_TRUE(g.is_constant(g.add(g.constant(2), g.constant(3)), 5.0));
+  EXPECT_EQ(g.node(g.binary(cp::Op::Pow, x, g.constant(2))).op, cp::Op::Sq);
+}
+
+namespace {
+
+struct Case {
+  const char* name;
+  std::function<cp::NodeId(cp::Graph&, cp::NodeId, cp::NodeId)> build;
+  double lo, hi;  // sampling box for both inputs (inside the function's smooth domain)
+};
+
+// Evaluates f, its gradient and its Hessian (all 2x2 entries) through tapes.
+struct Compiled {
+  cp::Tape f, grad, hess;
+  std::vector<std::pair<int, int>> hess_index;
+};
+
+Compiled compile_case(const Case& c) {
+  cp::Graph g;
+  const auto x = g.input(0), y = g.input(1);
+  const auto root = c.build(g, x, y);
+  cp::Differentiator d(g);
+  std::vector<cp::NodeId> grad(2, g.zero());
+  for (auto [slot, node] : d.gradient(root)) grad[static_cast<size_t>(slot)] = node;
+  Compiled out;
+  std::vector<cp::NodeId> hess;
+  for (int i = 0; i < 2; ++i)
+    for (auto [slot, node] : d.gradient(grad[static_cast<size_t>(i)])) {
+      out.hess_index.emplace_back(i, slot);
+      hess.push_back(node);
+    }
+  out.f = cp::Tape(g, {root});
+  out.grad = cp::Tape(g, grad);
+  out.hess = cp::Tape(g, hess);
+  return out;
+}
+
+}  // namespace
+
+TEST(Graph, EveryOperatorMatchesFiniteDifferences) {
+  const std::vector<Case> cases = {
+      {"add", [](cp::Graph& g, auto x, auto y) { return g.add(g.mul(x, x), g.mul(x, y)); }, -2, 2},
+      {"sub", [](cp::Graph& g, auto x, auto y) { return g.sub(g.mul(x, y), g.unary(cp::Op::Sq, y)); }, -2, 2},
+      {"div", [](cp::Graph& g, auto x, auto y) { return g.div(x, y); }, 0.5, 2},
+      {"pow const", [](cp::Graph& g, auto x, auto) { return g.binary(cp::Op::Pow, x, g.constant(3.5)); }, 0.5, 2},
+      {"pow var", [](cp::Graph& g, auto x, auto y) { return g.binary(cp::Op::Pow, x, y); }, 0.5, 2},
+      {"neg", [](cp::Graph& g, auto x, auto y) { return g.neg(g.mul(x, y)); }, -2, 2},
+      {"exp", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Exp, g.mul(x, y)); }, -1, 1},
+      {"log", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Log, g.mul(x, y)); }, 0.5, 2},
+      {"sqrt", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Sqrt, g.add(x, y)); }, 0.5, 2},
+      {"sin", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Sin, g.mul(x, y)); }, -2, 2},
+      {"cos", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Cos, g.mul(x, y)); }, -2, 2},
+      {"tan", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Tan, g.mul(x, y)); }, -0.7, 0.7},
+      {"tanh", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Tanh, g.mul(x, y)); }, -2, 2},
+      {"atan", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Atan, g.mul(x, y)); }, -2, 2},
+      {"atan2", [](cp::Graph& g, auto x, auto y) { return g.binary(cp::Op::Atan2, x, y); }, 0.5, 2},
+      {"sinh", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Sinh, g.mul(x, y)); }, -1, 1},
+      {"cosh", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Cosh, g.mul(x, y)); }, -1, 1},
+      {"sq", [](cp::Graph& g, auto x, auto y) { return g.unary(cp::Op::Sq, g.sub(x, y)); }, -2, 2},
+      {"hypot", [](cp::Graph& g, auto x, auto y) { return g.binary(cp::Op::Hypot, x, y); }, 0.5, 2},
+      {"abs", [](cp::Graph& g, auto x, auto y) { return g.mul(g.unary(cp::Op::Abs, x), y); }, 0.5, 2},
+      {"min", [](cp::Graph& g, auto x, auto y) { return g.binary(cp::Op::Min, g.mul(x, x), g.add(y, g.constant(5))); }, -2, 2},
+      {"max", [](cp::Graph& g, auto x, auto y) { return g.binary(cp::Op::Max, g.mul(x, y), g.constant(-10)); }, -2, 2},
+  };
+  const double h = 1e-5;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Compiled k = compile_case(c);
+    auto wf = k.f.make_workspace(), wg = k.grad.make_workspace(), wh = k.hess.make_workspace();
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> u(c.lo, c.hi);
+    for (int trial = 0; trial < 20; ++trial) {
+      std::array<double, 2> p{u(rng), u(rng)};
+      auto f_at = [&](std::array<double, 2> q) {
+        double v;
+        k.f.evaluate(q, std::span<double>(&v, 1), wf);
+        return v;
+      };
+      std::array<double, 2> grad;
+      k.grad.evaluate(p, grad, wg);
+      std::vector<double> hess(k.hess_index.size());
+      k.hess.evaluate(p, hess, wh);
+      for (int i = 0; i < 2; ++i) {
+        auto plus = p, minus = p;
+        plus[i] += h;
+        minus[i] -= h;
+        const double fd = (f_at(plus) - f_at(minus)) / (2 * h);
+        EXPECT_NEAR(grad[i], fd, coordkit::test::fd_tolerance(h, std::abs(f_at(p)))) << "d/dx" << i;
+        std::array<double, 2> gp, gm;
+        k.grad.evaluate(plus, gp, wg);
+        k.grad.evaluate(minus, gm, wg);
+        for (int r = 0; r < 2; ++r) {
+          const double fd2 = (gp[r] - gm[r]) / (2 * h);
+          double exact = 0.0;
+          for (size_t e = 0; e < k.hess_index.size(); ++e)
+            if (k.hess_index[e] == std::make_pair(r, i)) exact = hess[e];
+          EXPECT_NEAR(exact, fd2, coordkit::test::fd_tolerance(h, std::abs(grad[r])))
+              << "d2/dx" << r << "dx" << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(Graph, StructuralZerosAreDropped) {
+  cp::Graph g;
+  const auto x = g.input(0), y = g.input(1), z = g.input(2);
+  // f = x*y + z: the Hessian has only the (x, y) entry; z enters linearly.
+  const auto f = g.add(g.mul(x, y), z);
+  cp::Differentiator d(g);
+  const auto grad = d.gradient(f);
+  ASSERT_EQ(grad.size(), 3u);
+  EXPECT_EQ(d.gradient(grad[2].second).size(), 0u);  // d/dz is the constant 1
+  const auto row_x = d.gradient(grad[0].second);     // d/dx = y
+  ASSERT_EQ(row_x.size(), 1u);
+  EXPECT_EQ(row_x[0].first, 1);
+}

@@ -1,0 +1,192 @@
+// The YAML loader: valid files load, and every error class names file, line, column and what was
+// expected (checked against the position of the offending text in the file).
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "test_support.hpp"
+
+namespace cp = coordkit::problems;
+
+namespace {
+
+const char* kValid = R"yaml(name: test game
+horizon: 3
+parameters: {tau: 0.5, rho: 1.5}
+types:
+  robot:
+    controls:
+      u: {lower: -1, upper: 1}
+    states:
+      z: {next: "z + u", initial: 0}
+agents:
+  - {name: a, type: robot}
+  - {name: b, type: robot}
+objective:
+  - over: controls
+    expr: "tau * (a.u^2 + b.u^2)"
+  - over: states
+    expr: "exp(-((a.z - b.z) / rho)^2)"
+constraints:
+  - name: gap
+    over: [2, 3]
+    expr: "a.z - b.z >= 0.1"
+)yaml";
+
+// Replaces the first occurrence of `from` in the valid file.
+std::string with(const std::string& from, const std::string& to) {
+  std::string s = kValid;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+// 1-based line and column of the first occurrence of `needle` in `text`.
+std::pair<int, int> position_of(const std::string& text, const std::string& needle) {
+  const auto at = text.find(needle);
+  EXPECT_NE(at, std::string::npos) << needle;
+  int line = 1, col = 1;
+  for (size_t i = 0; i < at; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return {line, col};
+}
+
+struct Failure {
+  std::string message, what;
+  int line = 0, column = 0;
+};
+
+Failure load_and_compile(const std::string& text) {
+  try {
+    cp::compile(cp::load_game_from_string(text, "game.yaml"));
+  } catch (const cp::InputError& e) {
+    return {e.message(), e.what(), e.line(), e.column()};
+  }
+  ADD_FAILURE() << "no error";
+  return {};
+}
+
+// Checks the error's message and that it points at `at` (+ offset columns) in `text`.
+void expect_error(const std::string& text, const std::string& at, int offset,
+                  const std::string& message_part) {
+  const Failure f = load_and_compile(text);
+  const auto [line, col] = position_of(text, at);
+  EXPECT_EQ(f.line, line) << f.what;
+  EXPECT_EQ(f.column, col + offset) << f.what;
+  EXPECT_NE(f.message.find(message_part), std::string::npos) << f.what;
+  EXPECT_EQ(f.what.rfind("game.yaml:" + std::to_string(line) + ":", 0), 0u) << f.what;
+  EXPECT_NE(f.what.find('^'), std::string::npos) << "no caret in: " << f.what;
+}
+
+}  // namespace
+
+TEST(Loader, ValidFileLoadsAndCompiles) {
+  const cp::Game g = cp::load_game_from_string(kValid, "game.yaml");
+  EXPECT_EQ(g.horizon, 3);
+  ASSERT_EQ(g.agents.size(), 2u);
+  EXPECT_EQ(g.agents[1].type, "robot");
+  const cp::CompiledGame c = cp::compile(g);
+  EXPECT_EQ(c.num_variables(), 6u);
+  ASSERT_EQ(c.num_constraints(), 2u);
+  EXPECT_TRUE(c.constraints()[0].shared());  // involves both agents
+  EXPECT_EQ(c.variables()[0].bounds.lower, -1.0);
+}
+
+TEST(Loader, EveryDataFileLoadsAndCompiles) {
+  for (const char* f : {"paper/static.yaml", "paper/dynamic_T6.yaml", "paper/dynamic_T10.yaml",
+                        "paper/remark_quadratic.yaml", "robots/swap_2d.yaml"}) {
+    SCOPED_TRACE(f);
+    EXPECT_NO_THROW(cp::compile(cp::load_game(coordkit::test::data_path(f))));
+  }
+}
+
+TEST(LoaderErrors, ExpressionSyntax) {
+  const std::string t = with("tau * (a.u^2 + b.u^2)", "tau * (a.u^2 + * b.u^2)");
+  expect_error(t, "tau * (a.u^2 + *", 15, "expected a number, a name or '('");
+}
+
+TEST(LoaderErrors, UnknownAgent) {
+  const std::string t = with("a.z - b.z >= 0.1", "a.z - c.z >= 0.1");
+  expect_error(t, "a.z - c.z >=", 6, "unknown agent 'c'");
+}
+
+TEST(LoaderErrors, UnknownVariable) {
+  const std::string t = with("tau * (a.u^2", "tau * (a.w^2");
+  expect_error(t, "tau * (a.w^2", 7, "agent 'a' has no control or state named 'w'");
+}
+
+TEST(LoaderErrors, UnknownParameter) {
+  const std::string t = with("/ rho)^2", "/ sigma)^2");
+  expect_error(t, "exp(-((a.z - b.z) / sigma", 20, "unknown name 'sigma'");
+}
+
+TEST(LoaderErrors, UnknownFunction) {
+  const std::string t = with("exp(-((a.z", "expo(-((a.z");
+  expect_error(t, "expo(", 0, "unknown function 'expo'");
+}
+
+TEST(LoaderErrors, StageOutsideTheHorizon) {
+  // u[t+1] at t = T: controls exist at 1..T only.
+  const std::string t = with("tau * (a.u^2 + b.u^2)", "tau * (a.u[t+1]^2 + b.u^2)");
+  expect_error(t, "tau * (a.u[t+1]", 7, "outside the horizon at t = 3");
+}
+
+TEST(LoaderErrors, MissingKey) {
+  const std::string t = with("    expr: \"a.z - b.z >= 0.1\"\n", "");
+  expect_error(t, "- name: gap", 2, "missing key 'expr'");
+}
+
+TEST(LoaderErrors, WrongType) {
+  const std::string t = with("horizon: 3", "horizon: three");
+  expect_error(t, "three", 0, "expected the horizon T (an integer >= 1)");
+}
+
+TEST(LoaderErrors, WrongTypeOfSection) {
+  const std::string t = with("  - {name: a, type: robot}\n  - {name: b, type: robot}", "  a: robot");
+  expect_error(t, "a: robot", 0, "expected a list of agents");
+}
+
+TEST(LoaderErrors, DuplicateNames) {
+  const std::string t = with("{name: b, type: robot}", "{name: a, type: robot}");
+  expect_error(t, "a, type: robot}\nobjective", 0, "duplicate agent name 'a'");
+}
+
+TEST(LoaderErrors, LowerBoundAboveUpperBound) {
+  const std::string t = with("{lower: -1, upper: 1}", "{lower: 2, upper: 1}");
+  expect_error(t, "2, upper", 0, "lower bound 2 exceeds upper bound 1");
+}
+
+TEST(LoaderErrors, UnknownKey) {
+  const std::string t = with("horizon: 3", "horizon: 3\nhorizn: 4");
+  expect_error(t, "horizn", 0, "unknown key 'horizn'");
+}
+
+TEST(LoaderErrors, YamlSyntax) {
+  const std::string t = with("parameters: {tau: 0.5, rho: 1.5}", "parameters: {tau: 0.5, rho: 1.5");
+  const Failure f = load_and_compile(t);
+  EXPECT_NE(f.message.find("YAML syntax"), std::string::npos) << f.what;
+  EXPECT_GT(f.line, 0);
+}
+
+TEST(LoaderErrors, DynamicsMayNotLookAhead) {
+  const std::string t = with("\"z + u\"", "\"z[t+1] + u\"");
+  expect_error(t, "z[t+1] + u", 0, "dynamics may use states up to stage t only");
+}
+
+TEST(LoaderErrors, MissingFileIsAClearError) {
+  try {
+    cp::load_game("/nonexistent/problem.yaml");
+    FAIL() << "no error";
+  } catch (const cp::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/problem.yaml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}

@@ -1,0 +1,34 @@
+#pragma once
+// Helpers shared by the tests: data paths, seeded random points, finite differences.
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#ifndef COORDKIT_DATA_DIR
+#error "COORDKIT_DATA_DIR must be defined by the build"
+#endif
+
+namespace coordkit::test {
+
+inline std::string data_path(const std::string& relative) {
+  return std::string(COORDKIT_DATA_DIR) + "/" + relative;
+}
+
+inline std::vector<double> random_point(size_t n, unsigned seed, double scale = 1.0) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-scale, scale);
+  std::vector<double> x(n);
+  for (auto& v : x) v = u(rng);
+  return x;
+}
+
+// Central differences with step h have truncation error O(h^2 f''') and rounding error
+// O(eps |f| / h); the tolerance allows both with room for third derivatives up to ~1e3.
+inline double fd_tolerance(double h, double scale) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  return 1e3 * (h * h + eps / h) * std::max(1.0, scale);
+}
+
+}  // namespace coordkit::test
