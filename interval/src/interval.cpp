@@ -5,7 +5,9 @@
 namespace coordkit::interval {
 
 std::string Interval::to_string() const {
-  return "[" + std::to_string(start) + ", " + std::to_string(end) + "]";
+  std::string s(1, '[');
+  s.append(std::to_string(start)).append(", ").append(std::to_string(end)).push_back(']');
+  return s;
 }
 
 std::vector<Interval> contiguous_intervals(int horizon) {

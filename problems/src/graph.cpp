@@ -102,11 +102,15 @@ NodeId Graph::binary(Op op, NodeId a, NodeId b) {
       if (is_constant(a) && node(b).op == Op::Neg)
         return binary(Op::Mul, constant(-node(a).value), node(b).a);
       if (a == b) return unary(Op::Sq, a);
+      // Hoist negations so that they meet and cancel: (-a) b = -(a b).
+      if (node(a).op == Op::Neg) return unary(Op::Neg, binary(Op::Mul, node(a).a, b));
+      if (node(b).op == Op::Neg) return unary(Op::Neg, binary(Op::Mul, a, node(b).a));
       break;
     case Op::Div:
       if (is_constant(a, 0.0)) return zero_;
       if (is_constant(b, 1.0)) return a;
       if (is_constant(b, -1.0)) return unary(Op::Neg, a);
+      if (node(a).op == Op::Neg) return unary(Op::Neg, binary(Op::Div, node(a).a, b));
       break;
     case Op::Pow:
       if (is_constant(b, 0.0)) return one_;

@@ -23,17 +23,23 @@ Tape::Tape(const Graph& graph, const std::vector<NodeId>& outputs) {
     stack.push_back(n.a);
     if (n.b >= 0) stack.push_back(n.b);
   }
+  // Registers: the inputs first (copied in one block per evaluation, no instruction each), then
+  // constants (loaded once into the workspace), then one per computed node in order.
+  for (size_t id = 0; id < graph.size(); ++id)
+    if (needed[id] && graph.node(static_cast<NodeId>(id)).op == Op::Input)
+      max_input_ = std::max(max_input_, graph.node(static_cast<NodeId>(id)).a);
   std::vector<std::int32_t> reg(graph.size(), -1);
-  std::int32_t next = 0;
+  std::int32_t next = max_input_ + 1;
   for (size_t id = 0; id < graph.size(); ++id) {
     if (!needed[id]) continue;
     const GraphNode& n = graph.node(static_cast<NodeId>(id));
+    if (n.op == Op::Input) {
+      reg[id] = n.a;
+      continue;
+    }
     reg[id] = next;
     if (n.op == Op::Const) {
       constants_.emplace_back(next, n.value);
-    } else if (n.op == Op::Input) {
-      code_.push_back({Op::Input, next, n.a, -1});
-      max_input_ = std::max(max_input_, n.a);
     } else {
       code_.push_back({n.op, next, reg[static_cast<size_t>(n.a)],
                        n.b >= 0 ? reg[static_cast<size_t>(n.b)] : 0});
@@ -59,34 +65,9 @@ void Tape::evaluate(std::span<const double> inputs, std::span<double> outputs,
   if (static_cast<long>(inputs.size()) <= max_input_ || outputs.size() != outputs_.size())
     throw std::invalid_argument("Tape::evaluate: wrong number of inputs or outputs");
   double* r = ws.registers_.data();
-  for (const Instr& in : code_) {
-    switch (in.op) {
-      case Op::Input:
-        r[in.dst] = inputs[static_cast<size_t>(in.a)];
-        break;
-      case Op::Add:
-        r[in.dst] = r[in.a] + r[in.b];
-        break;
-      case Op::Sub:
-        r[in.dst] = r[in.a] - r[in.b];
-        break;
-      case Op::Mul:
-        r[in.dst] = r[in.a] * r[in.b];
-        break;
-      case Op::Div:
-        r[in.dst] = r[in.a] / r[in.b];
-        break;
-      case Op::Neg:
-        r[in.dst] = -r[in.a];
-        break;
-      case Op::Sq:
-        r[in.dst] = r[in.a] * r[in.a];
-        break;
-      default:
-        r[in.dst] = detail::eval_op(in.op, r[in.a], r[in.b]);
-        break;
-    }
-  }
+  std::copy_n(inputs.begin(), max_input_ + 1, r);
+  // One switch: eval_op is inlined into a single jump table.
+  for (const Instr& in : code_) r[in.dst] = detail::eval_op(in.op, r[in.a], r[in.b]);
   for (size_t k = 0; k < outputs_.size(); ++k) outputs[k] = r[outputs_[k]];
 }
 

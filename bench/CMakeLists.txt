@@ -1,0 +1,2 @@
+add_executable(derivatives_bench derivatives_bench.cpp)
+target_link_libraries(derivatives_bench PRIVATE coordkit::coordkit benchmark::benchmark coordkit_warnings)
