@@ -15,9 +15,8 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
   using problems::ConstraintKind;
   std::ostringstream os;
   os << "problem: " << (game.name.empty() ? "(unnamed)" : game.name) << '\n';
-  os << "horizon: T = " << cg.horizon() << ", formulation: " << to_string(cg.formulation())
-     << ", " << (cg.is_team_game() ? "team objective" : "one objective per agent (general-sum)")
-     << '\n';
+  os << "horizon: T = " << cg.horizon() << ", formulation: " << to_string(cg.formulation()) << ", "
+     << (cg.is_team_game() ? "team objective" : "one objective per agent (general-sum)") << '\n';
   os << "parameters:";
   if (cg.parameters().empty()) os << " none";
   for (const auto& [n, v] : cg.parameters()) os << ' ' << n << " = " << v << ';';
@@ -57,7 +56,8 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
   for (const auto& spec : game.constraints) {
     int n = 0, s = 0;
     for (const auto& c : cg.constraints())
-      if (c.origin == problems::ConstraintOrigin::User && game.constraints[static_cast<size_t>(c.spec)].name == spec.name) {
+      if (c.origin == problems::ConstraintOrigin::User &&
+          game.constraints[static_cast<size_t>(c.spec)].name == spec.name) {
         ++n;
         s += c.shared() ? 1 : 0;
       }

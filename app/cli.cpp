@@ -1,11 +1,11 @@
 #include "cli.hpp"
 
-#include "coordkit/problems/input_error.hpp"
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+
+#include "coordkit/problems/input_error.hpp"
 
 namespace coordkit::app {
 
@@ -26,11 +26,13 @@ problems::CompileOptions compile_options(const po::variables_map& vm) {
   if (vm.count("param")) {
     for (const std::string& p : vm["param"].as<std::vector<std::string>>()) {
       const auto eq = p.find('=');
-      if (eq == std::string::npos || eq == 0) throw UsageError("--param expects NAME=VALUE, got '" + p + "'");
+      if (eq == std::string::npos || eq == 0)
+        throw UsageError("--param expects NAME=VALUE, got '" + p + "'");
       const std::string value = p.substr(eq + 1);
       char* end = nullptr;
       const double v = std::strtod(value.c_str(), &end);
-      if (value.empty() || *end != '\0') throw UsageError("--param " + p + ": '" + value + "' is not a number");
+      if (value.empty() || *end != '\0')
+        throw UsageError("--param " + p + ": '" + value + "' is not a number");
       o.parameters.emplace_back(p.substr(0, eq), v);
     }
   }
@@ -66,7 +68,8 @@ void write_output(const std::string& path, const std::string& text) {
   tmp += ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw problems::InputError(tmp.string(), 0, 0, "", "cannot open the output file for writing");
+    if (!out)
+      throw problems::InputError(tmp.string(), 0, 0, "", "cannot open the output file for writing");
     out << text;
     out.flush();
     if (!out) throw problems::InputError(tmp.string(), 0, 0, "", "writing the output file failed");
@@ -75,7 +78,8 @@ void write_output(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, target, ec);
   if (ec) {
     std::filesystem::remove(tmp);
-    throw problems::InputError(path, 0, 0, "", "cannot move the output into place: " + ec.message());
+    throw problems::InputError(path, 0, 0, "",
+                               "cannot move the output into place: " + ec.message());
   }
 }
 

@@ -17,7 +17,8 @@ json sparse_entries(const problems::SparsePattern& p, const std::vector<double>&
                     const std::vector<std::string>& col_names) {
   json entries = json::array();
   for (int r = 0; r < p.rows; ++r)
-    for (int k = p.row_start[static_cast<size_t>(r)]; k < p.row_start[static_cast<size_t>(r) + 1]; ++k)
+    for (int k = p.row_start[static_cast<size_t>(r)]; k < p.row_start[static_cast<size_t>(r) + 1];
+         ++k)
       if (values[static_cast<size_t>(k)] != 0.0)
         entries.push_back({row_names[static_cast<size_t>(r)],
                            col_names[static_cast<size_t>(p.col[static_cast<size_t>(k)])],
@@ -45,7 +46,8 @@ json evaluate(const problems::CompiledGame& cg, const Point& p) {
     json g = json::object();
     const auto& gp = cg.gradient_pattern();
     for (int e = gp.row_start[k]; e < gp.row_start[k + 1]; ++e)
-      g[var_names[static_cast<size_t>(gp.col[static_cast<size_t>(e)])]] = grad[static_cast<size_t>(e)];
+      g[var_names[static_cast<size_t>(gp.col[static_cast<size_t>(e)])]] =
+          grad[static_cast<size_t>(e)];
     objectives.push_back({{"name", obj_names[k]}, {"value", f[k]}, {"gradient", g}});
   }
   out["objectives"] = objectives;
@@ -53,12 +55,13 @@ json evaluate(const problems::CompiledGame& cg, const Point& p) {
   for (size_t j = 0; j < c.size(); ++j) {
     const auto& info = cg.constraints()[j];
     const bool ineq = info.kind == problems::ConstraintKind::Inequality;
-    constraints.push_back({{"name", info.label},
-                           {"kind", to_string(info.kind)},
-                           {"owner", info.shared() ? "shared" : cg.agents()[static_cast<size_t>(info.owner)]},
-                           {"origin", to_string(info.origin)},
-                           {"value", c[j]},
-                           {"violation", ineq ? std::max(0.0, -c[j]) : std::fabs(c[j])}});
+    constraints.push_back(
+        {{"name", info.label},
+         {"kind", to_string(info.kind)},
+         {"owner", info.shared() ? "shared" : cg.agents()[static_cast<size_t>(info.owner)]},
+         {"origin", to_string(info.origin)},
+         {"value", c[j]},
+         {"violation", ineq ? std::max(0.0, -c[j]) : std::fabs(c[j])}});
   }
   out["constraints"] = constraints;
   out["jacobian"] = {{"structural_nonzeros", cg.jacobian_pattern().nnz()},
@@ -94,11 +97,12 @@ int run_eval(const std::vector<std::string>& args) {
   po::positional_options_description pos;
   pos.add("file", 1);
   po::variables_map vm;
-  if (!parse_command_line(args, d, pos,
-                          "usage: coordkit eval FILE --at POINT.json [--out FILE]\n"
-                          "Prints objectives with gradients, constraint values and Jacobian,\n"
-                          "each agent's Lagrangian Hessian (nonzero entries) and the states, as JSON.",
-                          vm))
+  if (!parse_command_line(
+          args, d, pos,
+          "usage: coordkit eval FILE --at POINT.json [--out FILE]\n"
+          "Prints objectives with gradients, constraint values and Jacobian,\n"
+          "each agent's Lagrangian Hessian (nonzero entries) and the states, as JSON.",
+          vm))
     return kOk;
   const problems::Game game = problems::load_game(vm["file"].as<std::string>());
   const problems::CompiledGame cg = problems::compile(game, compile_options(vm));

@@ -36,7 +36,8 @@ std::vector<double> read_vector(const std::string& path, const json& j, const st
   std::vector<bool> given(names.size(), false);
   for (const auto& [name, value] : j.items()) {
     const auto it = index.find(name);
-    if (it == index.end()) fail(path, "'" + key + "' names '" + name + "', which the problem does not have");
+    if (it == index.end())
+      fail(path, "'" + key + "' names '" + name + "', which the problem does not have");
     if (!value.is_number()) fail(path, "'" + key + "'." + name + " is not a number");
     out[it->second] = value.get<double>();
     given[it->second] = true;

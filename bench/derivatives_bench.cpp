@@ -24,7 +24,8 @@ cp::Game paper_game(int T, cp::Formulation f) {
   g.horizon = T;
   g.formulation = f;
   g.set_parameter("tau", kTau).set_parameter("gamma", kGamma).set_parameter("rho", kRho);
-  for (const char* a : {"a", "b"}) g.add_agent(a).add_control("u").add_state("z", param("z") + param("u"), c(0));
+  for (const char* a : {"a", "b"})
+    g.add_agent(a).add_control("u").add_state("z", param("z") + param("u"), c(0));
   g.add_team_term(param("tau") * (sq(var("a", "u")) + sq(var("b", "u"))));
   g.add_team_term(param("gamma") * exp(-sq((var("a", "z") - var("b", "z")) / param("rho"))),
                   cp::StageSet::states());
@@ -46,7 +47,9 @@ struct HandSubstituted {
     P.assign(static_cast<size_t>(T) + 1, 0.0);
     S.assign(static_cast<size_t>(T) + 1, 0.0);
     std::vector<double> d(static_cast<size_t>(T) + 2, 0.0);
-    for (int t = 1; t <= T; ++t) d[static_cast<size_t>(t) + 1] = d[static_cast<size_t>(t)] + x[static_cast<size_t>(t - 1)] - x[static_cast<size_t>(T + t - 1)];
+    for (int t = 1; t <= T; ++t)
+      d[static_cast<size_t>(t) + 1] = d[static_cast<size_t>(t)] + x[static_cast<size_t>(t - 1)] -
+                                      x[static_cast<size_t>(T + t - 1)];
     double p = 0, s = 0;
     for (int t = T + 1; t >= 2; --t) {
       double p1, p2;
@@ -57,8 +60,10 @@ struct HandSubstituted {
       S[static_cast<size_t>(t) - 2] = s;
     }
     for (int k = 0; k < T; ++k) {
-      grad[static_cast<size_t>(k)] = 2 * kTau * x[static_cast<size_t>(k)] + P[static_cast<size_t>(k)];
-      grad[static_cast<size_t>(T + k)] = 2 * kTau * x[static_cast<size_t>(T + k)] - P[static_cast<size_t>(k)];
+      grad[static_cast<size_t>(k)] =
+          2 * kTau * x[static_cast<size_t>(k)] + P[static_cast<size_t>(k)];
+      grad[static_cast<size_t>(T + k)] =
+          2 * kTau * x[static_cast<size_t>(T + k)] - P[static_cast<size_t>(k)];
     }
     // Row a.u[i] (i < T): every entry is S[i]; row b.u[i]: -S[max(i, c)] against a.u[c], then
     // S[i] against b.u[0..i]; 2 tau on the diagonal.
@@ -82,9 +87,9 @@ struct HandSubstituted {
 // dynamics, Hessian of L (2 tau on the controls, 2x2 proximity blocks on the states).
 struct HandConstrained {
   int T;
-  void run(const std::vector<double>& za, const std::vector<double>& zb, const std::vector<double>& ua,
-           const std::vector<double>& ub, std::vector<double>& grad, std::vector<double>& jac,
-           std::vector<double>& hess) const {
+  void run(const std::vector<double>& za, const std::vector<double>& zb,
+           const std::vector<double>& ua, const std::vector<double>& ub, std::vector<double>& grad,
+           std::vector<double>& jac, std::vector<double>& hess) const {
     size_t g = 0, h = 0, j = 0;
     for (int t = 0; t < T; ++t) {
       grad[g++] = 2 * kTau * ua[static_cast<size_t>(t)];
@@ -102,9 +107,9 @@ struct HandConstrained {
       hess[h++] = p2;
     }
     for (int t = 0; t < 2 * T; ++t) {
-      jac[j++] = 1.0;                // z[t+1]
-      if (t >= 2) jac[j++] = -1.0;   // z[t] (a variable from stage 2 on)
-      jac[j++] = -1.0;               // u[t]
+      jac[j++] = 1.0;               // z[t+1]
+      if (t >= 2) jac[j++] = -1.0;  // z[t] (a variable from stage 2 on)
+      jac[j++] = -1.0;              // u[t]
     }
   }
 };
@@ -129,7 +134,8 @@ struct Fixture {
 };
 
 void BM_TapeSubstituted(benchmark::State& state) {
-  Fixture f(cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Substituted)));
+  Fixture f(
+      cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Substituted)));
   for (auto _ : state) {
     f.tape();
     benchmark::DoNotOptimize(f.hess.data());
@@ -145,9 +151,11 @@ void BM_HandSubstituted(benchmark::State& state) {
   f.tape();
   hand.run(f.x, grad, hess);
   for (size_t k = 0; k < hess.size(); ++k)
-    if (std::abs(hess[k] - f.hess[k]) > 1e-12) throw std::logic_error("hand-written Hessian differs");
+    if (std::abs(hess[k] - f.hess[k]) > 1e-12)
+      throw std::logic_error("hand-written Hessian differs");
   for (size_t k = 0; k < grad.size(); ++k)
-    if (std::abs(grad[k] - f.grad[k]) > 1e-12) throw std::logic_error("hand-written gradient differs");
+    if (std::abs(grad[k] - f.grad[k]) > 1e-12)
+      throw std::logic_error("hand-written gradient differs");
   for (auto _ : state) {
     hand.run(f.x, grad, hess);
     benchmark::DoNotOptimize(hess.data());
@@ -155,7 +163,8 @@ void BM_HandSubstituted(benchmark::State& state) {
 }
 
 void BM_TapeConstrained(benchmark::State& state) {
-  Fixture f(cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Constrained)));
+  Fixture f(
+      cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Constrained)));
   for (auto _ : state) {
     f.game.first_derivatives(f.x, f.grad, f.jac, f.ws);
     f.game.weighted_hessian(f.x, std::vector<double>{1.0}, f.y, f.hess, f.ws);
@@ -166,11 +175,14 @@ void BM_TapeConstrained(benchmark::State& state) {
 void BM_HandConstrained(benchmark::State& state) {
   const int T = static_cast<int>(state.range(0));
   Fixture f(cp::compile(paper_game(T, cp::Formulation::Constrained)));
-  std::vector<double> za(static_cast<size_t>(T) + 2), zb(za.size()), ua(static_cast<size_t>(T)), ub(ua.size());
+  std::vector<double> za(static_cast<size_t>(T) + 2), zb(za.size()), ua(static_cast<size_t>(T)),
+      ub(ua.size());
   for (size_t i = 0; i < f.x.size(); ++i) {
     const auto& v = f.game.variables()[i];
-    auto& target = v.kind == cp::VariableInfo::Kind::Control ? (v.agent ? ub : ua) : (v.agent ? zb : za);
-    target[static_cast<size_t>(v.kind == cp::VariableInfo::Kind::Control ? v.stage - 1 : v.stage - 1)] = f.x[i];
+    auto& target =
+        v.kind == cp::VariableInfo::Kind::Control ? (v.agent ? ub : ua) : (v.agent ? zb : za);
+    target[static_cast<size_t>(v.kind == cp::VariableInfo::Kind::Control ? v.stage - 1
+                                                                         : v.stage - 1)] = f.x[i];
   }
   HandConstrained hand{T};
   std::vector<double> grad(f.grad.size()), jac(f.jac.size()), hess(f.hess.size());
@@ -221,8 +233,8 @@ int main(int argc, char** argv) {
       const std::string arg = name.substr(prefix.size());
       const auto hand = reporter.ns.find(std::string("BM_Hand") + form + "/" + arg);
       if (hand == reporter.ns.end()) continue;
-      std::printf("  %-12s T = %-5s  tape %10.1f ns  hand %10.1f ns  ratio %.2f\n", form, arg.c_str(), t,
-                  hand->second, t / hand->second);
+      std::printf("  %-12s T = %-5s  tape %10.1f ns  hand %10.1f ns  ratio %.2f\n", form,
+                  arg.c_str(), t, hand->second, t / hand->second);
     }
   }
   return 0;

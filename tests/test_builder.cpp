@@ -25,7 +25,8 @@ cp::Game built_dynamic_game(int T) {
 
 TEST(Builder, SameGameAsTheProblemFile) {
   const cp::CompiledGame built = cp::compile(built_dynamic_game(10));
-  const cp::CompiledGame loaded = cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T10.yaml")));
+  const cp::CompiledGame loaded =
+      cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T10.yaml")));
   ASSERT_EQ(built.num_variables(), loaded.num_variables());
   ASSERT_EQ(built.hessian_pattern().col, loaded.hessian_pattern().col);
   auto wb = built.make_workspace(), wl = loaded.make_workspace();

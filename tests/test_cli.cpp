@@ -1,5 +1,6 @@
 // The coordkit command line, run as a user runs it: exit codes, messages, JSON numbers.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cmath>
@@ -7,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include "test_support.hpp"
 
@@ -41,7 +41,7 @@ std::string temp_file(const std::string& name, const std::string& content) {
 
 TEST(Cli, CheckReportsTheStructureOfEveryDataFile) {
   const CliRun r = run("check " + coordkit::test::data_path("paper/dynamic_T6.yaml") + " " +
-                    coordkit::test::data_path("robots/swap_2d.yaml"));
+                       coordkit::test::data_path("robots/swap_2d.yaml"));
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("variables: 12"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Lagrangian Hessian 78 (lower triangle)"), std::string::npos) << r.out;
@@ -69,7 +69,8 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("check").exit_code, 2);
   EXPECT_EQ(run("frobnicate").exit_code, 2);
   EXPECT_EQ(run("check x.yaml --no-such-option").exit_code, 2);
-  EXPECT_EQ(run("check " + coordkit::test::data_path("paper/static.yaml") + " --param tau").exit_code, 2);
+  EXPECT_EQ(
+      run("check " + coordkit::test::data_path("paper/static.yaml") + " --param tau").exit_code, 2);
   EXPECT_EQ(run("--help").exit_code, 0);
   EXPECT_EQ(run("eval --help").exit_code, 0);
 }
@@ -77,12 +78,13 @@ TEST(Cli, UsageErrorsExitTwo) {
 TEST(Cli, EvalAtTheCoordinatedSolutionOfTheStaticGame) {
   const double c = std::sqrt(1.5 * 1.5 / 4 * std::log(2 / (0.5 * 1.5 * 1.5)));
   char point[200];
-  std::snprintf(point, sizeof point, "{\"variables\": {\"a.x[1]\": %.17g, \"b.y[1]\": %.17g}}", c, -c);
+  std::snprintf(point, sizeof point, "{\"variables\": {\"a.x[1]\": %.17g, \"b.y[1]\": %.17g}}", c,
+                -c);
   const std::string pfile = temp_file("point.json", point);
   const auto out = std::filesystem::temp_directory_path() / "coordkit_cli_eval.json";
   std::filesystem::remove(out);
   const CliRun r = run("eval " + coordkit::test::data_path("paper/static.yaml") + " --at " + pfile +
-                    " --out " + out.string());
+                       " --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(std::ifstream(out));
   EXPECT_NEAR(j["objectives"][0]["value"].get<double>(), 0.88614, 1e-5);
@@ -90,7 +92,8 @@ TEST(Cli, EvalAtTheCoordinatedSolutionOfTheStaticGame) {
   const auto& h = j["lagrangian_hessians"][0];
   EXPECT_EQ(h["structural_nonzeros"].get<int>(), 3);
   // Off-diagonal entry -A with A = phi (4 s^2 - 2) / rho^2 = 0.0753636...
-  EXPECT_NEAR(h["lower_triangle"][1][2].get<double>(), -0.5625 * (4 * std::log(16.0 / 9.0) - 2) / 2.25, 1e-12);
+  EXPECT_NEAR(h["lower_triangle"][1][2].get<double>(),
+              -0.5625 * (4 * std::log(16.0 / 9.0) - 2) / 2.25, 1e-12);
 }
 
 TEST(Cli, EvalRejectsABadPointWithoutWritingOutput) {
@@ -98,12 +101,13 @@ TEST(Cli, EvalRejectsABadPointWithoutWritingOutput) {
   const auto out = std::filesystem::temp_directory_path() / "coordkit_cli_never.json";
   std::filesystem::remove(out);
   const CliRun r = run("eval " + coordkit::test::data_path("paper/static.yaml") + " --at " + pfile +
-                    " --out " + out.string());
+                       " --out " + out.string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("misses 1 of 2 entries, the first is 'b.y[1]'"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out));
   const std::string syntax = temp_file("syntax.json", "{\"variables\":\n  [1, 2,, 3]}");
-  const CliRun s = run("eval " + coordkit::test::data_path("paper/static.yaml") + " --at " + syntax);
+  const CliRun s =
+      run("eval " + coordkit::test::data_path("paper/static.yaml") + " --at " + syntax);
   EXPECT_EQ(s.exit_code, 1);
   EXPECT_NE(s.out.find(syntax + ":2:"), std::string::npos) << s.out;
 }

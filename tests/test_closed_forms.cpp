@@ -25,9 +25,11 @@ struct Evaluated {
 };
 
 Evaluated evaluate(double x, double y) {
-  static const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path("paper/static.yaml")));
+  static const cp::CompiledGame g =
+      cp::compile(cp::load_game(coordkit::test::data_path("paper/static.yaml")));
   auto ws = g.make_workspace();
-  std::vector<double> p{x, y}, f(1), c, gv(g.gradient_pattern().nnz()), jv, hv(g.hessian_pattern().nnz());
+  std::vector<double> p{x, y}, f(1), c, gv(g.gradient_pattern().nnz()), jv,
+      hv(g.hessian_pattern().nnz());
   g.evaluate(p, f, c, ws);
   g.first_derivatives(p, gv, jv, ws);
   g.lagrangian_hessian(0, p, {}, hv, ws);

@@ -62,12 +62,12 @@ TEST_P(DataFileDerivatives, MatchFiniteDifferences) {
       xm[i] -= h;
       const Derivatives dp = at(g, xp, ws), dm = at(g, xm, ws);
       for (size_t k = 0; k < K; ++k)
-        ASSERT_NEAR(d.grad(static_cast<long>(k), static_cast<long>(i)), (dp.f[k] - dm.f[k]) / (2 * h),
-                    fd_tolerance(h, std::abs(d.f[k])))
+        ASSERT_NEAR(d.grad(static_cast<long>(k), static_cast<long>(i)),
+                    (dp.f[k] - dm.f[k]) / (2 * h), fd_tolerance(h, std::abs(d.f[k])))
             << "objective " << k << " d/d" << g.variables()[i].label;
       for (size_t j = 0; j < m; ++j)
-        ASSERT_NEAR(d.jac(static_cast<long>(j), static_cast<long>(i)), (dp.c[j] - dm.c[j]) / (2 * h),
-                    fd_tolerance(h, std::abs(d.c[j])))
+        ASSERT_NEAR(d.jac(static_cast<long>(j), static_cast<long>(i)),
+                    (dp.c[j] - dm.c[j]) / (2 * h), fd_tolerance(h, std::abs(d.c[j])))
             << g.constraints()[j].label << " d/d" << g.variables()[i].label;
     }
     // Each agent's Lagrangian Hessian: differences of the exact Lagrangian gradient.
@@ -86,11 +86,13 @@ TEST_P(DataFileDerivatives, MatchFiniteDifferences) {
         xp[i] += h;
         xm[i] -= h;
         const Eigen::VectorXd fd =
-            (weighted_gradient(at(g, xp, ws), w, ya) - weighted_gradient(at(g, xm, ws), w, ya)) / (2 * h);
+            (weighted_gradient(at(g, xp, ws), w, ya) - weighted_gradient(at(g, xm, ws), w, ya)) /
+            (2 * h);
         for (size_t r = 0; r < n; ++r)
           ASSERT_NEAR(H(static_cast<long>(r), static_cast<long>(i)), fd(static_cast<long>(r)),
                       fd_tolerance(h, std::abs(g0(static_cast<long>(r)))))
-              << "agent " << a << " d2L/d" << g.variables()[r].label << " d" << g.variables()[i].label;
+              << "agent " << a << " d2L/d" << g.variables()[r].label << " d"
+              << g.variables()[i].label;
       }
     }
   }
@@ -122,7 +124,8 @@ TEST(Formulations, SubstitutedHessianIsTheReducedConstrainedHessian) {
   std::vector<int> controls, states;
   for (size_t i = 0; i < x.size(); ++i) {
     x[i] = value.at(con.variables()[i].label);
-    (con.variables()[i].kind == cp::VariableInfo::Kind::Control ? controls : states).push_back(static_cast<int>(i));
+    (con.variables()[i].kind == cp::VariableInfo::Kind::Control ? controls : states)
+        .push_back(static_cast<int>(i));
   }
   const Derivatives d = at(con, x, ws_c);
   for (double c : d.c) ASSERT_NEAR(c, 0.0, 1e-12);  // dynamics hold
@@ -139,7 +142,8 @@ TEST(Formulations, SubstitutedHessianIsTheReducedConstrainedHessian) {
   std::vector<double> hv(con.hessian_pattern().nnz());
   con.weighted_hessian(x, std::vector<double>{1.0}, muv, hv, ws_c);
   const Eigen::MatrixXd HL = cp::to_dense(con.hessian_pattern(), hv, true);
-  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(static_cast<long>(x.size()), static_cast<long>(controls.size()));
+  Eigen::MatrixXd Z =
+      Eigen::MatrixXd::Zero(static_cast<long>(x.size()), static_cast<long>(controls.size()));
   const Eigen::MatrixXd dz_du = -Jz.fullPivLu().solve(Ju);
   for (size_t k = 0; k < controls.size(); ++k) Z(controls[k], static_cast<long>(k)) = 1.0;
   for (size_t k = 0; k < states.size(); ++k) Z.row(states[k]) = dz_du.row(static_cast<long>(k));

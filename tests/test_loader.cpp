@@ -150,7 +150,8 @@ TEST(LoaderErrors, WrongType) {
 }
 
 TEST(LoaderErrors, WrongTypeOfSection) {
-  const std::string t = with("  - {name: a, type: robot}\n  - {name: b, type: robot}", "  a: robot");
+  const std::string t =
+      with("  - {name: a, type: robot}\n  - {name: b, type: robot}", "  a: robot");
   expect_error(t, "a: robot", 0, "expected a list of agents");
 }
 

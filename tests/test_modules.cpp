@@ -99,7 +99,8 @@ TEST(Definiteness, NullSpaceBasisIsOrthonormalAndAnnihilated) {
   H(1, 1) = -1;
   Eigen::MatrixXd B(1, 2);
   B << 0, 1;
-  EXPECT_TRUE(coordkit::classify::definiteness_on_basis(H, coordkit::classify::null_space_basis(B)).positive_definite);
+  EXPECT_TRUE(coordkit::classify::definiteness_on_basis(H, coordkit::classify::null_space_basis(B))
+                  .positive_definite);
 }
 
 TEST(Intervals, ContiguousFamilyHasEveryIntervalOnce) {

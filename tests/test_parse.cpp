@@ -47,11 +47,11 @@ int error_offset(const std::string& text, bool comparison = false) {
 TEST(Parse, SyntaxErrorsPointAtTheirColumn) {
   EXPECT_EQ(error_offset("1 + * 2"), 4);
   EXPECT_EQ(error_offset("(1 + 2"), 6);
-  EXPECT_EQ(error_offset("foo(1)"), 0);        // unknown function
-  EXPECT_EQ(error_offset("exp(1, 2)"), 0);     // arity
-  EXPECT_EQ(error_offset("a.u[t*2]"), 5);      // stage syntax
-  EXPECT_EQ(error_offset("x >= 1"), 2);        // comparison where none is allowed
-  EXPECT_EQ(error_offset("x + 1", true), 5);   // comparison missing
-  EXPECT_EQ(error_offset("x > 1", true), 2);   // single '>'
+  EXPECT_EQ(error_offset("foo(1)"), 0);       // unknown function
+  EXPECT_EQ(error_offset("exp(1, 2)"), 0);    // arity
+  EXPECT_EQ(error_offset("a.u[t*2]"), 5);     // stage syntax
+  EXPECT_EQ(error_offset("x >= 1"), 2);       // comparison where none is allowed
+  EXPECT_EQ(error_offset("x + 1", true), 5);  // comparison missing
+  EXPECT_EQ(error_offset("x > 1", true), 2);  // single '>'
   EXPECT_EQ(error_offset("2 3"), 2);
 }

@@ -13,8 +13,8 @@ namespace cp = coordkit::problems;
 namespace {
 std::vector<double> everything(const cp::CompiledGame& g, const std::vector<double>& x,
                                const std::vector<double>& y, cp::CompiledGame::Workspace& ws) {
-  std::vector<double> f(g.num_objectives()), c(g.num_constraints()),
-      gv(g.gradient_pattern().nnz()), jv(g.jacobian_pattern().nnz()), hv(g.hessian_pattern().nnz());
+  std::vector<double> f(g.num_objectives()), c(g.num_constraints()), gv(g.gradient_pattern().nnz()),
+      jv(g.jacobian_pattern().nnz()), hv(g.hessian_pattern().nnz());
   g.evaluate(x, f, c, ws);
   g.first_derivatives(x, gv, jv, ws);
   g.lagrangian_hessian(0, x, y, hv, ws);

@@ -16,7 +16,8 @@ Definiteness of_symmetric(const Eigen::MatrixXd& M, const DefinitenessSettings& 
   const Eigen::VectorXd& ev = eig.eigenvalues();
   d.min_eigenvalue = ev.minCoeff();
   d.max_abs_eigenvalue = ev.cwiseAbs().maxCoeff();
-  d.positive_definite = d.min_eigenvalue > s.relative_tolerance * std::max(1.0, d.max_abs_eigenvalue);
+  d.positive_definite =
+      d.min_eigenvalue > s.relative_tolerance * std::max(1.0, d.max_abs_eigenvalue);
   return d;
 }
 }  // namespace

@@ -74,14 +74,15 @@ class Compiler {
     out_.agent_variables_.resize(N);
     for (size_t a = 0; a < N; ++a) {
       const AgentSpec& ag = game_.agents[a];
-      control_slot_[a].assign(ag.controls.size(), std::vector<int>(static_cast<size_t>(T_) + 2, -1));
+      control_slot_[a].assign(ag.controls.size(),
+                              std::vector<int>(static_cast<size_t>(T_) + 2, -1));
       state_slot_[a].assign(ag.states.size(), std::vector<int>(static_cast<size_t>(T_) + 2, -1));
       for (int t = 1; t <= T_ + 1; ++t) {
         if (t <= T_) {
           for (size_t c = 0; c < ag.controls.size(); ++c) {
-            control_slot_[a][c][static_cast<size_t>(t)] = add_variable(
-                static_cast<int>(a), ag.controls[c].name, t, VariableInfo::Kind::Control,
-                ag.controls[c].bounds);
+            control_slot_[a][c][static_cast<size_t>(t)] =
+                add_variable(static_cast<int>(a), ag.controls[c].name, t,
+                             VariableInfo::Kind::Control, ag.controls[c].bounds);
           }
         }
         if (formulation_ == Formulation::Constrained && t >= 2) {
@@ -112,30 +113,33 @@ class Compiler {
   }
 
   // Resolves a variable of agent `a` named `name` at stage `s` into its graph node.
-  NodeId variable_node(const Context& c, const ExprNode& n, int a, const std::string& name,
-                       int s) {
+  NodeId variable_node(const Context& c, const ExprNode& n, int a, const std::string& name, int s) {
     const AgentSpec& ag = game_.agents[static_cast<size_t>(a)];
     const std::string label = ag.name + "." + name;
     for (size_t k = 0; k < ag.controls.size(); ++k) {
       if (ag.controls[k].name != name) continue;
       if (s < 1 || s > T_)
         fail(c, n,
-             "stage " + std::to_string(s) + " of control " + label + " is outside the horizon at t = " +
-                 std::to_string(c.t) + ": controls exist at stages 1.." + std::to_string(T_));
+             "stage " + std::to_string(s) + " of control " + label +
+                 " is outside the horizon at t = " + std::to_string(c.t) +
+                 ": controls exist at stages 1.." + std::to_string(T_));
       if (c.max_state_stage > 0 && s > c.t)
-        fail(c, n, "dynamics may use controls up to stage t only, not " + label + "[" +
-                       std::to_string(s) + "]");
+        fail(c, n,
+             "dynamics may use controls up to stage t only, not " + label + "[" +
+                 std::to_string(s) + "]");
       return graph_.input(control_slot_[static_cast<size_t>(a)][k][static_cast<size_t>(s)]);
     }
     for (size_t k = 0; k < ag.states.size(); ++k) {
       if (ag.states[k].name != name) continue;
       if (s < 1 || s > T_ + 1)
         fail(c, n,
-             "stage " + std::to_string(s) + " of state " + label + " is outside the horizon at t = " +
-                 std::to_string(c.t) + ": states exist at stages 1.." + std::to_string(T_ + 1));
+             "stage " + std::to_string(s) + " of state " + label +
+                 " is outside the horizon at t = " + std::to_string(c.t) +
+                 ": states exist at stages 1.." + std::to_string(T_ + 1));
       if (c.max_state_stage > 0 && s > c.max_state_stage)
-        fail(c, n, "dynamics may use states up to stage t only, not " + label + "[" +
-                       std::to_string(s) + "]");
+        fail(c, n,
+             "dynamics may use states up to stage t only, not " + label + "[" + std::to_string(s) +
+                 "]");
       const NodeId id = state_node_[static_cast<size_t>(a)][k][static_cast<size_t>(s)];
       if (id < 0) fail(c, n, "state " + label + "[" + std::to_string(s) + "] is not defined yet");
       return id;
@@ -155,22 +159,21 @@ class Compiler {
       case ExprNode::Kind::Symbol: {
         if (c.agent >= 0) {
           const AgentSpec& ag = game_.agents[static_cast<size_t>(c.agent)];
-          const bool is_var =
-              std::any_of(ag.controls.begin(), ag.controls.end(),
-                          [&](const ControlSpec& v) { return v.name == n.name; }) ||
-              std::any_of(ag.states.begin(), ag.states.end(),
-                          [&](const StateSpec& v) { return v.name == n.name; });
+          const bool is_var = std::any_of(ag.controls.begin(), ag.controls.end(),
+                                          [&](const ControlSpec& v) { return v.name == n.name; }) ||
+                              std::any_of(ag.states.begin(), ag.states.end(),
+                                          [&](const StateSpec& v) { return v.name == n.name; });
           if (is_var) return variable_node(c, n, c.agent, n.name, c.t);
         }
         const auto it = params_.find(n.name);
         if (it != params_.end()) return graph_.constant(it->second);
         if (game_.agent_index(n.name) >= 0)
           fail(c, n, "'" + n.name + "' is an agent: write " + n.name + ".<variable>");
-        fail(c, n, "unknown name '" + n.name + "': not a parameter" +
-                       (c.agent >= 0 ? std::string(" or a variable of agent '") +
-                                           game_.agents[static_cast<size_t>(c.agent)].name + "'"
-                                     : std::string(" (variables need their agent: a." + n.name +
-                                                   ")")));
+        fail(c, n,
+             "unknown name '" + n.name + "': not a parameter" +
+                 (c.agent >= 0 ? std::string(" or a variable of agent '") +
+                                     game_.agents[static_cast<size_t>(c.agent)].name + "'"
+                               : std::string(" (variables need their agent: a." + n.name + ")")));
       }
       case ExprNode::Kind::Var: {
         int a = c.agent;
@@ -179,8 +182,9 @@ class Compiler {
           if (a < 0) fail(c, n, "unknown agent '" + n.agent + "'");
         }
         if (a < 0)
-          fail(c, n, "'" + n.name + "[" + n.stage.to_string() +
-                         "]' needs its agent here: write <agent>." + n.name);
+          fail(c, n,
+               "'" + n.name + "[" + n.stage.to_string() +
+                   "]' needs its agent here: write <agent>." + n.name);
         return variable_node(c, n, a, n.name, n.stage.resolve(c.t, T_));
       }
       case ExprNode::Kind::Apply: {
@@ -232,9 +236,9 @@ class Compiler {
             state_node_[a][s][static_cast<size_t>(t) + 1] = next;
           } else {
             const NodeId h = graph_.sub(state_node_[a][s][static_cast<size_t>(t) + 1], next);
-            add_constraint(h, ConstraintKind::Equality, static_cast<int>(a), t,
-                           ConstraintOrigin::Dynamics, -1,
-                           "dynamics " + ag.name + "." + st.name + "[" + std::to_string(t + 1) + "]");
+            add_constraint(
+                h, ConstraintKind::Equality, static_cast<int>(a), t, ConstraintOrigin::Dynamics, -1,
+                "dynamics " + ag.name + "." + st.name + "[" + std::to_string(t + 1) + "]");
           }
         }
       }
@@ -243,8 +247,9 @@ class Compiler {
       const AgentSpec& ag = game_.agents[a];
       for (size_t s = 0; s < ag.states.size(); ++s) {
         for (int t = 1; t <= T_ + 1; ++t) {
-          out_.states_.push_back({static_cast<int>(a), ag.states[s].name, t,
-                                  ag.name + "." + ag.states[s].name + "[" + std::to_string(t) + "]"});
+          out_.states_.push_back(
+              {static_cast<int>(a), ag.states[s].name, t,
+               ag.name + "." + ag.states[s].name + "[" + std::to_string(t) + "]"});
           state_outputs_.push_back(state_node_[a][s][static_cast<size_t>(t)]);
         }
       }
@@ -256,9 +261,9 @@ class Compiler {
       std::vector<NodeId> parts;
       for (const Term& term : game_.objectives[k].terms) {
         for (int t : term.stages.resolve(T_)) {
-          Context c{game_.is_team_game() ? (game_.agents.size() == 1 ? 0 : -1)
-                                         : static_cast<int>(k),
-                    t, 0, &term.where};
+          Context c{
+              game_.is_team_game() ? (game_.agents.size() == 1 ? 0 : -1) : static_cast<int>(k), t,
+              0, &term.where};
           parts.push_back(instantiate(term.expr, c));
         }
       }
@@ -289,7 +294,7 @@ class Compiler {
         const NodeId rhs = instantiate(spec.comparison.rhs, c);
         const bool ineq = spec.comparison.relation != Relation::Equal;
         const NodeId g = spec.comparison.relation == Relation::LessEqual ? graph_.sub(rhs, lhs)
-                                                                          : graph_.sub(lhs, rhs);
+                                                                         : graph_.sub(lhs, rhs);
         if (graph_.is_constant(g)) {
           const double v = graph_.node(g).value;
           if ((ineq && v < 0.0) || (!ineq && v != 0.0)) {
@@ -316,7 +321,8 @@ class Compiler {
           const Bounds& b = ag.states[s].bounds;
           for (int t = 2; t <= T_ + 1; ++t) {
             const NodeId z = state_node_[a][s][static_cast<size_t>(t)];
-            const std::string label = ag.name + "." + ag.states[s].name + "[" + std::to_string(t) + "]";
+            const std::string label =
+                ag.name + "." + ag.states[s].name + "[" + std::to_string(t) + "]";
             if (std::isfinite(b.lower))
               add_bound(graph_.sub(z, graph_.constant(b.lower)), static_cast<int>(a), t,
                         label + " >= lower bound");
@@ -342,7 +348,8 @@ class Compiler {
     auto scan = [this](const Expr& e) {
       if (!e) return;
       for_each_node(e, [this](const ExprNode& n) {
-        if (n.kind == ExprNode::Kind::Apply && is_nonsmooth(n.op)) out_.nonsmooth_.insert(to_string(n.op));
+        if (n.kind == ExprNode::Kind::Apply && is_nonsmooth(n.op))
+          out_.nonsmooth_.insert(to_string(n.op));
       });
     };
     for (const auto& o : game_.objectives)
@@ -387,7 +394,8 @@ class Compiler {
       const Sharing sharing = sharing_[user_index++];
       if (sharing != Sharing::Auto) continue;
       std::set<int> owners;
-      for (const auto& [col, node] : row) owners.insert(out_.variables_[static_cast<size_t>(col)].agent);
+      for (const auto& [col, node] : row)
+        owners.insert(out_.variables_[static_cast<size_t>(col)].agent);
       info.owner = owners.size() == 1 ? *owners.begin() : -1;
     }
 
@@ -405,7 +413,8 @@ class Compiler {
     std::vector<NodeId> hessian_nodes;
     out_.hessian_pattern_.cols = n;
     for (int j = 0; j < n; ++j)
-      append_row(out_.hessian_pattern_, diff.gradient(grad_w[static_cast<size_t>(j)]), hessian_nodes, j);
+      append_row(out_.hessian_pattern_, diff.gradient(grad_w[static_cast<size_t>(j)]),
+                 hessian_nodes, j);
 
     std::vector<NodeId> value_nodes = objective_nodes_;
     value_nodes.insert(value_nodes.end(), constraint_nodes_.begin(), constraint_nodes_.end());

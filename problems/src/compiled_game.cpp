@@ -1,8 +1,8 @@
+#include "coordkit/problems/compiled_game.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
-
-#include "coordkit/problems/compiled_game.hpp"
 
 namespace coordkit::problems {
 
@@ -65,8 +65,8 @@ void CompiledGame::weighted_hessian(std::span<const double> x,
 }
 
 void CompiledGame::lagrangian_hessian(int agent, std::span<const double> x,
-                                      std::span<const double> multipliers,
-                                      std::span<double> values, Workspace& ws) const {
+                                      std::span<const double> multipliers, std::span<double> values,
+                                      Workspace& ws) const {
   require_size(x, num_variables(), "x");
   require_size(multipliers, num_constraints(), "multipliers");
   require_size(values, hessian_pattern_.nnz(), "hessian values");

@@ -145,8 +145,7 @@ bool reserved(const std::string& n) { return n == "t" || n == "T"; }
 }  // namespace
 
 void Game::validate() const {
-  const SourceLocation here =
-      SourceLocation::named(name.empty() ? "game" : "game '" + name + "'");
+  const SourceLocation here = SourceLocation::named(name.empty() ? "game" : "game '" + name + "'");
   if (horizon < 1)
     throw InputError(here, -1, "horizon must be at least 1, got " + std::to_string(horizon));
   if (agents.empty()) throw InputError(here, -1, "the game has no agents");
@@ -175,7 +174,8 @@ void Game::validate() const {
         throw InputError(s.where_next, -1,
                          "duplicate or reserved variable name '" + s.name + "' in " + a.name);
       check_bounds(s.bounds, a.name + "." + s.name, s.where_next);
-      if (!s.next) throw InputError(s.where_next, -1, "state " + a.name + "." + s.name + " has no dynamics");
+      if (!s.next)
+        throw InputError(s.where_next, -1, "state " + a.name + "." + s.name + " has no dynamics");
       if (!s.initial)
         throw InputError(s.where_initial, -1,
                          "state " + a.name + "." + s.name + " has no initial value");

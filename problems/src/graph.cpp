@@ -21,10 +21,10 @@ bool commutative(Op op) {
 
 size_t Graph::KeyHash::operator()(const Key& k) const {
   std::uint64_t h = static_cast<std::uint64_t>(k.op) * 0x9E3779B97F4A7C15ull;
-  h ^= (static_cast<std::uint64_t>(static_cast<std::uint32_t>(k.a)) + 0x7F4A7C15ull) +
-       (h << 6) + (h >> 2);
-  h ^= (static_cast<std::uint64_t>(static_cast<std::uint32_t>(k.b)) + 0x9E3779B9ull) +
-       (h << 6) + (h >> 2);
+  h ^= (static_cast<std::uint64_t>(static_cast<std::uint32_t>(k.a)) + 0x7F4A7C15ull) + (h << 6) +
+       (h >> 2);
+  h ^= (static_cast<std::uint64_t>(static_cast<std::uint32_t>(k.b)) + 0x9E3779B9ull) + (h << 6) +
+       (h >> 2);
   h ^= k.bits + (h << 6) + (h >> 2);
   return static_cast<size_t>(h);
 }

@@ -28,8 +28,8 @@ InputError::InputError(const SourceLocation& where, int offset, const std::strin
       column_(where.known() ? where.column + (offset < 0 ? 0 : offset) : 0),
       message_(message) {}
 
-InputError::InputError(const std::string& file, int line, int column,
-                       const std::string& line_text, const std::string& message)
+InputError::InputError(const std::string& file, int line, int column, const std::string& line_text,
+                       const std::string& message)
     : std::runtime_error(render(file, line, column, line_text, column - 1, message)),
       file_(file),
       line_(line),
@@ -37,8 +37,7 @@ InputError::InputError(const std::string& file, int line, int column,
       message_(message) {}
 
 std::string InputError::render(const std::string& file, int line, int column,
-                               const std::string& excerpt, int caret,
-                               const std::string& message) {
+                               const std::string& excerpt, int caret, const std::string& message) {
   std::ostringstream os;
   os << file;
   if (line > 0) os << ':' << line << ':' << column;

@@ -32,7 +32,8 @@ class Loader {
       throw InputError(file_, e.mark.line + 1, e.mark.column + 1, line_text(e.mark.line + 1),
                        "YAML syntax: " + e.msg);
     }
-    if (!root.IsDefined() || root.IsNull()) throw error_at(root, "the file is empty: expected a mapping with 'agents' and an objective");
+    if (!root.IsDefined() || root.IsNull())
+      throw error_at(root, "the file is empty: expected a mapping with 'agents' and an objective");
     expect_map(root, "the problem (a mapping)");
     check_keys(root, {"name", "horizon", "formulation", "parameters", "types", "agents",
                       "objective", "objectives", "constraints", "analysis"});
@@ -52,14 +53,16 @@ class Loader {
     if (!root["agents"]) throw error_at(root, "missing key 'agents' (a list of agents)");
     load_agents(root["agents"], g);
     if (root["objective"] && root["objectives"])
-      throw error_at(root["objectives"], "give either 'objective' (team) or 'objectives' (one per agent), not both");
+      throw error_at(root["objectives"],
+                     "give either 'objective' (team) or 'objectives' (one per agent), not both");
     if (root["objective"]) {
       g.objectives.resize(1);
       load_terms(root["objective"], g.objectives[0], "team objective");
     } else if (root["objectives"]) {
       load_agent_objectives(root["objectives"], g);
     } else {
-      throw error_at(root, "missing key 'objective' (team objective) or 'objectives' (one per agent)");
+      throw error_at(root,
+                     "missing key 'objective' (team objective) or 'objectives' (one per agent)");
     }
     if (root["constraints"]) load_constraints(root["constraints"], g);
     if (root["analysis"]) load_analysis(root["analysis"], g.analysis);
@@ -69,9 +72,12 @@ class Loader {
 
  private:
   std::string line_text(int line) const {
-    return line >= 1 && static_cast<size_t>(line) <= lines_.size() ? lines_[static_cast<size_t>(line) - 1] : "";
+    return line >= 1 && static_cast<size_t>(line) <= lines_.size()
+               ? lines_[static_cast<size_t>(line) - 1]
+               : "";
   }
-  SourceLocation where(const YAML::Node& n, const std::string& what, const std::string& text = "") const {
+  SourceLocation where(const YAML::Node& n, const std::string& what,
+                       const std::string& text = "") const {
     SourceLocation w;
     w.file = file_;
     const YAML::Mark m = n.Mark();
@@ -109,7 +115,8 @@ class Loader {
     if (!n.IsMap()) throw error_at(n, std::string("expected ") + what + ", got " + type_name(n));
   }
   void expect_seq(const YAML::Node& n, const std::string& what) const {
-    if (!n.IsSequence()) throw error_at(n, std::string("expected ") + what + ", got " + type_name(n));
+    if (!n.IsSequence())
+      throw error_at(n, std::string("expected ") + what + ", got " + type_name(n));
   }
   void check_keys(const YAML::Node& map, std::initializer_list<const char*> allowed) const {
     std::set<std::string> seen;
@@ -167,7 +174,9 @@ class Loader {
       case ExprNode::Kind::Symbol: {
         const auto it = params_.find(e->name);
         if (it == params_.end())
-          throw InputError(w, e->pos, "unknown parameter '" + e->name + "' (expected a number or an expression of parameters)");
+          throw InputError(w, e->pos,
+                           "unknown parameter '" + e->name +
+                               "' (expected a number or an expression of parameters)");
         return it->second;
       }
       case ExprNode::Kind::Apply: {
@@ -194,7 +203,8 @@ class Loader {
     for (const auto& kv : n) {
       const std::string name = scalar(kv.first, "a parameter name");
       if (params_.count(name)) throw error_at(kv.first, "duplicate parameter '" + name + "'");
-      if (name == "t" || name == "T") throw error_at(kv.first, "'" + name + "' is reserved for the stage index");
+      if (name == "t" || name == "T")
+        throw error_at(kv.first, "'" + name + "' is reserved for the stage index");
       const double v = constant(kv.second, "the value of parameter '" + name + "'");
       params_[name] = v;
       g.parameters.emplace_back(name, v);
@@ -254,10 +264,12 @@ class Loader {
       s.name = scalar(name_node, "a state name");
       expect_map(spec, "a mapping with 'next' (the dynamics) and 'initial'");
       check_keys(spec, {"name", "next", "initial", "lower", "upper"});
-      if (!spec["next"]) throw error_at(spec, "missing key 'next' (the next-state expression) of state " + s.name);
+      if (!spec["next"])
+        throw error_at(spec, "missing key 'next' (the next-state expression) of state " + s.name);
       s.next = expression(spec["next"], "dynamics of " + owner + "." + s.name, s.where_next);
       if (spec["initial"]) {
-        s.initial = expression(spec["initial"], "initial value of " + owner + "." + s.name, s.where_initial);
+        s.initial = expression(spec["initial"], "initial value of " + owner + "." + s.name,
+                               s.where_initial);
       }
       s.bounds = bounds(spec, owner + "." + s.name);
       for (const auto& other : out)
@@ -302,7 +314,8 @@ class Loader {
       if (!item["name"]) throw error_at(item, "missing key 'name' of the agent");
       AgentSpec a;
       a.name = scalar(item["name"], "an agent name");
-      if (g.agent_index(a.name) >= 0) throw error_at(item["name"], "duplicate agent name '" + a.name + "'");
+      if (g.agent_index(a.name) >= 0)
+        throw error_at(item["name"], "duplicate agent name '" + a.name + "'");
       if (item["type"]) {
         const std::string type = scalar(item["type"], "a type name");
         const auto it = types_.find(type);
@@ -321,14 +334,19 @@ class Loader {
         expect_map(item["initial"], "a mapping of state names to initial values");
         for (const auto& kv : item["initial"]) {
           const std::string s = scalar(kv.first, "a state name");
-          auto st = std::find_if(a.states.begin(), a.states.end(), [&](const StateSpec& x) { return x.name == s; });
-          if (st == a.states.end()) throw error_at(kv.first, "agent '" + a.name + "' has no state '" + s + "'");
-          st->initial = expression(kv.second, "initial value of " + a.name + "." + s, st->where_initial);
+          auto st = std::find_if(a.states.begin(), a.states.end(),
+                                 [&](const StateSpec& x) { return x.name == s; });
+          if (st == a.states.end())
+            throw error_at(kv.first, "agent '" + a.name + "' has no state '" + s + "'");
+          st->initial =
+              expression(kv.second, "initial value of " + a.name + "." + s, st->where_initial);
         }
       }
       for (const auto& st : a.states)
         if (!st.initial)
-          throw error_at(item["name"], "state " + a.name + "." + st.name + " has no initial value: give 'initial' in its type or in the agent");
+          throw error_at(item["name"],
+                         "state " + a.name + "." + st.name +
+                             " has no initial value: give 'initial' in its type or in the agent");
       g.agents.push_back(std::move(a));
     }
   }
@@ -336,7 +354,8 @@ class Loader {
   StageSet stages(const YAML::Node& n) const {
     if (n.IsSequence()) {
       StageSet s = StageSet::of({});
-      for (const auto& item : n) s.list.push_back(static_cast<int>(integer(item, "a stage (an integer)")));
+      for (const auto& item : n)
+        s.list.push_back(static_cast<int>(integer(item, "a stage (an integer)")));
       if (s.list.empty()) throw error_at(n, "expected at least one stage in the list");
       return s;
     }
@@ -344,14 +363,16 @@ class Loader {
     if (v == "controls") return StageSet::controls();
     if (v == "states") return StageSet::states();
     if (v == "final") return StageSet::final_stage();
-    throw error_at(n, "expected 'controls', 'states', 'final' or a list of stages, got '" + v + "'");
+    throw error_at(n,
+                   "expected 'controls', 'states', 'final' or a list of stages, got '" + v + "'");
   }
 
   void check_stage_list(const YAML::Node& n, const StageSet& s, int horizon) const {
     if (s.kind != StageSet::Kind::List) return;
     for (int t : s.list)
       if (t < 1 || t > horizon + 1)
-        throw error_at(n, "stage " + std::to_string(t) + " is outside the horizon: stages are 1.." + std::to_string(horizon + 1));
+        throw error_at(n, "stage " + std::to_string(t) + " is outside the horizon: stages are 1.." +
+                              std::to_string(horizon + 1));
   }
 
   void load_terms(const YAML::Node& n, Objective& o, const std::string& what) {
@@ -361,7 +382,8 @@ class Loader {
       check_keys(item, {"expr", "over", "name"});
       if (!item["expr"]) throw error_at(item, "missing key 'expr' of the term");
       Term t;
-      t.expr = expression(item["expr"], what + " term " + std::to_string(o.terms.size() + 1), t.where);
+      t.expr =
+          expression(item["expr"], what + " term " + std::to_string(o.terms.size() + 1), t.where);
       t.stages = item["over"] ? stages(item["over"]) : StageSet::controls();
       if (item["over"]) check_stage_list(item["over"], t.stages, horizon_);
       if (item["name"]) t.name = scalar(item["name"], "a term name");
@@ -390,12 +412,15 @@ class Loader {
       expect_map(item, "a constraint (a mapping with 'name', 'expr' and 'over')");
       check_keys(item, {"name", "expr", "over", "shared", "owner"});
       if (!item["name"]) throw error_at(item, "missing key 'name' of the constraint");
-      if (!item["expr"]) throw error_at(item, "missing key 'expr' of the constraint (e.g. \"a.x - b.x >= d\")");
+      if (!item["expr"])
+        throw error_at(item, "missing key 'expr' of the constraint (e.g. \"a.x - b.x >= d\")");
       ConstraintSpec c;
       c.name = scalar(item["name"], "a constraint name");
       for (const auto& other : g.constraints)
-        if (other.name == c.name) throw error_at(item["name"], "duplicate constraint name '" + c.name + "'");
-      const std::string s = scalar(item["expr"], "a comparison (lhs >= rhs, lhs <= rhs or lhs == rhs)");
+        if (other.name == c.name)
+          throw error_at(item["name"], "duplicate constraint name '" + c.name + "'");
+      const std::string s =
+          scalar(item["expr"], "a comparison (lhs >= rhs, lhs <= rhs or lhs == rhs)");
       c.where = where(item["expr"], "constraint '" + c.name + "'", s);
       try {
         c.comparison = parse_comparison(s);
@@ -404,7 +429,8 @@ class Loader {
       }
       c.stages = item["over"] ? stages(item["over"]) : StageSet::controls();
       if (item["over"]) check_stage_list(item["over"], c.stages, horizon_);
-      if (item["shared"] && item["owner"]) throw error_at(item["owner"], "give 'shared' or 'owner', not both");
+      if (item["shared"] && item["owner"])
+        throw error_at(item["owner"], "give 'shared' or 'owner', not both");
       if (item["shared"]) {
         const std::string v = scalar(item["shared"], "true or false");
         if (v == "true") {
@@ -417,7 +443,8 @@ class Loader {
       }
       if (item["owner"]) {
         c.owner = scalar(item["owner"], "an agent name");
-        if (g.agent_index(c.owner) < 0) throw error_at(item["owner"], "unknown agent '" + c.owner + "'");
+        if (g.agent_index(c.owner) < 0)
+          throw error_at(item["owner"], "unknown agent '" + c.owner + "'");
         c.sharing = Sharing::Private;
       }
       g.constraints.push_back(std::move(c));
@@ -439,20 +466,24 @@ class Loader {
     }
     if (n["distribution"]) {
       const std::string d = scalar(n["distribution"], "'normal' or 'uniform'");
-      if (d != "normal" && d != "uniform") throw error_at(n["distribution"], "expected 'normal' or 'uniform', got '" + d + "'");
+      if (d != "normal" && d != "uniform")
+        throw error_at(n["distribution"], "expected 'normal' or 'uniform', got '" + d + "'");
       a.start_distribution = d;
     }
     auto positive = [&](const char* key, std::optional<double>& out) {
       if (!n[key]) return;
       out = constant(n[key], std::string("a positive number for ") + key);
-      if (!(*out > 0.0)) throw error_at(n[key], std::string("expected a positive number for ") + key);
+      if (!(*out > 0.0))
+        throw error_at(n[key], std::string("expected a positive number for ") + key);
     };
     positive("scale", a.start_scale);
     positive("tolerance", a.tolerance);
     positive("duplicate_tolerance", a.duplicate_tolerance);
     if (n["max_iterations"]) {
-      a.max_iterations = static_cast<int>(integer(n["max_iterations"], "an iteration limit (an integer >= 1)"));
-      if (*a.max_iterations < 1) throw error_at(n["max_iterations"], "expected at least one iteration");
+      a.max_iterations =
+          static_cast<int>(integer(n["max_iterations"], "an iteration limit (an integer >= 1)"));
+      if (*a.max_iterations < 1)
+        throw error_at(n["max_iterations"], "expected at least one iteration");
     }
   }
 

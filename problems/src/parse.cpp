@@ -40,7 +40,9 @@ class Parser {
     skip_space();
     if (!at_relation()) fail("expected a comparison operator (>=, <= or ==)");
     const char a = s_[i_];
-    c.relation = a == '>' ? Relation::GreaterEqual : a == '<' ? Relation::LessEqual : Relation::Equal;
+    c.relation = a == '>'   ? Relation::GreaterEqual
+                 : a == '<' ? Relation::LessEqual
+                            : Relation::Equal;
     i_ += 2;
     c.rhs = sum();
     skip_space();
@@ -131,7 +133,9 @@ class Parser {
     return base;
   }
 
-  static bool ident_start(char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; }
+  static bool ident_start(char c) {
+    return std::isalpha(static_cast<unsigned char>(c)) || c == '_';
+  }
   static bool ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
 
   std::string identifier() {
@@ -193,7 +197,8 @@ class Parser {
       if (!accept(')')) fail("expected ')'");
       return e;
     }
-    if (!ident_start(c)) fail("unexpected '" + std::string(1, c) + "': expected a number, a name or '('");
+    if (!ident_start(c))
+      fail("unexpected '" + std::string(1, c) + "': expected a number, a name or '('");
     std::string name = identifier();
     if (peek('(')) {
       Op op;

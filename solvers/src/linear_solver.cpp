@@ -7,7 +7,9 @@
 
 namespace coordkit::solvers {
 
-const char* to_string(LinearSolverKind k) { return k == LinearSolverKind::DenseLu ? "dense-lu" : "klu"; }
+const char* to_string(LinearSolverKind k) {
+  return k == LinearSolverKind::DenseLu ? "dense-lu" : "klu";
+}
 
 namespace {
 
@@ -19,9 +21,8 @@ class DenseLu final : public LinearSolver {
     ++stats_.fresh_factorizations;
     // A zero pivot makes the condition estimate meaningless, so test the pivots first.
     const Eigen::VectorXd pivots = lu_.matrixLU().diagonal().cwiseAbs();
-    const double rc = pivots.size() == 0 || !(pivots.minCoeff() > 1e-14 * pivots.maxCoeff())
-                          ? 0.0
-                          : lu_.rcond();
+    const double rc =
+        pivots.size() == 0 || !(pivots.minCoeff() > 1e-14 * pivots.maxCoeff()) ? 0.0 : lu_.rcond();
     if (!(rc > 1e-14)) {
       error_ = "singular matrix (reciprocal condition estimate " + std::to_string(rc) + ")";
       return false;
@@ -80,7 +81,8 @@ class Klu final : public LinearSolver {
     ++stats_.fresh_factorizations;
     if (!numeric_ || common_.status == KLU_SINGULAR) return fail("singular matrix (KLU)");
     if (klu_rcond(symbolic_, numeric_, &common_) && !(common_.rcond > 1e-14))
-      return fail("singular matrix (KLU reciprocal condition " + std::to_string(common_.rcond) + ")");
+      return fail("singular matrix (KLU reciprocal condition " + std::to_string(common_.rcond) +
+                  ")");
     error_.clear();
     return true;
   }

@@ -48,7 +48,7 @@ struct StateInfo {
 };
 
 struct CompileOptions {
-  std::optional<Formulation> formulation;  // overrides the game's
+  std::optional<Formulation> formulation;                  // overrides the game's
   std::vector<std::pair<std::string, double>> parameters;  // override the game's values
 };
 
@@ -116,9 +116,8 @@ class CompiledGame {
                         Workspace& ws) const;
   // Lower triangle of the Hessian in x of agent i's Lagrangian
   //   L_i = f_{objective_of(i)} - sum over constraints j in L_i of y_j c_j.
-  void lagrangian_hessian(int agent, std::span<const double> x,
-                          std::span<const double> multipliers, std::span<double> values,
-                          Workspace& ws) const;
+  void lagrangian_hessian(int agent, std::span<const double> x, std::span<const double> multipliers,
+                          std::span<double> values, Workspace& ws) const;
   const SparsePattern& hessian_pattern() const { return hessian_pattern_; }
 
   // Every state at every stage (states() order): the trajectory that x produces.

@@ -70,8 +70,8 @@ class ExprNode {
  public:
   enum class Kind : unsigned char {
     Number,
-    Symbol,  // unqualified name without stage: a parameter or a variable of the current agent
-    Var,     // variable reference: [agent.]name[stage]
+    Symbol,      // unqualified name without stage: a parameter or a variable of the current agent
+    Var,         // variable reference: [agent.]name[stage]
     StageIndex,  // t
     Horizon,     // T
     Apply,       // an operator or function applied to args

@@ -11,8 +11,8 @@ namespace coordkit::problems {
 // names the item ("objective term 2") and `text` holds the expression.
 struct SourceLocation {
   std::string file;
-  int line = 0;    // 1-based; 0 when unknown
-  int column = 0;  // 1-based column of the first character of `text` in the file
+  int line = 0;           // 1-based; 0 when unknown
+  int column = 0;         // 1-based column of the first character of `text` in the file
   std::string line_text;  // the whole source line, for the excerpt
   std::string what;       // human name of the item
   std::string text;       // the expression text, when the item is an expression

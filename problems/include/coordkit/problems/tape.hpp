@@ -28,8 +28,7 @@ class Tape {
   // A workspace sized for this tape, with its constants loaded.
   TapeWorkspace make_workspace() const;
   // Evaluates every output; `inputs` holds every input slot the tape reads.
-  void evaluate(std::span<const double> inputs, std::span<double> outputs,
-                TapeWorkspace& ws) const;
+  void evaluate(std::span<const double> inputs, std::span<double> outputs, TapeWorkspace& ws) const;
 
   size_t num_outputs() const { return outputs_.size(); }
   size_t num_instructions() const { return code_.size(); }
@@ -40,8 +39,8 @@ class Tape {
     Op op;
     std::int32_t dst, a, b;
   };
-  std::vector<Instr> code_;              // non-constant instructions in evaluation order
-  std::vector<std::int32_t> outputs_;    // register of each output
+  std::vector<Instr> code_;            // non-constant instructions in evaluation order
+  std::vector<std::int32_t> outputs_;  // register of each output
   std::vector<std::pair<std::int32_t, double>> constants_;
   size_t num_registers_ = 0;
   int max_input_ = -1;
