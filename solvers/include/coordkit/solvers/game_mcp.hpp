@@ -1,0 +1,56 @@
+#pragma once
+// A compiled game as an MCP: the KKT system of all agents with shared multipliers for shared
+// constraints (a variational equilibrium). z = (x, y) with one multiplier y_j per constraint:
+//   F = ( grad_{x_i} L_i  for the variables of each agent i ,  c_j(x) for each constraint j )
+//   L_i = f_{objective of i} - sum over j shared or private to i of y_j c_j,
+// x within its variable bounds, y_j in [0, inf) for inequalities and free for equalities. For a
+// team game without constraints this is exactly F = grad f.
+#include <memory>
+
+#include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/solvers/mcp.hpp"
+
+namespace coordkit::solvers {
+
+class GameMcp final : public Mcp {
+ public:
+  // Keeps a reference to `game`, which must outlive this object. One instance per thread.
+  explicit GameMcp(const problems::CompiledGame& game);
+
+  int dimension() const override { return n_ + m_; }
+  const Eigen::VectorXd& lower() const override { return lower_; }
+  const Eigen::VectorXd& upper() const override { return upper_; }
+  void evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& F) const override;
+  void jacobian(const Eigen::VectorXd& z, Eigen::SparseMatrix<double>& J) const override;
+  Eigen::SparseMatrix<double> jacobian_pattern() const override { return shared_->pattern; }
+  std::vector<std::string> condition_names() const override { return shared_->condition_names; }
+  int condition_of(int i) const override { return shared_->condition[static_cast<size_t>(i)]; }
+
+  const problems::CompiledGame& game() const { return game_; }
+  int num_variables() const { return n_; }
+  int num_multipliers() const { return m_; }
+
+ private:
+  // What every copy for another thread can share: the pattern and the scatter maps.
+  struct Shared {
+    Eigen::SparseMatrix<double> pattern;
+    std::vector<std::string> condition_names;
+    std::vector<int> condition;
+    // Hessian lower-triangle entry k goes to values[to_upper[k]] and values[to_lower[k]]
+    // (-1 when that side is taken from another agent's Lagrangian or is the same diagonal entry).
+    std::vector<std::vector<int>> hess_target;  // per Hessian evaluation: target per entry, two each
+    std::vector<int> hess_agent;                // which agent's Lagrangian each evaluation uses
+    std::vector<int> jac_to_row_block, jac_to_col_block;  // per Jacobian entry, -1 if none
+  };
+  std::shared_ptr<const Shared> build() const;
+
+  const problems::CompiledGame& game_;
+  int n_ = 0, m_ = 0;
+  Eigen::VectorXd lower_, upper_;
+  std::shared_ptr<const Shared> shared_;
+  mutable problems::CompiledGame::Workspace ws_;
+  mutable std::vector<double> f_, c_, grad_, jac_, hess_, x_, y_;
+  std::vector<double> ones_;  // objective weights of the team Lagrangian
+};
+
+}  // namespace coordkit::solvers

@@ -1,0 +1,326 @@
+#include "coordkit/solvers/semismooth_newton.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+namespace coordkit::solvers {
+
+const char* to_string(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::NotRun:
+      return "not run";
+    case SolveStatus::Solved:
+      return "solved";
+    case SolveStatus::IterationLimit:
+      return "iteration limit";
+    case SolveStatus::TimeLimit:
+      return "time limit";
+    case SolveStatus::LineSearchStalled:
+      return "line search stalled";
+    case SolveStatus::NumericalFailure:
+      return "numerical failure";
+  }
+  return "?";
+}
+
+const char* to_string(LinearSolverChoice c) {
+  switch (c) {
+    case LinearSolverChoice::Automatic:
+      return "automatic";
+    case LinearSolverChoice::DenseLu:
+      return "dense-lu";
+    case LinearSolverChoice::Klu:
+      return "klu";
+  }
+  return "?";
+}
+
+std::string SemismoothNewtonSettings::validate() const {
+  auto bad = [](const char* field, double v, const char* bound) {
+    return std::string(field) + " = " + std::to_string(v) + " must be " + bound;
+  };
+  if (!(tolerance > 0)) return bad("tolerance", tolerance, "> 0");
+  if (max_iterations < 1) return bad("max_iterations", max_iterations, ">= 1");
+  if (!(max_seconds > 0)) return bad("max_seconds", max_seconds, "> 0");
+  if (!(armijo_sigma > 0 && armijo_sigma < 0.5)) return bad("armijo_sigma", armijo_sigma, "in (0, 0.5)");
+  if (!(backtrack > 0 && backtrack < 1)) return bad("backtrack", backtrack, "in (0, 1)");
+  if (!(min_step > 0 && min_step < 1)) return bad("min_step", min_step, "in (0, 1)");
+  if (!(descent_rho >= 0)) return bad("descent_rho", descent_rho, ">= 0");
+  if (!(descent_p > 2)) return bad("descent_p", descent_p, "> 2");
+  if (!(regularization > 0)) return bad("regularization", regularization, "> 0");
+  if (regularization_tries < 0) return bad("regularization_tries", regularization_tries, ">= 0");
+  if (nonmonotone_memory < 1) return bad("nonmonotone_memory", nonmonotone_memory, ">= 1");
+  if (!(penalty_lambda > 0 && penalty_lambda < 1)) return bad("penalty_lambda", penalty_lambda, "in (0, 1)");
+  if (dense_threshold < 0) return bad("dense_threshold", dense_threshold, ">= 0");
+  return {};
+}
+
+void natural_residual(const Eigen::VectorXd& z, const Eigen::VectorXd& F, const Eigen::VectorXd& l,
+                      const Eigen::VectorXd& u, Eigen::VectorXd& r) {
+  r.resize(z.size());
+  for (Eigen::Index i = 0; i < z.size(); ++i) r(i) = std::abs(z(i) - std::clamp(z(i) - F(i), l(i), u(i)));
+}
+
+namespace {
+
+// phi(a, b) and its partial derivatives (an element of the B-subdifferential at (0, 0)).
+struct Phi {
+  bool penalized;
+  double lambda;
+  void operator()(double a, double b, double& v, double& da, double& db) const {
+    const double r = std::hypot(a, b);
+    double ga, gb;
+    if (r > 0) {
+      ga = a / r - 1;
+      gb = b / r - 1;
+    } else {
+      ga = gb = std::sqrt(0.5) - 1;
+    }
+    v = r - a - b;
+    if (!penalized) {
+      da = ga;
+      db = gb;
+      return;
+    }
+    const double ap = std::max(a, 0.0), bp = std::max(b, 0.0);
+    v = lambda * v - (1 - lambda) * ap * bp;
+    da = lambda * ga - (1 - lambda) * (a > 0 ? bp : 0.0);
+    db = lambda * gb - (1 - lambda) * (b > 0 ? ap : 0.0);
+  }
+};
+
+class Solver {
+ public:
+  Solver(const Mcp& p, const SemismoothNewtonSettings& s)
+      : p_(p), s_(s), phi_{s.penalized, s.penalty_lambda}, l_(p.lower()), u_(p.upper()) {
+    n_ = p.dimension();
+    J_ = p.jacobian_pattern();
+    J_.makeCompressed();
+    build_newton_pattern();
+    const bool dense = s.linear_solver == LinearSolverChoice::DenseLu ||
+                       (s.linear_solver == LinearSolverChoice::Automatic && n_ <= s.dense_threshold);
+    linear_ = make_linear_solver(dense ? LinearSolverKind::DenseLu : LinearSolverKind::Klu);
+  }
+
+  SemismoothNewtonResult run(const Eigen::VectorXd& z0) {
+    const auto start = std::chrono::steady_clock::now();
+    SemismoothNewtonResult res;
+    res.linear_solver = linear_->kind();
+    res.condition_names = p_.condition_names();
+    auto finish = [&](SolveStatus st, std::string msg) {
+      res.status = st;
+      res.message = std::move(msg);
+      res.z = z_;
+      residuals(res);
+      res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return res;
+    };
+    if (const std::string err = s_.validate(); !err.empty())
+      return finish(SolveStatus::NumericalFailure, "invalid settings: " + err);
+    if (z0.size() != n_) return finish(SolveStatus::NumericalFailure, "start has the wrong dimension");
+    z_ = z0.cwiseMax(l_).cwiseMin(u_);
+    p_.evaluate(z_, F_);
+    ++res.function_evaluations;
+    if (!F_.allFinite()) return finish(SolveStatus::NumericalFailure, "F is not finite at the start");
+    merit_ = phi_values(z_, F_, Phi_);
+    std::deque<double> history{merit_};
+    Eigen::VectorXd d, grad, z_trial, F_trial, Phi_trial;
+    // Watchdog: when the nonmonotone search has not improved on the best point for M iterations,
+    // go back to the best point and continue with the monotone rule.
+    int memory = s_.nonmonotone_memory, since_best = 0;
+    double best_merit = merit_;
+    Eigen::VectorXd best_z = z_, best_F = F_, best_Phi = Phi_;
+    for (;;) {
+      natural_residual(z_, F_, l_, u_, r_);
+      res.natural_residual = r_.size() ? r_.lpNorm<Eigen::Infinity>() : 0.0;
+      res.merit = merit_;
+      if (res.natural_residual <= s_.tolerance) return finish(SolveStatus::Solved, "natural residual below tolerance");
+      if (res.iterations >= s_.max_iterations)
+        return finish(SolveStatus::IterationLimit, "reached " + std::to_string(s_.max_iterations) + " iterations");
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > s_.max_seconds)
+        return finish(SolveStatus::TimeLimit, "reached the time limit");
+      ++res.iterations;
+      p_.jacobian(z_, J_);
+      ++res.jacobian_evaluations;
+      if (!Eigen::Map<const Eigen::VectorXd>(J_.valuePtr(), J_.nonZeros()).allFinite())
+        return finish(SolveStatus::NumericalFailure, "the Jacobian is not finite");
+      newton_matrix();
+      grad = H_.transpose() * Phi_;
+      bool newton = solve_newton(d, res);
+      if (newton) {
+        const double slope = grad.dot(d);
+        newton = std::isfinite(slope) && slope <= -s_.descent_rho * std::pow(d.norm(), s_.descent_p);
+      }
+      if (!newton) d = -grad;
+      const double reference = *std::max_element(history.begin(), history.end());
+      double t = 1.0;
+      bool accepted = false;
+      for (int attempt = 0; attempt < 2 && !accepted; ++attempt) {
+        const double slope = grad.dot(d);
+        for (t = 1.0; t >= s_.min_step; t *= s_.backtrack) {
+          z_trial = z_ + t * d;
+          p_.evaluate(z_trial, F_trial);
+          ++res.function_evaluations;
+          if (!F_trial.allFinite()) continue;
+          const double m = phi_values(z_trial, F_trial, Phi_trial);
+          if (m <= reference + s_.armijo_sigma * t * slope) {
+            accepted = true;
+            merit_ = m;
+            break;
+          }
+        }
+        if (!accepted && newton) {  // fall back to the steepest-descent direction once
+          newton = false;
+          d = -grad;
+        } else {
+          break;
+        }
+      }
+      if (!accepted) return finish(SolveStatus::LineSearchStalled, "no step length down to " + std::to_string(s_.min_step) + " decreased the merit function");
+      (newton ? res.newton_steps : res.gradient_steps)++;
+      z_.swap(z_trial);
+      F_.swap(F_trial);
+      Phi_.swap(Phi_trial);
+      if (merit_ < best_merit) {
+        best_merit = merit_;
+        best_z = z_;
+        best_F = F_;
+        best_Phi = Phi_;
+        since_best = 0;
+      } else if (memory > 1 && ++since_best >= memory) {
+        z_ = best_z;
+        F_ = best_F;
+        Phi_ = best_Phi;
+        merit_ = best_merit;
+        memory = 1;
+        ++res.watchdog_restarts;
+        history.clear();
+      }
+      history.push_back(merit_);
+      while (static_cast<int>(history.size()) > memory) history.pop_front();
+    }
+  }
+
+ private:
+  // Phi(z) for given F; returns 1/2 ||Phi||^2. Fills D_a, D_b when `derivatives`.
+  double phi_values(const Eigen::VectorXd& z, const Eigen::VectorXd& F, Eigen::VectorXd& out,
+                    bool derivatives = false) {
+    out.resize(n_);
+    if (derivatives) {
+      Da_.resize(n_);
+      Db_.resize(n_);
+    }
+    for (int i = 0; i < n_; ++i) {
+      const bool lo = std::isfinite(l_(i)), hi = std::isfinite(u_(i));
+      double v, da = 0, db = 0;
+      if (!lo && !hi) {
+        v = -F(i);
+        db = -1;
+      } else if (lo && !hi) {
+        phi_(z(i) - l_(i), F(i), v, da, db);
+      } else if (!lo && hi) {
+        double pa, pb;
+        phi_(u_(i) - z(i), -F(i), v, pa, pb);
+        v = -v;
+        da = pa;
+        db = pb;
+      } else {
+        double s, sa, sb, pa, pb;
+        phi_(u_(i) - z(i), -F(i), s, sa, sb);
+        phi_(z(i) - l_(i), s, v, pa, pb);
+        da = pa - pb * sa;
+        db = -pb * sb;
+      }
+      out(i) = v;
+      if (derivatives) {
+        Da_(i) = da;
+        Db_(i) = db;
+      }
+    }
+    return 0.5 * out.squaredNorm();
+  }
+
+  // The pattern of H = diag(Da) + diag(Db) J: J's pattern plus the diagonal, fixed once.
+  void build_newton_pattern() {
+    std::vector<Eigen::Triplet<double>> t;
+    for (int c = 0; c < J_.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(J_, c); it; ++it) t.emplace_back(it.row(), it.col(), 0.0);
+    for (int i = 0; i < n_; ++i) t.emplace_back(i, i, 0.0);
+    H_.resize(n_, n_);
+    H_.setFromTriplets(t.begin(), t.end());
+    H_.makeCompressed();
+    auto index_of = [this](int r, int c) {
+      const int* begin = H_.innerIndexPtr() + H_.outerIndexPtr()[c];
+      const int* end = H_.innerIndexPtr() + H_.outerIndexPtr()[c + 1];
+      return static_cast<int>(std::lower_bound(begin, end, r) - H_.innerIndexPtr());
+    };
+    j_to_h_.clear();
+    for (int c = 0; c < J_.outerSize(); ++c)
+      for (int k = J_.outerIndexPtr()[c]; k < J_.outerIndexPtr()[c + 1]; ++k)
+        j_to_h_.push_back(index_of(J_.innerIndexPtr()[k], c));
+    diag_.resize(static_cast<size_t>(n_));
+    for (int i = 0; i < n_; ++i) diag_[static_cast<size_t>(i)] = index_of(i, i);
+  }
+
+  void newton_matrix() {
+    phi_values(z_, F_, Phi_, true);
+    double* h = H_.valuePtr();
+    std::fill(h, h + H_.nonZeros(), 0.0);
+    const double* j = J_.valuePtr();
+    const int* rows = J_.innerIndexPtr();
+    for (Eigen::Index k = 0; k < J_.nonZeros(); ++k) h[j_to_h_[static_cast<size_t>(k)]] = Db_(rows[k]) * j[k];
+    for (int i = 0; i < n_; ++i) h[diag_[static_cast<size_t>(i)]] += Da_(i);
+  }
+
+  bool solve_newton(Eigen::VectorXd& d, SemismoothNewtonResult& res) {
+    if (linear_->factor(H_) && linear_->solve(-Phi_, d) && d.allFinite()) return true;
+    // Singular: proximal shifts H + delta I with growing delta.
+    double scale = 1.0;
+    for (int i = 0; i < n_; ++i) scale = std::max(scale, std::abs(H_.valuePtr()[diag_[static_cast<size_t>(i)]]));
+    double delta = s_.regularization * scale;
+    for (int k = 0; k < s_.regularization_tries; ++k, delta *= 10) {
+      for (int i = 0; i < n_; ++i) H_.valuePtr()[diag_[static_cast<size_t>(i)]] += delta;
+      const bool ok = linear_->factor(H_) && linear_->solve(-Phi_, d) && d.allFinite();
+      for (int i = 0; i < n_; ++i) H_.valuePtr()[diag_[static_cast<size_t>(i)]] -= delta;
+      if (ok) {
+        ++res.regularized_steps;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void residuals(SemismoothNewtonResult& res) {
+    res.residual_per_condition.assign(res.condition_names.size(), 0.0);
+    if (F_.size() != n_) return;
+    natural_residual(z_, F_, l_, u_, r_);
+    res.natural_residual = r_.size() ? r_.lpNorm<Eigen::Infinity>() : 0.0;
+    for (int i = 0; i < n_; ++i) {
+      auto& slot = res.residual_per_condition[static_cast<size_t>(p_.condition_of(i))];
+      slot = std::max(slot, r_(i));
+    }
+  }
+
+  const Mcp& p_;
+  SemismoothNewtonSettings s_;
+  Phi phi_;
+  const Eigen::VectorXd& l_;
+  const Eigen::VectorXd& u_;
+  int n_ = 0;
+  Eigen::VectorXd z_, F_, Phi_, Da_, Db_, r_;
+  double merit_ = 0.0;
+  Eigen::SparseMatrix<double> J_, H_;
+  std::vector<int> j_to_h_, diag_;
+  std::unique_ptr<LinearSolver> linear_;
+};
+
+}  // namespace
+
+SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
+                                               const SemismoothNewtonSettings& settings) {
+  return Solver(problem, settings).run(z0);
+}
+
+}  // namespace coordkit::solvers

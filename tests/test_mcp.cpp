@@ -1,0 +1,257 @@
+// The semismooth Newton MCP solver on standard small complementarity problems from their usual
+// starting points, and the game -> MCP mapping.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/semismooth_newton.hpp"
+#include "test_support.hpp"
+
+namespace cs = coordkit::solvers;
+namespace cp = coordkit::problems;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A dense test problem given by F and its Jacobian.
+class DenseMcp final : public cs::Mcp {
+ public:
+  using Fn = std::function<void(const Eigen::VectorXd&, Eigen::VectorXd&, Eigen::MatrixXd*)>;
+  DenseMcp(Eigen::VectorXd l, Eigen::VectorXd u, Fn f) : l_(std::move(l)), u_(std::move(u)), f_(std::move(f)) {}
+  int dimension() const override { return static_cast<int>(l_.size()); }
+  const Eigen::VectorXd& lower() const override { return l_; }
+  const Eigen::VectorXd& upper() const override { return u_; }
+  void evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& F) const override { f_(z, F, nullptr); }
+  void jacobian(const Eigen::VectorXd& z, Eigen::SparseMatrix<double>& J) const override {
+    Eigen::VectorXd F;
+    Eigen::MatrixXd D;
+    f_(z, F, &D);
+    J = D.sparseView(0.0, 0.0);
+    J = dense_pattern_from(D);
+  }
+  Eigen::SparseMatrix<double> jacobian_pattern() const override {
+    return dense_pattern_from(Eigen::MatrixXd::Ones(dimension(), dimension()));
+  }
+
+ private:
+  static Eigen::SparseMatrix<double> dense_pattern_from(const Eigen::MatrixXd& D) {
+    Eigen::SparseMatrix<double> J(D.rows(), D.cols());
+    std::vector<Eigen::Triplet<double>> t;
+    for (int c = 0; c < D.cols(); ++c)
+      for (int r = 0; r < D.rows(); ++r) t.emplace_back(r, c, D(r, c));
+    J.setFromTriplets(t.begin(), t.end());
+    J.makeCompressed();
+    return J;
+  }
+  Eigen::VectorXd l_, u_;
+  Fn f_;
+};
+
+// Kojima-Shindo (MCPLIB kojshin) and Josephy: NCPs in R^4 that differ in two coefficients.
+DenseMcp four_variable_ncp(double a23, double a33, double c3) {
+  return DenseMcp(Eigen::VectorXd::Zero(4), Eigen::VectorXd::Constant(4, kInf),
+                  [a23, a33, c3](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
+                    F.resize(4);
+                    F << 3 * z(0) * z(0) + 2 * z(0) * z(1) + 2 * z(1) * z(1) + z(2) + 3 * z(3) - 6,
+                        2 * z(0) * z(0) + z(0) + z(1) * z(1) + a23 * z(2) + 2 * z(3) - 2,
+                        3 * z(0) * z(0) + z(0) * z(1) + 2 * z(1) * z(1) + 2 * z(2) + a33 * z(3) - c3,
+                        z(0) * z(0) + 3 * z(1) * z(1) + 2 * z(2) + 3 * z(3) - 3;
+                    if (!J) return;
+                    J->resize(4, 4);
+                    *J << 6 * z(0) + 2 * z(1), 2 * z(0) + 4 * z(1), 1, 3,  //
+                        4 * z(0) + 1, 2 * z(1), a23, 2,                  //
+                        6 * z(0) + z(1), z(0) + 4 * z(1), 2, a33,        //
+                        2 * z(0), 6 * z(1), 2, 3;
+                  });
+}
+
+bool near(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tol = 1e-8) {
+  return (a - b).lpNorm<Eigen::Infinity>() < tol;
+}
+
+}  // namespace
+
+TEST(SemismoothNewton, DefaultSettingsValidate) {
+  EXPECT_EQ(cs::SemismoothNewtonSettings{}.validate(), "");
+  cs::SemismoothNewtonSettings s;
+  s.backtrack = 1.5;
+  EXPECT_NE(s.validate().find("backtrack = 1.5"), std::string::npos) << s.validate();
+}
+
+TEST(SemismoothNewton, KojimaShindoBothSolutions) {
+  const DenseMcp p = four_variable_ncp(10, 9, 9);  // kojshin: F2 has 10 z3, F3 has 9 z4
+  const Eigen::VectorXd s1 = (Eigen::VectorXd(4) << 1, 0, 3, 0).finished();
+  const Eigen::VectorXd s2 = (Eigen::VectorXd(4) << std::sqrt(6.0) / 2, 0, 0, 0.5).finished();
+  bool found1 = false, found2 = false;
+  for (const auto& start : {Eigen::VectorXd::Ones(4).eval(), Eigen::VectorXd::Zero(4).eval(),
+                            (Eigen::VectorXd(4) << 1, 0, 3, 0.1).finished(), Eigen::VectorXd::Constant(4, 2.0).eval(),
+                            (Eigen::VectorXd(4) << 1.2, 0, 0, 0.6).finished()}) {
+    const auto r = cs::solve_semismooth_newton(p, start);
+    ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message << " from " << start.transpose();
+    EXPECT_LE(r.natural_residual, 1e-10);
+    found1 |= near(r.z, s1);
+    found2 |= near(r.z, s2);
+    EXPECT_TRUE(near(r.z, s1) || near(r.z, s2)) << r.z.transpose();
+  }
+  EXPECT_TRUE(found1);
+  EXPECT_TRUE(found2);
+}
+
+TEST(SemismoothNewton, JosephyFromItsStandardStart) {
+  const DenseMcp p = four_variable_ncp(3, 3, 1);
+  const Eigen::VectorXd solution = (Eigen::VectorXd(4) << std::sqrt(6.0) / 2, 0, 0, 0.5).finished();
+  for (const auto& start : {Eigen::VectorXd::Zero(4).eval(), Eigen::VectorXd::Ones(4).eval()}) {
+    const auto r = cs::solve_semismooth_newton(p, start);
+    ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
+    EXPECT_LE(r.natural_residual, 1e-10);
+    EXPECT_TRUE(near(r.z, solution)) << r.z.transpose();
+  }
+}
+
+TEST(SemismoothNewton, BoxConstrainedWithFiniteUpperBounds) {
+  // F_i = z_i^3 + z_i - b_i + 0.2 (z_{i-1} - z_{i+1}) on [-1, 1]^n: several components end on
+  // the bounds with F of the sign complementarity demands.
+  const int n = 12;
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) b(i) = 4.0 * std::sin(1.3 * i);
+  DenseMcp p(Eigen::VectorXd::Constant(n, -1), Eigen::VectorXd::Constant(n, 1),
+             [b, n](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
+               F.resize(n);
+               if (J) J->setZero(n, n);
+               for (int i = 0; i < n; ++i) {
+                 const double lft = i > 0 ? z(i - 1) : 0.0, rgt = i + 1 < n ? z(i + 1) : 0.0;
+                 F(i) = z(i) * z(i) * z(i) + z(i) - b(i) + 0.2 * (lft - rgt);
+                 if (!J) continue;
+                 (*J)(i, i) = 3 * z(i) * z(i) + 1;
+                 if (i > 0) (*J)(i, i - 1) = 0.2;
+                 if (i + 1 < n) (*J)(i, i + 1) = -0.2;
+               }
+             });
+  for (const double s : {0.0, 0.9, -0.5}) {
+    const auto r = cs::solve_semismooth_newton(p, Eigen::VectorXd::Constant(n, s));
+    ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
+    EXPECT_LE(r.natural_residual, 1e-10);
+    Eigen::VectorXd F;
+    p.evaluate(r.z, F);
+    int at_bounds = 0;
+    for (int i = 0; i < n; ++i) {  // complementarity checked independently of the solver
+      EXPECT_GE(r.z(i), -1 - 1e-12);
+      EXPECT_LE(r.z(i), 1 + 1e-12);
+      if (r.z(i) <= -1 + 1e-9) {
+        EXPECT_GE(F(i), -1e-9);
+        ++at_bounds;
+      } else if (r.z(i) >= 1 - 1e-9) {
+        EXPECT_LE(F(i), 1e-9);
+        ++at_bounds;
+      } else {
+        EXPECT_NEAR(F(i), 0.0, 1e-9);
+      }
+    }
+    EXPECT_GE(at_bounds, 4);
+  }
+}
+
+TEST(SemismoothNewton, PenalizedAndNonmonotoneOptionsAlsoSolve) {
+  const DenseMcp p = four_variable_ncp(3, 3, 1);
+  cs::SemismoothNewtonSettings s;
+  s.penalized = true;
+  s.nonmonotone_memory = 1;
+  const auto r = cs::solve_semismooth_newton(p, Eigen::VectorXd::Zero(4), s);
+  EXPECT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
+  EXPECT_LE(r.natural_residual, 1e-10);
+}
+
+TEST(SemismoothNewton, SingularJacobianIsRegularized) {
+  // F(z) = (z1^2, z2 - 1) free: J is singular at the start z1 = 0 ... and at the root.
+  DenseMcp p(Eigen::VectorXd::Constant(2, -kInf), Eigen::VectorXd::Constant(2, kInf),
+             [](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
+               F = Eigen::Vector2d(z(0) * z(0) * z(0), z(1) - 1);
+               if (J) *J = (Eigen::Matrix2d() << 3 * z(0) * z(0), 0, 0, 1).finished();
+             });
+  cs::SemismoothNewtonSettings s;
+  s.tolerance = 1e-6;
+  const auto r = cs::solve_semismooth_newton(p, Eigen::Vector2d(0.0, 5.0), s);
+  EXPECT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
+  EXPECT_GE(r.regularized_steps, 1);
+}
+
+TEST(SemismoothNewton, FailureSaysWhy) {
+  // F = exp(z) + 1 > 0 everywhere on a free variable: no solution.
+  DenseMcp p(Eigen::VectorXd::Constant(1, -kInf), Eigen::VectorXd::Constant(1, kInf),
+             [](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
+               F = Eigen::VectorXd::Constant(1, std::exp(z(0)) + 1);
+               if (J) *J = Eigen::MatrixXd::Constant(1, 1, std::exp(z(0)));
+             });
+  cs::SemismoothNewtonSettings s;
+  s.max_iterations = 30;
+  const auto r = cs::solve_semismooth_newton(p, Eigen::VectorXd::Zero(1), s);
+  EXPECT_NE(r.status, cs::SolveStatus::Solved);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_GT(r.natural_residual, 0.5);
+}
+
+TEST(SemismoothNewton, DenseAndKluGiveTheSameSolution) {
+  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T10.yaml")));
+  cs::GameMcp mcp(g);
+  cs::SemismoothNewtonSettings dense, klu;
+  dense.linear_solver = cs::LinearSolverChoice::DenseLu;
+  klu.linear_solver = cs::LinearSolverChoice::Klu;
+  // The first of a few seeded starts from which the dense solve converges (not all do).
+  cs::SemismoothNewtonResult a;
+  Eigen::VectorXd z0;
+  for (unsigned seed = 1; seed < 20 && a.status != cs::SolveStatus::Solved; ++seed) {
+    const auto x0 = coordkit::test::random_point(g.num_variables(), seed, 0.8);
+    z0 = Eigen::Map<const Eigen::VectorXd>(x0.data(), static_cast<long>(x0.size()));
+    a = cs::solve_semismooth_newton(mcp, z0, dense);
+  }
+  ASSERT_EQ(a.status, cs::SolveStatus::Solved);
+  const auto b = cs::solve_semismooth_newton(mcp, z0, klu);
+  ASSERT_EQ(b.status, cs::SolveStatus::Solved);
+  EXPECT_EQ(a.linear_solver, cs::LinearSolverKind::DenseLu);
+  EXPECT_EQ(b.linear_solver, cs::LinearSolverKind::Klu);
+  EXPECT_LT((a.z - b.z).lpNorm<Eigen::Infinity>(), 1e-9);
+}
+
+TEST(GameMcp, TeamGameWithoutConstraintsIsGradF) {
+  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T6.yaml")));
+  cs::GameMcp mcp(g);
+  ASSERT_EQ(mcp.dimension(), 12);
+  const auto x = coordkit::test::random_point(12, 3);
+  const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(x.data(), 12);
+  Eigen::VectorXd F;
+  mcp.evaluate(z, F);
+  auto ws = g.make_workspace();
+  std::vector<double> gv(g.gradient_pattern().nnz()), none;
+  g.first_derivatives(x, gv, none, ws);
+  const Eigen::VectorXd grad = cp::to_dense(g.gradient_pattern(), gv).row(0).transpose();
+  EXPECT_LT((F - grad).norm(), 1e-15);
+  Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
+  mcp.jacobian(z, J);
+  std::vector<double> hv(g.hessian_pattern().nnz());
+  g.lagrangian_hessian(0, x, {}, hv, ws);
+  EXPECT_LT((Eigen::MatrixXd(J) - cp::to_dense(g.hessian_pattern(), hv, true)).norm(), 1e-14);
+}
+
+TEST(GameMcp, JacobianMatchesFiniteDifferencesWithConstraints) {
+  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path("robots/swap_2d.yaml")));
+  cs::GameMcp mcp(g);
+  const auto zv = coordkit::test::random_point(static_cast<size_t>(mcp.dimension()), 9);
+  const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(zv.data(), mcp.dimension());
+  Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
+  mcp.jacobian(z, J);
+  const Eigen::MatrixXd D(J);
+  const double h = 1e-6;
+  for (int c = 0; c < mcp.dimension(); ++c) {
+    Eigen::VectorXd zp = z, zm = z, Fp, Fm;
+    zp(c) += h;
+    zm(c) -= h;
+    mcp.evaluate(zp, Fp);
+    mcp.evaluate(zm, Fm);
+    const Eigen::VectorXd fd = (Fp - Fm) / (2 * h);
+    ASSERT_LT((fd - D.col(c)).lpNorm<Eigen::Infinity>(), 1e-6) << "column " << c;
+  }
+}
