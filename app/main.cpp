@@ -14,6 +14,8 @@ const char* kMainUsage =
     "commands:\n"
     "  check FILE               load, validate and compile a problem file; print its structure\n"
     "  eval FILE --at POINT     objectives, gradients, constraints and Hessian at a point (JSON)\n"
+    "  analyze FILE             first-order solutions, their classification, the intervals on\n"
+    "                           which each is coordinated and the coordination problem (JSON)\n"
     "\n"
     "`coordkit <command> --help` describes a command's options.\n"
     "exit codes: 0 success, 1 bad input (problem, point or report file), 2 bad command line,\n"
@@ -32,6 +34,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "check") return run_check(args);
     if (command == "eval") return run_eval(args);
+    if (command == "analyze") return run_analyze(args);
     std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
     return kUsage;
   } catch (const UsageError& e) {

@@ -10,6 +10,7 @@ endmacro()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_LIST_DIR}")
 
+find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 CONFIG QUIET)
 coordkit_require(Eigen3_FOUND libeigen3-dev "Eigen 3")
 

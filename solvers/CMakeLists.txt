@@ -1,4 +1,4 @@
-add_library(coordkit_solvers src/linear_solver.cpp src/semismooth_newton.cpp src/game_mcp.cpp)
+add_library(coordkit_solvers src/linear_solver.cpp src/semismooth_newton.cpp src/game_mcp.cpp src/multistart.cpp)
 add_library(coordkit::solvers ALIAS coordkit_solvers)
 set_target_properties(coordkit_solvers PROPERTIES EXPORT_NAME solvers)
 target_include_directories(coordkit_solvers PUBLIC
@@ -6,4 +6,4 @@ target_include_directories(coordkit_solvers PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(coordkit_solvers
   PUBLIC coordkit_problems Eigen3::Eigen
-  PRIVATE SuiteSparse::KLU Ipopt::Ipopt NLopt::nlopt $<BUILD_INTERFACE:coordkit_warnings>)
+  PRIVATE Threads::Threads SuiteSparse::KLU Ipopt::Ipopt NLopt::nlopt $<BUILD_INTERFACE:coordkit_warnings>)

@@ -454,7 +454,8 @@ class Loader {
   void load_analysis(const YAML::Node& n, AnalysisSettings& a) const {
     expect_map(n, "a mapping of analysis settings");
     check_keys(n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
-                   "duplicate_tolerance"});
+                   "duplicate_tolerance", "family", "coordination_cost", "cost_scale",
+                   "weight_by_hits"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -479,6 +480,25 @@ class Loader {
     positive("scale", a.start_scale);
     positive("tolerance", a.tolerance);
     positive("duplicate_tolerance", a.duplicate_tolerance);
+    positive("cost_scale", a.cost_scale);
+    auto one_of = [&](const char* key, std::initializer_list<const char*> allowed,
+                      std::optional<std::string>& out) {
+      if (!n[key]) return;
+      const std::string v = scalar(n[key], std::string("a value for ") + key);
+      std::string list;
+      for (const char* x : allowed) {
+        if (v == x) out = v;
+        list += (list.empty() ? "'" : ", '") + std::string(x) + "'";
+      }
+      if (!out) throw error_at(n[key], std::string("expected ") + list + " for " + key + ", got '" + v + "'");
+    };
+    one_of("family", {"contiguous", "all-subsets"}, a.family);
+    one_of("coordination_cost", {"length", "constant", "squared-length"}, a.coordination_cost);
+    if (n["weight_by_hits"]) {
+      const std::string v = scalar(n["weight_by_hits"], "true or false");
+      if (v != "true" && v != "false") throw error_at(n["weight_by_hits"], "expected true or false, got '" + v + "'");
+      a.weight_by_hits = v == "true";
+    }
     if (n["max_iterations"]) {
       a.max_iterations =
           static_cast<int>(integer(n["max_iterations"], "an iteration limit (an integer >= 1)"));

@@ -103,6 +103,10 @@ struct AnalysisSettings {
   std::optional<double> tolerance;
   std::optional<int> max_iterations;
   std::optional<double> duplicate_tolerance;
+  std::optional<std::string> family;             // "contiguous" or "all-subsets"
+  std::optional<std::string> coordination_cost;  // "length", "constant" or "squared-length"
+  std::optional<double> cost_scale;
+  std::optional<bool> weight_by_hits;
 };
 
 class Game {

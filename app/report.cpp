@@ -1,0 +1,225 @@
+#include "report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+namespace coordkit::app {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json settings_json(const interval::AnalysisSettings& s) {
+  const auto& m = s.multistart;
+  json overrides = json::object();
+  for (const auto& [k, v] : m.distribution.overrides) overrides[k] = v;
+  const auto& n = m.newton;
+  json j;
+  j["multistart"] = {{"starts", m.starts},
+                     {"seed", m.seed},
+                     {"distribution", to_string(m.distribution.kind)},
+                     {"scale", m.distribution.scale},
+                     {"scale_overrides", overrides},
+                     {"duplicate_tolerance", m.duplicate_tolerance}};
+  j["newton"] = {{"tolerance", n.tolerance},
+                 {"max_iterations", n.max_iterations},
+                 {"max_seconds", n.max_seconds},
+                 {"nonmonotone_memory", n.nonmonotone_memory},
+                 {"penalized", n.penalized},
+                 {"linear_solver", to_string(n.linear_solver)},
+                 {"dense_threshold", n.dense_threshold}};
+  j["second_order"] = {{"relative_tolerance", s.second_order.relative_tolerance}};
+  j["coordination"] = {{"family", to_string(s.coordination.family)},
+                       {"cost", to_string(s.coordination.cost)},
+                       {"cost_scale", s.coordination.cost_scale},
+                       {"weight_by_hits", s.coordination.weight_by_hits},
+                       {"q", s.coordination.q ? "given" : "uniform"}};
+  return j;
+}
+
+json set_json(const std::vector<int>& stages, interval::Family f) {
+  if (f == interval::Family::Contiguous) return json::array({stages.front(), stages.back()});
+  return json(stages);
+}
+
+}  // namespace
+
+json make_report(const problems::CompiledGame& game, const std::string& problem_file,
+                 const interval::Analysis& a) {
+  const int n = static_cast<int>(game.num_variables());
+  json r;
+  r["schema"] = "coordkit.report";
+  r["schema_version"] = kReportSchemaVersion;
+  json params = json::object();
+  for (const auto& [k, v] : game.parameters()) params[k] = v;
+  json vars = json::array();
+  for (const auto& v : game.variables())
+    vars.push_back({{"agent", game.agents()[static_cast<size_t>(v.agent)]},
+                    {"name", v.name},
+                    {"stage", v.stage},
+                    {"kind", v.kind == problems::VariableInfo::Kind::Control ? "control" : "state"}});
+  json cons = json::array();
+  for (const auto& c : game.constraints())
+    cons.push_back({{"name", c.label},
+                    {"kind", to_string(c.kind)},
+                    {"owner", c.shared() ? "shared" : game.agents()[static_cast<size_t>(c.owner)]}});
+  r["problem"] = {{"file", problem_file},
+                  {"name", game.name()},
+                  {"horizon", game.horizon()},
+                  {"formulation", to_string(game.formulation())},
+                  {"team_game", game.is_team_game()},
+                  {"agents", game.agents()},
+                  {"parameters", params},
+                  {"variables", vars},
+                  {"constraints", cons}};
+  r["settings"] = settings_json(a.settings);
+  json pairs = json::array();
+  for (const auto& [i, j] : a.multistart.interchangeable_agents)
+    pairs.push_back({game.agents()[static_cast<size_t>(i)], game.agents()[static_cast<size_t>(j)]});
+  json failures = json::object();
+  for (const auto& [k, v] : a.multistart.failures_by_status) failures[k] = v;
+  r["starts"] = {{"total", a.settings.multistart.starts},
+                 {"converged", a.multistart.converged},
+                 {"failed_by_status", failures},
+                 {"threads", a.multistart.threads_used},
+                 {"seconds", a.multistart.seconds},
+                 {"interchangeable_agents", pairs}};
+  r["classification"] = {{"second_order_on_critical_cone", a.classified_second_order},
+                         {"note", a.classification_note}};
+
+  auto ws = game.make_workspace();
+  json sols = json::array();
+  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
+    const auto& s = a.multistart.solutions[id];
+    const auto& c = a.classified[id];
+    std::vector<double> x(s.z.data(), s.z.data() + n), z(game.states().size());
+    game.state_trajectory(x, z, ws);
+    json variables = json::object(), states = json::object(), multipliers = json::object();
+    for (size_t i = 0; i < game.num_agents(); ++i) {
+      json per = json::object();
+      for (int v : game.agent_variables(static_cast<int>(i))) {
+        const auto& info = game.variables()[static_cast<size_t>(v)];
+        per[info.name].push_back(x[static_cast<size_t>(v)]);  // ascending stages
+      }
+      variables[game.agents()[i]] = per;
+      json st = json::object();
+      for (size_t k = 0; k < game.states().size(); ++k)
+        if (game.states()[k].agent == static_cast<int>(i)) st[game.states()[k].name].push_back(z[k]);
+      states[game.agents()[i]] = st;
+    }
+    for (size_t j = 0; j < game.num_constraints(); ++j) multipliers[game.constraints()[j].label] = s.z(n + static_cast<long>(j));
+    json residuals = json::object();
+    for (size_t k = 0; k < s.solve.condition_names.size(); ++k)
+      residuals[s.solve.condition_names[k]] = s.solve.residual_per_condition[k];
+    json agent_costs = json::object(), agent_eigs = json::object();
+    for (size_t i = 0; i < game.num_agents(); ++i) {
+      agent_costs[game.agents()[i]] = s.agent_costs[i];
+      agent_eigs[game.agents()[i]] = c.verdict.agents[i].min_eigenvalue;
+    }
+    json maximal = json::array();
+    for (size_t k = 0; k < c.maximal_sets.size(); ++k)
+      maximal.push_back({{"set", set_json(c.maximal_sets[k], a.settings.coordination.family)},
+                         {"min_eigenvalue", c.maximal_min_eigenvalues[k]}});
+    sols.push_back({{"id", id},
+                    {"class", classify::to_string(c.verdict.solution_class)},
+                    {"team_cost", s.team_cost},
+                    {"agent_costs", agent_costs},
+                    {"hits", s.hits},
+                    {"first_start", s.first_start},
+                    {"mirrors", s.mirrors},
+                    {"variables", variables},
+                    {"states", states},
+                    {"multipliers", multipliers},
+                    {"solve",
+                     {{"status", to_string(s.solve.status)},
+                      {"natural_residual", s.solve.natural_residual},
+                      {"residuals", residuals},
+                      {"iterations", s.solve.iterations},
+                      {"newton_steps", s.solve.newton_steps},
+                      {"gradient_steps", s.solve.gradient_steps},
+                      {"linear_solver", to_string(s.solve.linear_solver)}}},
+                    {"evidence",
+                     {{"threshold", c.verdict.threshold},
+                      {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
+                      {"agent_min_eigenvalues", agent_eigs}}},
+                    {"maximal_coordinated_sets", maximal}});
+  }
+  r["solutions"] = sols;
+  json intervals = json::array();
+  for (const auto& I : a.intervals) {
+    json e;
+    if (a.settings.coordination.family == interval::Family::Contiguous) {
+      e["start"] = I.start;
+      e["end"] = I.end;
+    } else {
+      e["stages"] = I.stages;
+    }
+    e["size"] = I.stages.size();
+    e["members"] = I.members;
+    e["excluded"] = I.excluded;
+    e["fbar"] = I.excluded ? json(nullptr) : json(I.fbar);
+    e["q"] = I.q;
+    e["c"] = I.c;
+    e["p"] = I.p;
+    intervals.push_back(e);
+  }
+  r["intervals"] = intervals;
+  r["coordination"] = {{"solved", a.coordination_solved},
+                       {"objective", a.coordination_objective},
+                       {"kkt_residual", a.coordination_kkt_residual},
+                       {"multiplier", a.coordination_multiplier}};
+  return r;
+}
+
+std::string summary_table(const problems::CompiledGame& game, const interval::Analysis& a) {
+  std::ostringstream os;
+  char line[256];
+  const auto& ms = a.multistart;
+  os << game.name() << ": " << ms.converged << " of " << a.settings.multistart.starts << " starts converged";
+  for (const auto& [k, v] : ms.failures_by_status) os << ", " << v << ' ' << k;
+  std::snprintf(line, sizeof line, " (%.2f s, %d threads)\n", ms.seconds, ms.threads_used);
+  os << line << ms.solutions.size() << " distinct solutions\n";
+  os << "  id   team cost   hits  class           mirrors  maximal coordinated sets\n";
+  std::vector<size_t> order(ms.solutions.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return ms.solutions[x].team_cost < ms.solutions[y].team_cost; });
+  for (size_t id : order) {
+    const auto& s = ms.solutions[id];
+    std::ostringstream mirrors, sets;
+    for (size_t k = 0; k < s.mirrors.size(); ++k) mirrors << (k ? "," : "") << s.mirrors[k];
+    for (const auto& set : a.classified[id].maximal_sets) {
+      if (a.settings.coordination.family == interval::Family::Contiguous) {
+        sets << '[' << set.front() << ',' << set.back() << "] ";
+      } else {
+        sets << '{';
+        for (size_t k = 0; k < set.size(); ++k) sets << (k ? "," : "") << set[k];
+        sets << "} ";
+      }
+    }
+    std::snprintf(line, sizeof line, "  %-4zu %10.6f  %5d  %-14s  %-7s  %s\n", id, s.team_cost, s.hits,
+                  classify::to_string(a.classified[id].verdict.solution_class), mirrors.str().c_str(), sets.str().c_str());
+    os << line;
+  }
+  if (!a.coordination_solved) {
+    os << "coordination problem: no solution is coordinated on any interval\n";
+    return os.str();
+  }
+  std::snprintf(line, sizeof line, "coordination problem: objective %.6f, KKT residual %.1e\n",
+                a.coordination_objective, a.coordination_kkt_residual);
+  os << line << "  intervals with the most mass p*:\n";
+  std::vector<size_t> top(a.intervals.size());
+  for (size_t i = 0; i < top.size(); ++i) top[i] = i;
+  std::stable_sort(top.begin(), top.end(), [&](size_t x, size_t y) { return a.intervals[x].p > a.intervals[y].p; });
+  for (size_t k = 0; k < std::min<size_t>(8, top.size()) && a.intervals[top[k]].p > 0; ++k) {
+    const auto& I = a.intervals[top[k]];
+    std::ostringstream name;
+    for (size_t t = 0; t < I.stages.size(); ++t) name << (t ? "," : "") << I.stages[t];
+    std::snprintf(line, sizeof line, "    p = %.4f  {%s}  |SOL_S| = %zu  fbar = %.6f\n", I.p, name.str().c_str(),
+                  I.members.size(), I.fbar);
+    os << line;
+  }
+  return os.str();
+}
+
+}  // namespace coordkit::app

@@ -1,0 +1,18 @@
+#pragma once
+// The analysis report (docs/report.md): everything `coordkit analyze` found, as JSON.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "coordkit/interval/analysis.hpp"
+
+namespace coordkit::app {
+
+inline constexpr int kReportSchemaVersion = 1;
+
+nlohmann::ordered_json make_report(const problems::CompiledGame& game, const std::string& problem_file,
+                                   const interval::Analysis& analysis);
+
+// A short human-readable summary (solutions and the intervals with the most mass).
+std::string summary_table(const problems::CompiledGame& game, const interval::Analysis& analysis);
+
+}  // namespace coordkit::app

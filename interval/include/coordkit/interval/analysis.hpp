@@ -1,0 +1,77 @@
+#pragma once
+// Algorithm 1 end to end: first-order solutions from the multistart, their second-order
+// classification, membership of every interval S of the family (SOL_S), the mean costs fbar(S)
+// and the optimal coordination distribution p*.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coordkit/classify/second_order.hpp"
+#include "coordkit/interval/coordination.hpp"
+#include "coordkit/interval/interval.hpp"
+#include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/solvers/multistart.hpp"
+
+namespace coordkit::interval {
+
+enum class Family { Contiguous, AllSubsets };
+const char* to_string(Family f);
+
+enum class CoordinationCost { Length, Constant, SquaredLength };  // c_S = scale * (|S|, 1, |S|^2)
+const char* to_string(CoordinationCost c);
+
+struct CoordinationSettings {
+  Family family = Family::Contiguous;
+  CoordinationCost cost = CoordinationCost::Length;  // the paper: c_S = |S|
+  double cost_scale = 1.0;
+  bool weight_by_hits = false;  // fbar(S): mean over distinct solutions (false) or over starts
+  std::optional<std::vector<double>> q;  // nominal distribution over the family; default uniform
+  std::string validate(int horizon) const;
+};
+
+struct AnalysisSettings {
+  solvers::MultistartSettings multistart;
+  classify::SecondOrderSettings second_order;
+  CoordinationSettings coordination;
+  std::string validate(int horizon) const;
+};
+
+struct ClassifiedSolution {
+  classify::JointVerdict verdict;
+  std::vector<int> contiguous_end;  // Family::Contiguous: per start s, the last e with [s, e] PD
+  std::vector<bool> subsets;        // Family::AllSubsets: per mask
+  std::vector<std::vector<int>> maximal_sets;  // non-dominated coordinated stage sets
+  std::vector<double> maximal_min_eigenvalues;  // evidence for each maximal set
+};
+
+struct IntervalResult {
+  std::vector<int> stages;  // sorted, 1-based
+  int start = 0, end = 0;   // for contiguous intervals; 0 otherwise
+  std::vector<int> members;  // solution ids in SOL_S
+  bool excluded = false;     // SOL_S empty: not in the coordination problem, p = 0
+  double fbar = 0.0, q = 0.0, c = 0.0, p = 0.0;
+};
+
+struct Analysis {
+  AnalysisSettings settings;
+  solvers::MultistartResult multistart;
+  std::vector<ClassifiedSolution> classified;  // per distinct solution
+  bool classified_second_order = true;         // false for games with constraints (see note)
+  std::string classification_note;
+  std::vector<IntervalResult> intervals;
+  double coordination_objective = 0.0;
+  double coordination_kkt_residual = 0.0;
+  double coordination_multiplier = 0.0;
+  bool coordination_solved = false;  // false when every SOL_S is empty
+};
+
+// The stages of each decision variable (controls at stages 1..T); index 0 is unused.
+classify::StageVariables stage_variables(const problems::CompiledGame& game);
+
+ClassifiedSolution classify_solution(const problems::CompiledGame& game, const Eigen::VectorXd& z,
+                                     const AnalysisSettings& settings);
+
+Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings& settings,
+                      const std::function<void(int, int)>& progress = {});
+
+}  // namespace coordkit::interval
