@@ -1,0 +1,235 @@
+// The paper's analysis end to end (Algorithm 1, Sections 3-5): first-order solutions, their
+// classification, coordination intervals and p*, checked against the paper's statements.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "coordkit/interval/analysis.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "test_support.hpp"
+
+namespace cp = coordkit::problems;
+namespace ci = coordkit::interval;
+namespace cc = coordkit::classify;
+
+namespace {
+
+cp::CompiledGame paper(const char* file) { return cp::compile(cp::load_game(coordkit::test::data_path(file))); }
+
+ci::Analysis analyse(const cp::CompiledGame& g, int starts, std::uint64_t seed = 1, int threads = 0,
+                     ci::Family family = ci::Family::Contiguous) {
+  ci::AnalysisSettings s;
+  s.multistart.starts = starts;
+  s.multistart.seed = seed;
+  s.multistart.threads = threads;
+  s.coordination.family = family;
+  return ci::run_analysis(g, s);
+}
+
+bool agents_pd(const ci::ClassifiedSolution& c) {
+  for (const auto& b : c.verdict.agents)
+    if (!b.positive_definite) return false;
+  return true;
+}
+
+// Sign changes of a.z - b.z along a solution's trajectory (the robots swap sides).
+int swaps(const cp::CompiledGame& g, const Eigen::VectorXd& z) {
+  auto ws = g.make_workspace();
+  std::vector<double> x(z.data(), z.data() + g.num_variables()), s(g.states().size());
+  g.state_trajectory(x, s, ws);
+  std::map<int, double> za, zb;
+  for (size_t k = 0; k < s.size(); ++k) (g.states()[k].agent == 0 ? za : zb)[g.states()[k].stage] = s[k];
+  int changes = 0;
+  double last = 0;
+  for (const auto& [t, v] : za) {
+    const double d = v - zb[t];
+    if (std::abs(d) < 1e-9) continue;
+    if (last != 0 && (d > 0) != (last > 0)) ++changes;
+    last = d;
+  }
+  return changes;
+}
+
+}  // namespace
+
+TEST(PaperStaticGame, ThreeSolutionsTwoCoordinatedOneNash) {
+  const auto g = paper("paper/static.yaml");
+  const auto a = analyse(g, 200);
+  const double c = std::sqrt(1.5 * 1.5 / 4 * std::log(2 / (0.5 * 1.5 * 1.5)));
+  int coordinated = 0, uncoordinated = 0;
+  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
+    const auto& s = a.multistart.solutions[id];
+    const auto& v = a.classified[id].verdict;
+    if (!agents_pd(a.classified[id])) continue;
+    if (v.solution_class == cc::SolutionClass::Coordinated) {
+      ++coordinated;
+      EXPECT_NEAR(std::abs(s.z(0)), c, 1e-9);
+      EXPECT_NEAR(s.z(1), -s.z(0), 1e-9);
+      EXPECT_NEAR(s.team_cost, 0.886, 5e-4);
+      EXPECT_GT(v.full.min_eigenvalue, 0.0);
+    } else {
+      ++uncoordinated;
+      EXPECT_EQ(v.solution_class, cc::SolutionClass::Uncoordinated);
+      EXPECT_NEAR(s.z.norm(), 0.0, 1e-9);
+      EXPECT_NEAR(s.team_cost, 1.000, 5e-4);
+      EXPECT_NEAR(v.full.min_eigenvalue, 1.0 / 9 - 8.0 / 9, 1e-9);  // indefinite
+    }
+  }
+  EXPECT_EQ(coordinated, 2);
+  EXPECT_EQ(uncoordinated, 1);
+  EXPECT_EQ(a.multistart.solutions.size(), 3u);
+}
+
+TEST(PaperRemark, OriginIsCoordinatedOnEveryPairButNotOnAllThree) {
+  const auto g = paper("paper/remark_quadratic.yaml");
+  const auto a = analyse(g, 20, 1, 0, ci::Family::AllSubsets);
+  ASSERT_EQ(a.multistart.solutions.size(), 1u);  // a quadratic with a nonsingular Hessian
+  EXPECT_LT(a.multistart.solutions[0].z.norm(), 1e-12);
+  ASSERT_EQ(a.intervals.size(), 7u);
+  for (const auto& I : a.intervals) {
+    const bool member = !I.members.empty();
+    EXPECT_EQ(member, I.stages.size() <= 2) << "stages of size " << I.stages.size();
+  }
+  // The maximal coordinated sets are exactly the three pairs.
+  const auto& maximal = a.classified[0].maximal_sets;
+  EXPECT_EQ(maximal, (std::vector<std::vector<int>>{{1, 2}, {1, 3}, {2, 3}}));
+}
+
+class PaperT6 : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    game_ = new cp::CompiledGame(paper("paper/dynamic_T6.yaml"));
+    analysis_ = new ci::Analysis(analyse(*game_, 1000));
+  }
+  static void TearDownTestSuite() {
+    delete analysis_;
+    delete game_;
+  }
+  static cp::CompiledGame* game_;
+  static ci::Analysis* analysis_;
+};
+cp::CompiledGame* PaperT6::game_ = nullptr;
+ci::Analysis* PaperT6::analysis_ = nullptr;
+
+TEST_F(PaperT6, TwoCoordinatedSolutionsOfDifferentCost) {
+  std::set<long> costs;  // in units of 1e-6
+  for (size_t id = 0; id < analysis_->multistart.solutions.size(); ++id)
+    if (analysis_->classified[id].verdict.solution_class == cc::SolutionClass::Coordinated)
+      costs.insert(std::lround(analysis_->multistart.solutions[id].team_cost * 1e6));
+  EXPECT_EQ(costs.size(), 2u);
+}
+
+TEST_F(PaperT6, AnUncoordinatedSolutionSwapsPositionsUnnecessarily) {
+  double best_coordinated = 1e300;
+  for (size_t id = 0; id < analysis_->multistart.solutions.size(); ++id)
+    if (analysis_->classified[id].verdict.solution_class == cc::SolutionClass::Coordinated)
+      best_coordinated = std::min(best_coordinated, analysis_->multistart.solutions[id].team_cost);
+  int found = 0;
+  for (size_t id = 0; id < analysis_->multistart.solutions.size(); ++id) {
+    const auto& s = analysis_->multistart.solutions[id];
+    if (analysis_->classified[id].verdict.solution_class != cc::SolutionClass::Uncoordinated) continue;
+    EXPECT_GT(s.team_cost, best_coordinated + 1.0);  // suboptimal
+    if (swaps(*game_, s.z) >= 1) ++found;
+  }
+  EXPECT_GE(found, 1);
+  // The best coordinated solution does not swap.
+  for (size_t id = 0; id < analysis_->multistart.solutions.size(); ++id)
+    if (std::abs(analysis_->multistart.solutions[id].team_cost - best_coordinated) < 1e-9) {
+      EXPECT_EQ(swaps(*game_, analysis_->multistart.solutions[id].z), 0);
+    }
+}
+
+TEST_F(PaperT6, EverySolutionHasItsMirrorImage) {
+  const auto& sols = analysis_->multistart.solutions;
+  for (size_t id = 0; id < sols.size(); ++id) {
+    if (analysis_->classified[id].verdict.solution_class == cc::SolutionClass::Rejected) continue;
+    ASSERT_EQ(sols[id].mirrors.size(), 1u) << "solution " << id;
+    const int m = sols[id].mirrors[0];
+    EXPECT_NE(m, static_cast<int>(id));
+    EXPECT_NEAR(sols[static_cast<size_t>(m)].team_cost, sols[id].team_cost, 1e-9);
+    EXPECT_EQ(sols[static_cast<size_t>(m)].mirrors, std::vector<int>{static_cast<int>(id)});
+  }
+}
+
+TEST_F(PaperT6, CoordinationPutsMostMassOnShortIntervalsContaining4And5) {
+  const auto& I = analysis_->intervals;
+  ASSERT_TRUE(analysis_->coordination_solved);
+  EXPECT_LE(analysis_->coordination_kkt_residual, 1e-12);
+  size_t best = 0;
+  double mass_45 = 0, total = 0;
+  for (size_t k = 0; k < I.size(); ++k) {
+    total += I[k].p;
+    if (I[k].p > I[best].p) best = k;
+    if (I[k].start <= 4 && I[k].end >= 5) mass_45 += I[k].p;
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_EQ(I[best].start, 4);  // the most mass is on {4, 5} itself
+  EXPECT_EQ(I[best].end, 5);
+  EXPECT_GT(mass_45, 0.5);
+  // Among the intervals containing {4, 5}, a longer one never gets more mass than one it contains.
+  for (const auto& a : I)
+    for (const auto& b : I)
+      if (a.start <= 4 && a.end >= 5 && b.start <= a.start && b.end >= a.end &&
+          b.stages.size() > a.stages.size()) {
+        EXPECT_LE(b.p, a.p + 1e-12);
+      }
+}
+
+TEST(Multistart, ReportDoesNotDependOnTheThreadCount) {
+  const auto g = paper("paper/dynamic_T6.yaml");
+  const auto one = analyse(g, 300, 7, 1), many = analyse(g, 300, 7, 4);
+  ASSERT_EQ(one.multistart.solutions.size(), many.multistart.solutions.size());
+  EXPECT_EQ(one.multistart.solution_of_start, many.multistart.solution_of_start);
+  for (size_t k = 0; k < one.multistart.solutions.size(); ++k) {
+    EXPECT_EQ(one.multistart.solutions[k].z, many.multistart.solutions[k].z);  // bit-identical
+    EXPECT_EQ(one.multistart.solutions[k].hits, many.multistart.solutions[k].hits);
+  }
+  for (size_t k = 0; k < one.intervals.size(); ++k) EXPECT_EQ(one.intervals[k].p, many.intervals[k].p);
+}
+
+TEST(Multistart, EnoughStartsFindTheSameSolutionsForDifferentSeeds) {
+  const auto g = paper("paper/dynamic_T6.yaml");
+  const auto a = analyse(g, 1500, 1), b = analyse(g, 1500, 2);
+  ASSERT_EQ(a.multistart.solutions.size(), b.multistart.solutions.size());
+  for (const auto& s : a.multistart.solutions) {
+    bool found = false;
+    for (const auto& t : b.multistart.solutions) found |= (s.z - t.z).lpNorm<Eigen::Infinity>() < 1e-6;
+    EXPECT_TRUE(found) << "cost " << s.team_cost;
+  }
+}
+
+TEST(Multistart, FailedStartsAreCountedNotDropped) {
+  const auto g = paper("paper/dynamic_T10.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 100;
+  s.multistart.newton.max_iterations = 3;  // most starts cannot converge in 3 iterations
+  const auto a = ci::run_analysis(g, s);
+  int failed = 0;
+  for (const auto& [status, count] : a.multistart.failures_by_status) failed += count;
+  EXPECT_GT(failed, 0);
+  EXPECT_EQ(failed + a.multistart.converged, 100);
+  EXPECT_EQ(a.multistart.failures_by_status.count("iteration limit"), 1u);
+}
+
+TEST(Classification, IntervalSweepAgreesWithEigenvaluesOfEverySubBlock) {
+  const auto g = paper("paper/dynamic_T10.yaml");
+  const auto a = analyse(g, 200);
+  const auto stages = ci::stage_variables(g);
+  auto ws = g.make_workspace();
+  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
+    const auto& z = a.multistart.solutions[id].z;
+    std::vector<double> x(z.data(), z.data() + g.num_variables()), h(g.hessian_pattern().nnz());
+    g.lagrangian_hessian(0, x, {}, h, ws);
+    const Eigen::MatrixXd H = cp::to_dense(g.hessian_pattern(), h, true);
+    const auto& c = a.classified[id];
+    for (int s = 1; s <= 10; ++s)
+      for (int e = s; e <= 10; ++e) {
+        std::vector<int> list;
+        for (int t = s; t <= e; ++t) list.push_back(t);
+        const bool pd = cc::min_eigenvalue_on_stages(H, stages, list) > c.verdict.threshold;
+        EXPECT_EQ(pd, e <= c.contiguous_end[static_cast<size_t>(s)]) << "solution " << id << " [" << s << "," << e << "]";
+      }
+  }
+}
