@@ -17,4 +17,5 @@ objective:
     expr: "-0.8 * (a.x[1] + a.x[2] + a.x[3]) * (b.y[1] + b.y[2] + b.y[3])"
 analysis:
   starts: 20
+  family: all-subsets
   seed: 1
