@@ -21,17 +21,21 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
   if (a.starts) m.starts = *a.starts;
   if (a.seed) m.seed = *a.seed;
   if (a.start_distribution)
-    m.distribution.kind = *a.start_distribution == "uniform" ? solvers::StartDistribution::Kind::Uniform
-                                                             : solvers::StartDistribution::Kind::Normal;
+    m.distribution.kind = *a.start_distribution == "uniform"
+                              ? solvers::StartDistribution::Kind::Uniform
+                              : solvers::StartDistribution::Kind::Normal;
   if (a.start_scale) m.distribution.scale = *a.start_scale;
   if (a.tolerance) m.newton.tolerance = *a.tolerance;
   if (a.max_iterations) m.newton.max_iterations = *a.max_iterations;
   if (a.duplicate_tolerance) m.duplicate_tolerance = *a.duplicate_tolerance;
-  if (a.family) s.coordination.family = *a.family == "all-subsets" ? interval::Family::AllSubsets : interval::Family::Contiguous;
+  if (a.family)
+    s.coordination.family =
+        *a.family == "all-subsets" ? interval::Family::AllSubsets : interval::Family::Contiguous;
   if (a.coordination_cost)
-    s.coordination.cost = *a.coordination_cost == "constant"         ? interval::CoordinationCost::Constant
-                          : *a.coordination_cost == "squared-length" ? interval::CoordinationCost::SquaredLength
-                                                                     : interval::CoordinationCost::Length;
+    s.coordination.cost = *a.coordination_cost == "constant" ? interval::CoordinationCost::Constant
+                          : *a.coordination_cost == "squared-length"
+                              ? interval::CoordinationCost::SquaredLength
+                              : interval::CoordinationCost::Length;
   if (a.cost_scale) s.coordination.cost_scale = *a.cost_scale;
   if (a.weight_by_hits) s.coordination.weight_by_hits = *a.weight_by_hits;
 
@@ -41,16 +45,21 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
   if (vm.count("scale")) m.distribution.scale = vm["scale"].as<double>();
   if (vm.count("distribution")) {
     const std::string d = vm["distribution"].as<std::string>();
-    if (d != "normal" && d != "uniform") throw UsageError("--distribution must be 'normal' or 'uniform'");
-    m.distribution.kind = d == "uniform" ? solvers::StartDistribution::Kind::Uniform : solvers::StartDistribution::Kind::Normal;
+    if (d != "normal" && d != "uniform")
+      throw UsageError("--distribution must be 'normal' or 'uniform'");
+    m.distribution.kind = d == "uniform" ? solvers::StartDistribution::Kind::Uniform
+                                         : solvers::StartDistribution::Kind::Normal;
   }
   if (vm.count("family")) {
     const std::string f = vm["family"].as<std::string>();
-    if (f != "contiguous" && f != "all-subsets") throw UsageError("--family must be 'contiguous' or 'all-subsets'");
-    s.coordination.family = f == "all-subsets" ? interval::Family::AllSubsets : interval::Family::Contiguous;
+    if (f != "contiguous" && f != "all-subsets")
+      throw UsageError("--family must be 'contiguous' or 'all-subsets'");
+    s.coordination.family =
+        f == "all-subsets" ? interval::Family::AllSubsets : interval::Family::Contiguous;
   }
   if (vm.count("weight-by-hits")) s.coordination.weight_by_hits = true;
-  if (const std::string e = s.validate(game.horizon); !e.empty()) throw UsageError("settings: " + e);
+  if (const std::string e = s.validate(game.horizon); !e.empty())
+    throw UsageError("settings: " + e);
   return s;
 }
 
@@ -60,24 +69,28 @@ int run_analyze(const std::vector<std::string>& args) {
   po::options_description d("coordkit analyze options");
   d.add_options()("file", po::value<std::string>()->required(), "problem file")(
       "starts", po::value<int>(), "number of random starts (file: analysis.starts; default 1000)")(
-      "seed", po::value<unsigned long long>(), "seed of the starts (file: analysis.seed; default 1)")(
-      "threads", po::value<int>(), "threads (default: all cores); the report does not depend on it")(
+      "seed", po::value<unsigned long long>(),
+      "seed of the starts (file: analysis.seed; default 1)")(
+      "threads", po::value<int>(),
+      "threads (default: all cores); the report does not depend on it")(
       "scale", po::value<double>(), "scale of the start distribution (default 1)")(
       "distribution", po::value<std::string>(), "normal or uniform (default normal)")(
       "family", po::value<std::string>(), "contiguous (default) or all-subsets (T <= 16)")(
-      "weight-by-hits", "fbar(S) weighted by hit counts instead of uniform over distinct solutions")(
+      "weight-by-hits",
+      "fbar(S) weighted by hit counts instead of uniform over distinct solutions")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
       "quiet,q", "no progress bar and no summary");
   add_compile_options(d);
   po::positional_options_description pos;
   pos.add("file", 1);
   po::variables_map vm;
-  if (!parse_command_line(args, d, pos,
-                          "usage: coordkit analyze FILE [--starts N] [--seed S] [--threads K] [--out DIR]\n"
-                          "Finds first-order solutions from random starts, classifies them by\n"
-                          "second-order conditions, finds the intervals on which each is coordinated\n"
-                          "and solves the coordination problem; writes DIR/report.json (docs/report.md).",
-                          vm))
+  if (!parse_command_line(
+          args, d, pos,
+          "usage: coordkit analyze FILE [--starts N] [--seed S] [--threads K] [--out DIR]\n"
+          "Finds first-order solutions from random starts, classifies them by\n"
+          "second-order conditions, finds the intervals on which each is coordinated\n"
+          "and solves the coordination problem; writes DIR/report.json (docs/report.md).",
+          vm))
     return kOk;
   const std::string file = vm["file"].as<std::string>();
   const problems::Game game = problems::load_game(file);
@@ -88,16 +101,21 @@ int run_analyze(const std::vector<std::string>& args) {
   auto progress = [bar](int done, int total) {
     if (!bar || (done % std::max(1, total / 100) != 0 && done != total)) return;
     const int width = 40, filled = width * done / total;
-    std::cerr << "\r[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), ' ')
-              << "] " << done << '/' << total << (done == total ? "\n" : "") << std::flush;
+    std::cerr << "\r[" << std::string(static_cast<size_t>(filled), '#')
+              << std::string(static_cast<size_t>(width - filled), ' ') << "] " << done << '/'
+              << total << (done == total ? "\n" : "") << std::flush;
   };
   const interval::Analysis analysis = interval::run_analysis(cg, settings, progress);
   const std::filesystem::path dir(vm["out"].as<std::string>());
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw problems::InputError(dir.string(), 0, 0, "", "cannot create the output directory: " + ec.message());
+  if (ec)
+    throw problems::InputError(dir.string(), 0, 0, "",
+                               "cannot create the output directory: " + ec.message());
   write_output((dir / "report.json").string(), make_report(cg, file, analysis).dump(2) + "\n");
-  if (!quiet) std::cout << summary_table(cg, analysis) << "report: " << (dir / "report.json").string() << '\n';
+  if (!quiet)
+    std::cout << summary_table(cg, analysis) << "report: " << (dir / "report.json").string()
+              << '\n';
   return kOk;
 }
 

@@ -55,15 +55,17 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
   for (const auto& [k, v] : game.parameters()) params[k] = v;
   json vars = json::array();
   for (const auto& v : game.variables())
-    vars.push_back({{"agent", game.agents()[static_cast<size_t>(v.agent)]},
-                    {"name", v.name},
-                    {"stage", v.stage},
-                    {"kind", v.kind == problems::VariableInfo::Kind::Control ? "control" : "state"}});
+    vars.push_back(
+        {{"agent", game.agents()[static_cast<size_t>(v.agent)]},
+         {"name", v.name},
+         {"stage", v.stage},
+         {"kind", v.kind == problems::VariableInfo::Kind::Control ? "control" : "state"}});
   json cons = json::array();
   for (const auto& c : game.constraints())
-    cons.push_back({{"name", c.label},
-                    {"kind", to_string(c.kind)},
-                    {"owner", c.shared() ? "shared" : game.agents()[static_cast<size_t>(c.owner)]}});
+    cons.push_back(
+        {{"name", c.label},
+         {"kind", to_string(c.kind)},
+         {"owner", c.shared() ? "shared" : game.agents()[static_cast<size_t>(c.owner)]}});
   r["problem"] = {{"file", problem_file},
                   {"name", game.name()},
                   {"horizon", game.horizon()},
@@ -79,12 +81,9 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     pairs.push_back({game.agents()[static_cast<size_t>(i)], game.agents()[static_cast<size_t>(j)]});
   json failures = json::object();
   for (const auto& [k, v] : a.multistart.failures_by_status) failures[k] = v;
-  r["starts"] = {{"total", a.settings.multistart.starts},
-                 {"converged", a.multistart.converged},
-                 {"failed_by_status", failures},
-                 {"threads", a.multistart.threads_used},
-                 {"seconds", a.multistart.seconds},
-                 {"interchangeable_agents", pairs}};
+  r["starts"] = {{"total", a.settings.multistart.starts}, {"converged", a.multistart.converged},
+                 {"failed_by_status", failures},          {"threads", a.multistart.threads_used},
+                 {"seconds", a.multistart.seconds},       {"interchangeable_agents", pairs}};
   r["classification"] = {{"second_order_on_critical_cone", a.classified_second_order},
                          {"note", a.classification_note}};
 
@@ -105,10 +104,12 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
       variables[game.agents()[i]] = per;
       json st = json::object();
       for (size_t k = 0; k < game.states().size(); ++k)
-        if (game.states()[k].agent == static_cast<int>(i)) st[game.states()[k].name].push_back(z[k]);
+        if (game.states()[k].agent == static_cast<int>(i))
+          st[game.states()[k].name].push_back(z[k]);
       states[game.agents()[i]] = st;
     }
-    for (size_t j = 0; j < game.num_constraints(); ++j) multipliers[game.constraints()[j].label] = s.z(n + static_cast<long>(j));
+    for (size_t j = 0; j < game.num_constraints(); ++j)
+      multipliers[game.constraints()[j].label] = s.z(n + static_cast<long>(j));
     json residuals = json::object();
     for (size_t k = 0; k < s.solve.condition_names.size(); ++k)
       residuals[s.solve.condition_names[k]] = s.solve.residual_per_condition[k];
@@ -176,14 +177,17 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
   std::ostringstream os;
   char line[256];
   const auto& ms = a.multistart;
-  os << game.name() << ": " << ms.converged << " of " << a.settings.multistart.starts << " starts converged";
+  os << game.name() << ": " << ms.converged << " of " << a.settings.multistart.starts
+     << " starts converged";
   for (const auto& [k, v] : ms.failures_by_status) os << ", " << v << ' ' << k;
   std::snprintf(line, sizeof line, " (%.2f s, %d threads)\n", ms.seconds, ms.threads_used);
   os << line << ms.solutions.size() << " distinct solutions\n";
   os << "  id   team cost   hits  class           mirrors  maximal coordinated sets\n";
   std::vector<size_t> order(ms.solutions.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return ms.solutions[x].team_cost < ms.solutions[y].team_cost; });
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
+    return ms.solutions[x].team_cost < ms.solutions[y].team_cost;
+  });
   for (size_t id : order) {
     const auto& s = ms.solutions[id];
     std::ostringstream mirrors, sets;
@@ -197,8 +201,9 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
         sets << "} ";
       }
     }
-    std::snprintf(line, sizeof line, "  %-4zu %10.6f  %5d  %-14s  %-7s  %s\n", id, s.team_cost, s.hits,
-                  classify::to_string(a.classified[id].verdict.solution_class), mirrors.str().c_str(), sets.str().c_str());
+    std::snprintf(line, sizeof line, "  %-4zu %10.6f  %5d  %-14s  %-7s  %s\n", id, s.team_cost,
+                  s.hits, classify::to_string(a.classified[id].verdict.solution_class),
+                  mirrors.str().c_str(), sets.str().c_str());
     os << line;
   }
   if (!a.coordination_solved) {
@@ -210,13 +215,14 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
   os << line << "  intervals with the most mass p*:\n";
   std::vector<size_t> top(a.intervals.size());
   for (size_t i = 0; i < top.size(); ++i) top[i] = i;
-  std::stable_sort(top.begin(), top.end(), [&](size_t x, size_t y) { return a.intervals[x].p > a.intervals[y].p; });
+  std::stable_sort(top.begin(), top.end(),
+                   [&](size_t x, size_t y) { return a.intervals[x].p > a.intervals[y].p; });
   for (size_t k = 0; k < std::min<size_t>(8, top.size()) && a.intervals[top[k]].p > 0; ++k) {
     const auto& I = a.intervals[top[k]];
     std::ostringstream name;
     for (size_t t = 0; t < I.stages.size(); ++t) name << (t ? "," : "") << I.stages[t];
-    std::snprintf(line, sizeof line, "    p = %.4f  {%s}  |SOL_S| = %zu  fbar = %.6f\n", I.p, name.str().c_str(),
-                  I.members.size(), I.fbar);
+    std::snprintf(line, sizeof line, "    p = %.4f  {%s}  |SOL_S| = %zu  fbar = %.6f\n", I.p,
+                  name.str().c_str(), I.members.size(), I.fbar);
     os << line;
   }
   return os.str();

@@ -9,7 +9,8 @@ namespace coordkit::app {
 
 inline constexpr int kReportSchemaVersion = 1;
 
-nlohmann::ordered_json make_report(const problems::CompiledGame& game, const std::string& problem_file,
+nlohmann::ordered_json make_report(const problems::CompiledGame& game,
+                                   const std::string& problem_file,
                                    const interval::Analysis& analysis);
 
 // A short human-readable summary (solutions and the intervals with the most mass).

@@ -1,2 +1,6 @@
 add_executable(derivatives_bench derivatives_bench.cpp)
 target_link_libraries(derivatives_bench PRIVATE coordkit::coordkit benchmark::benchmark coordkit_warnings)
+
+add_executable(analysis_bench analysis_bench.cpp)
+target_link_libraries(analysis_bench PRIVATE coordkit::coordkit coordkit_warnings)
+target_compile_definitions(analysis_bench PRIVATE COORDKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -16,7 +16,9 @@ namespace cc = coordkit::classify;
 
 namespace {
 
-cp::CompiledGame paper(const char* file) { return cp::compile(cp::load_game(coordkit::test::data_path(file))); }
+cp::CompiledGame paper(const char* file) {
+  return cp::compile(cp::load_game(coordkit::test::data_path(file)));
+}
 
 ci::Analysis analyse(const cp::CompiledGame& g, int starts, std::uint64_t seed = 1, int threads = 0,
                      ci::Family family = ci::Family::Contiguous) {
@@ -40,7 +42,8 @@ int swaps(const cp::CompiledGame& g, const Eigen::VectorXd& z) {
   std::vector<double> x(z.data(), z.data() + g.num_variables()), s(g.states().size());
   g.state_trajectory(x, s, ws);
   std::map<int, double> za, zb;
-  for (size_t k = 0; k < s.size(); ++k) (g.states()[k].agent == 0 ? za : zb)[g.states()[k].stage] = s[k];
+  for (size_t k = 0; k < s.size(); ++k)
+    (g.states()[k].agent == 0 ? za : zb)[g.states()[k].stage] = s[k];
   int changes = 0;
   double last = 0;
   for (const auto& [t, v] : za) {
@@ -129,7 +132,8 @@ TEST_F(PaperT6, AnUncoordinatedSolutionSwapsPositionsUnnecessarily) {
   int found = 0;
   for (size_t id = 0; id < analysis_->multistart.solutions.size(); ++id) {
     const auto& s = analysis_->multistart.solutions[id];
-    if (analysis_->classified[id].verdict.solution_class != cc::SolutionClass::Uncoordinated) continue;
+    if (analysis_->classified[id].verdict.solution_class != cc::SolutionClass::Uncoordinated)
+      continue;
     EXPECT_GT(s.team_cost, best_coordinated + 1.0);  // suboptimal
     if (swaps(*game_, s.z) >= 1) ++found;
   }
@@ -186,7 +190,8 @@ TEST(Multistart, ReportDoesNotDependOnTheThreadCount) {
     EXPECT_EQ(one.multistart.solutions[k].z, many.multistart.solutions[k].z);  // bit-identical
     EXPECT_EQ(one.multistart.solutions[k].hits, many.multistart.solutions[k].hits);
   }
-  for (size_t k = 0; k < one.intervals.size(); ++k) EXPECT_EQ(one.intervals[k].p, many.intervals[k].p);
+  for (size_t k = 0; k < one.intervals.size(); ++k)
+    EXPECT_EQ(one.intervals[k].p, many.intervals[k].p);
 }
 
 TEST(Multistart, EnoughStartsFindTheSameSolutionsForDifferentSeeds) {
@@ -195,7 +200,8 @@ TEST(Multistart, EnoughStartsFindTheSameSolutionsForDifferentSeeds) {
   ASSERT_EQ(a.multistart.solutions.size(), b.multistart.solutions.size());
   for (const auto& s : a.multistart.solutions) {
     bool found = false;
-    for (const auto& t : b.multistart.solutions) found |= (s.z - t.z).lpNorm<Eigen::Infinity>() < 1e-6;
+    for (const auto& t : b.multistart.solutions)
+      found |= (s.z - t.z).lpNorm<Eigen::Infinity>() < 1e-6;
     EXPECT_TRUE(found) << "cost " << s.team_cost;
   }
 }
@@ -229,7 +235,8 @@ TEST(Classification, IntervalSweepAgreesWithEigenvaluesOfEverySubBlock) {
         std::vector<int> list;
         for (int t = s; t <= e; ++t) list.push_back(t);
         const bool pd = cc::min_eigenvalue_on_stages(H, stages, list) > c.verdict.threshold;
-        EXPECT_EQ(pd, e <= c.contiguous_end[static_cast<size_t>(s)]) << "solution " << id << " [" << s << "," << e << "]";
+        EXPECT_EQ(pd, e <= c.contiguous_end[static_cast<size_t>(s)])
+            << "solution " << id << " [" << s << "," << e << "]";
       }
   }
 }

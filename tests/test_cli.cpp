@@ -125,10 +125,12 @@ TEST(Cli, AnalyzeWritesTheSameReportForAnyThreadCount) {
   const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_analyze";
   std::filesystem::remove_all(dir);
   const std::string file = coordkit::test::data_path("paper/dynamic_T6.yaml");
-  const CliRun one = run("analyze " + file + " --starts 200 --threads 1 --out " + (dir / "one").string());
+  const CliRun one =
+      run("analyze " + file + " --starts 200 --threads 1 --out " + (dir / "one").string());
   ASSERT_EQ(one.exit_code, 0) << one.out;
   EXPECT_NE(one.out.find("coordination problem: objective"), std::string::npos) << one.out;
-  const CliRun two = run("analyze " + file + " --starts 200 --threads 2 --quiet --out " + (dir / "two").string());
+  const CliRun two =
+      run("analyze " + file + " --starts 200 --threads 2 --quiet --out " + (dir / "two").string());
   ASSERT_EQ(two.exit_code, 0) << two.out;
   EXPECT_TRUE(two.out.empty()) << two.out;
   const auto a = report_without_timing((dir / "one" / "report.json").string());
@@ -141,12 +143,14 @@ TEST(Cli, AnalyzeWritesTheSameReportForAnyThreadCount) {
   double total = 0;
   for (const auto& I : a["intervals"]) total += I["p"].get<double>();
   EXPECT_NEAR(total, 1.0, 1e-12);
-  for (const auto& s : a["solutions"]) EXPECT_LE(s["solve"]["natural_residual"].get<double>(), 1e-10);
+  for (const auto& s : a["solutions"])
+    EXPECT_LE(s["solve"]["natural_residual"].get<double>(), 1e-10);
 }
 
 TEST(Cli, AnalyzeRejectsBadSettings) {
   const std::string file = coordkit::test::data_path("paper/dynamic_T10.yaml");
-  const CliRun r = run("analyze " + file + " --family all-subsets --starts 0 --quiet --out /tmp/never");
+  const CliRun r =
+      run("analyze " + file + " --family all-subsets --starts 0 --quiet --out /tmp/never");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("starts = 0"), std::string::npos) << r.out;
 }

@@ -58,9 +58,10 @@ Bool eval_h(Index n, Number*, Bool, Number sigma, Index, Number*, Bool, Index, I
 
 std::vector<double> ipopt_solve(Qp& qp) {
   const Index n = static_cast<Index>(qp.c.size());
-  std::vector<Number> xl(static_cast<size_t>(n), 0.0), xu(static_cast<size_t>(n), 1e19), gl{1.0}, gu{1.0};
-  IpoptProblem p = CreateIpoptProblem(n, xl.data(), xu.data(), 1, gl.data(), gu.data(), n, n, 0, eval_f, eval_g,
-                                      eval_grad_f, eval_jac_g, eval_h);
+  std::vector<Number> xl(static_cast<size_t>(n), 0.0), xu(static_cast<size_t>(n), 1e19), gl{1.0},
+      gu{1.0};
+  IpoptProblem p = CreateIpoptProblem(n, xl.data(), xu.data(), 1, gl.data(), gu.data(), n, n, 0,
+                                      eval_f, eval_g, eval_grad_f, eval_jac_g, eval_h);
   AddIpoptNumOption(p, const_cast<char*>("tol"), 1e-13);
   AddIpoptNumOption(p, const_cast<char*>("bound_relax_factor"), 0.0);  // exact bounds
   AddIpoptIntOption(p, const_cast<char*>("print_level"), 0);
@@ -89,7 +90,9 @@ TEST(Coordination, ExactSolverMatchesIpoptOnRandomInstances) {
     const auto exact = ci::solve_coordination(qp.c, qp.q, qp.f);
     EXPECT_LE(exact.kkt_residual, 1e-12);
     const auto ref = ipopt_solve(qp);
-    for (int i = 0; i < k; ++i) EXPECT_NEAR(exact.p[static_cast<size_t>(i)], ref[static_cast<size_t>(i)], 1e-8) << "instance " << instance;
+    for (int i = 0; i < k; ++i)
+      EXPECT_NEAR(exact.p[static_cast<size_t>(i)], ref[static_cast<size_t>(i)], 1e-8)
+          << "instance " << instance;
   }
 }
 

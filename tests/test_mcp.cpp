@@ -21,7 +21,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 class DenseMcp final : public cs::Mcp {
  public:
   using Fn = std::function<void(const Eigen::VectorXd&, Eigen::VectorXd&, Eigen::MatrixXd*)>;
-  DenseMcp(Eigen::VectorXd l, Eigen::VectorXd u, Fn f) : l_(std::move(l)), u_(std::move(u)), f_(std::move(f)) {}
+  DenseMcp(Eigen::VectorXd l, Eigen::VectorXd u, Fn f)
+      : l_(std::move(l)), u_(std::move(u)), f_(std::move(f)) {}
   int dimension() const override { return static_cast<int>(l_.size()); }
   const Eigen::VectorXd& lower() const override { return l_; }
   const Eigen::VectorXd& upper() const override { return u_; }
@@ -58,13 +59,14 @@ DenseMcp four_variable_ncp(double a23, double a33, double c3) {
                     F.resize(4);
                     F << 3 * z(0) * z(0) + 2 * z(0) * z(1) + 2 * z(1) * z(1) + z(2) + 3 * z(3) - 6,
                         2 * z(0) * z(0) + z(0) + z(1) * z(1) + a23 * z(2) + 2 * z(3) - 2,
-                        3 * z(0) * z(0) + z(0) * z(1) + 2 * z(1) * z(1) + 2 * z(2) + a33 * z(3) - c3,
+                        3 * z(0) * z(0) + z(0) * z(1) + 2 * z(1) * z(1) + 2 * z(2) + a33 * z(3) -
+                            c3,
                         z(0) * z(0) + 3 * z(1) * z(1) + 2 * z(2) + 3 * z(3) - 3;
                     if (!J) return;
                     J->resize(4, 4);
                     *J << 6 * z(0) + 2 * z(1), 2 * z(0) + 4 * z(1), 1, 3,  //
-                        4 * z(0) + 1, 2 * z(1), a23, 2,                  //
-                        6 * z(0) + z(1), z(0) + 4 * z(1), 2, a33,        //
+                        4 * z(0) + 1, 2 * z(1), a23, 2,                    //
+                        6 * z(0) + z(1), z(0) + 4 * z(1), 2, a33,          //
                         2 * z(0), 6 * z(1), 2, 3;
                   });
 }
@@ -87,9 +89,10 @@ TEST(SemismoothNewton, KojimaShindoBothSolutions) {
   const Eigen::VectorXd s1 = (Eigen::VectorXd(4) << 1, 0, 3, 0).finished();
   const Eigen::VectorXd s2 = (Eigen::VectorXd(4) << std::sqrt(6.0) / 2, 0, 0, 0.5).finished();
   bool found1 = false, found2 = false;
-  for (const auto& start : {Eigen::VectorXd::Ones(4).eval(), Eigen::VectorXd::Zero(4).eval(),
-                            (Eigen::VectorXd(4) << 1, 0, 3, 0.1).finished(), Eigen::VectorXd::Constant(4, 2.0).eval(),
-                            (Eigen::VectorXd(4) << 1.2, 0, 0, 0.6).finished()}) {
+  for (const auto& start :
+       {Eigen::VectorXd::Ones(4).eval(), Eigen::VectorXd::Zero(4).eval(),
+        (Eigen::VectorXd(4) << 1, 0, 3, 0.1).finished(), Eigen::VectorXd::Constant(4, 2.0).eval(),
+        (Eigen::VectorXd(4) << 1.2, 0, 0, 0.6).finished()}) {
     const auto r = cs::solve_semismooth_newton(p, start);
     ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message << " from " << start.transpose();
     EXPECT_LE(r.natural_residual, 1e-10);
@@ -195,7 +198,8 @@ TEST(SemismoothNewton, FailureSaysWhy) {
 }
 
 TEST(SemismoothNewton, DenseAndKluGiveTheSameSolution) {
-  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T10.yaml")));
+  const cp::CompiledGame g =
+      cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T10.yaml")));
   cs::GameMcp mcp(g);
   cs::SemismoothNewtonSettings dense, klu;
   dense.linear_solver = cs::LinearSolverChoice::DenseLu;
@@ -217,7 +221,8 @@ TEST(SemismoothNewton, DenseAndKluGiveTheSameSolution) {
 }
 
 TEST(GameMcp, TeamGameWithoutConstraintsIsGradF) {
-  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T6.yaml")));
+  const cp::CompiledGame g =
+      cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T6.yaml")));
   cs::GameMcp mcp(g);
   ASSERT_EQ(mcp.dimension(), 12);
   const auto x = coordkit::test::random_point(12, 3);
@@ -237,7 +242,8 @@ TEST(GameMcp, TeamGameWithoutConstraintsIsGradF) {
 }
 
 TEST(GameMcp, JacobianMatchesFiniteDifferencesWithConstraints) {
-  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path("robots/swap_2d.yaml")));
+  const cp::CompiledGame g =
+      cp::compile(cp::load_game(coordkit::test::data_path("robots/swap_2d.yaml")));
   cs::GameMcp mcp(g);
   const auto zv = coordkit::test::random_point(static_cast<size_t>(mcp.dimension()), 9);
   const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(zv.data(), mcp.dimension());

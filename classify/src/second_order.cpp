@@ -31,23 +31,29 @@ Eigen::MatrixXd sub(const Eigen::MatrixXd& H, const std::vector<int>& idx) {
   const auto k = static_cast<Eigen::Index>(idx.size());
   Eigen::MatrixXd S(k, k);
   for (Eigen::Index i = 0; i < k; ++i)
-    for (Eigen::Index j = 0; j < k; ++j) S(i, j) = H(idx[static_cast<size_t>(i)], idx[static_cast<size_t>(j)]);
+    for (Eigen::Index j = 0; j < k; ++j)
+      S(i, j) = H(idx[static_cast<size_t>(i)], idx[static_cast<size_t>(j)]);
   return S;
 }
 
 double min_eig(const Eigen::MatrixXd& M) {
   if (M.rows() == 0) return std::numeric_limits<double>::infinity();
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly)
+      .eigenvalues()
+      .minCoeff();
 }
 
 std::vector<int> variables_of(const StageVariables& stages, const std::vector<int>& stage_list) {
   std::vector<int> idx;
-  for (int t : stage_list) idx.insert(idx.end(), stages[static_cast<size_t>(t)].begin(), stages[static_cast<size_t>(t)].end());
+  for (int t : stage_list)
+    idx.insert(idx.end(), stages[static_cast<size_t>(t)].begin(),
+               stages[static_cast<size_t>(t)].end());
   return idx;
 }
 }  // namespace
 
-JointVerdict classify_joint(const Eigen::MatrixXd& H, const std::vector<std::vector<int>>& agent_variables,
+JointVerdict classify_joint(const Eigen::MatrixXd& H,
+                            const std::vector<std::vector<int>>& agent_variables,
                             const SecondOrderSettings& s) {
   JointVerdict v;
   const Eigen::MatrixXd Hs = 0.5 * (H + H.transpose());
@@ -67,7 +73,7 @@ JointVerdict classify_joint(const Eigen::MatrixXd& H, const std::vector<std::vec
     agents_pd = agents_pd && b.positive_definite;
     v.agents.push_back(b);
   }
-  v.solution_class = !agents_pd ? SolutionClass::Rejected
+  v.solution_class = !agents_pd                 ? SolutionClass::Rejected
                      : v.full.positive_definite ? SolutionClass::Coordinated
                                                 : SolutionClass::Uncoordinated;
   return v;
@@ -84,14 +90,18 @@ std::vector<int> contiguous_coordination(const Eigen::MatrixXd& H, const StageVa
     int e = s - 1;
     for (int next = s; next <= T; ++next) {
       const std::vector<int>& add = stages[static_cast<size_t>(next)];
-      const auto m = static_cast<Eigen::Index>(idx.size()), k = static_cast<Eigen::Index>(add.size());
+      const auto m = static_cast<Eigen::Index>(idx.size()),
+                 k = static_cast<Eigen::Index>(add.size());
       Eigen::MatrixXd C(m, k), D(k, k);
       for (Eigen::Index i = 0; i < m; ++i)
-        for (Eigen::Index j = 0; j < k; ++j) C(i, j) = H(idx[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
+        for (Eigen::Index j = 0; j < k; ++j)
+          C(i, j) = H(idx[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
       for (Eigen::Index i = 0; i < k; ++i)
-        for (Eigen::Index j = 0; j < k; ++j) D(i, j) = H(add[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
+        for (Eigen::Index j = 0; j < k; ++j)
+          D(i, j) = H(add[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
       D.diagonal().array() -= threshold;
-      const Eigen::MatrixXd X = m ? Eigen::MatrixXd(L.triangularView<Eigen::Lower>().solve(C)) : Eigen::MatrixXd(0, k);
+      const Eigen::MatrixXd X =
+          m ? Eigen::MatrixXd(L.triangularView<Eigen::Lower>().solve(C)) : Eigen::MatrixXd(0, k);
       const Eigen::MatrixXd schur = D - X.transpose() * X;
       Eigen::LLT<Eigen::MatrixXd> llt(schur);
       if (k > 0 && llt.info() != Eigen::Success) break;
@@ -111,7 +121,8 @@ std::vector<int> contiguous_coordination(const Eigen::MatrixXd& H, const StageVa
 std::vector<bool> subset_coordination(const Eigen::MatrixXd& H, const StageVariables& stages,
                                       double threshold) {
   const int T = static_cast<int>(stages.size()) - 1;
-  if (T > 16) throw std::invalid_argument("subset_coordination: the all-subsets family needs T <= 16");
+  if (T > 16)
+    throw std::invalid_argument("subset_coordination: the all-subsets family needs T <= 16");
   const std::uint32_t count = 1u << T;
   std::vector<bool> pd(count, false);
   pd[0] = true;

@@ -1,10 +1,10 @@
 #include "coordkit/interval/analysis.hpp"
 
-#include "coordkit/classify/definiteness.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "coordkit/classify/definiteness.hpp"
 
 namespace coordkit::interval {
 
@@ -53,7 +53,8 @@ classify::StageVariables stage_variables(const problems::CompiledGame& game) {
   classify::StageVariables s(static_cast<size_t>(game.horizon()) + 1);
   for (size_t v = 0; v < game.num_variables(); ++v) {
     const auto& info = game.variables()[v];
-    if (info.kind == problems::VariableInfo::Kind::Control) s[static_cast<size_t>(info.stage)].push_back(static_cast<int>(v));
+    if (info.kind == problems::VariableInfo::Kind::Control)
+      s[static_cast<size_t>(info.stage)].push_back(static_cast<int>(v));
   }
   return s;
 }
@@ -67,7 +68,8 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
   game.weighted_hessian(x, std::vector<double>(game.num_objectives(), 1.0), y, h, ws);
   const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
   std::vector<std::vector<int>> agents;
-  for (size_t i = 0; i < game.num_agents(); ++i) agents.push_back(game.agent_variables(static_cast<int>(i)));
+  for (size_t i = 0; i < game.num_agents(); ++i)
+    agents.push_back(game.agent_variables(static_cast<int>(i)));
   ClassifiedSolution c;
   c.verdict = classify::classify_joint(H, agents, settings.second_order);
   // In a general-sum game each agent's block comes from its own objective.
@@ -76,11 +78,13 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
       game.lagrangian_hessian(static_cast<int>(i), x, y, h, ws);
       const Eigen::MatrixXd Hi = problems::to_dense(game.hessian_pattern(), h, true);
       c.verdict.agents[i].min_eigenvalue = classify::definiteness_on(Hi, agents[i]).min_eigenvalue;
-      c.verdict.agents[i].positive_definite = c.verdict.agents[i].min_eigenvalue > c.verdict.threshold;
+      c.verdict.agents[i].positive_definite =
+          c.verdict.agents[i].min_eigenvalue > c.verdict.threshold;
     }
   }
-  const bool agents_ok = std::all_of(c.verdict.agents.begin(), c.verdict.agents.end(),
-                                     [](const classify::BlockEvidence& b) { return b.positive_definite; });
+  const bool agents_ok =
+      std::all_of(c.verdict.agents.begin(), c.verdict.agents.end(),
+                  [](const classify::BlockEvidence& b) { return b.positive_definite; });
   const auto stages = stage_variables(game);
   if (settings.coordination.family == Family::Contiguous) {
     c.contiguous_end = classify::contiguous_coordination(H, stages, c.verdict.threshold);
@@ -127,7 +131,8 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     a.classification_note =
         "the game has constraints: classification on the critical cone is not available yet, so "
         "the Hessian of the Lagrangian is tested on all directions (a sufficient test only)";
-  for (const auto& sol : a.multistart.solutions) a.classified.push_back(classify_solution(game, sol.z, settings));
+  for (const auto& sol : a.multistart.solutions)
+    a.classified.push_back(classify_solution(game, sol.z, settings));
 
   // The family, its members and the coordination problem over the intervals with members.
   const auto& cs = settings.coordination;
@@ -157,15 +162,16 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
       r.end = r.stages.back();
     }
     const double size = static_cast<double>(r.stages.size());
-    r.c = cs.cost_scale * (cs.cost == CoordinationCost::Length ? size
+    r.c = cs.cost_scale * (cs.cost == CoordinationCost::Length     ? size
                            : cs.cost == CoordinationCost::Constant ? 1.0
                                                                    : size * size);
     r.q = cs.q ? (*cs.q)[k] : q_uniform;
     double sum = 0, weight = 0;
     for (size_t id = 0; id < a.classified.size(); ++id) {
       const ClassifiedSolution& c = a.classified[id];
-      const bool agents_ok = std::all_of(c.verdict.agents.begin(), c.verdict.agents.end(),
-                                         [](const classify::BlockEvidence& b) { return b.positive_definite; });
+      const bool agents_ok =
+          std::all_of(c.verdict.agents.begin(), c.verdict.agents.end(),
+                      [](const classify::BlockEvidence& b) { return b.positive_definite; });
       if (!agents_ok) continue;
       bool member;
       if (cs.family == Family::Contiguous) {

@@ -453,9 +453,9 @@ class Loader {
 
   void load_analysis(const YAML::Node& n, AnalysisSettings& a) const {
     expect_map(n, "a mapping of analysis settings");
-    check_keys(n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
-                   "duplicate_tolerance", "family", "coordination_cost", "cost_scale",
-                   "weight_by_hits"});
+    check_keys(
+        n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
+            "duplicate_tolerance", "family", "coordination_cost", "cost_scale", "weight_by_hits"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -490,13 +490,16 @@ class Loader {
         if (v == x) out = v;
         list += (list.empty() ? "'" : ", '") + std::string(x) + "'";
       }
-      if (!out) throw error_at(n[key], std::string("expected ") + list + " for " + key + ", got '" + v + "'");
+      if (!out)
+        throw error_at(n[key],
+                       std::string("expected ") + list + " for " + key + ", got '" + v + "'");
     };
     one_of("family", {"contiguous", "all-subsets"}, a.family);
     one_of("coordination_cost", {"length", "constant", "squared-length"}, a.coordination_cost);
     if (n["weight_by_hits"]) {
       const std::string v = scalar(n["weight_by_hits"], "true or false");
-      if (v != "true" && v != "false") throw error_at(n["weight_by_hits"], "expected true or false, got '" + v + "'");
+      if (v != "true" && v != "false")
+        throw error_at(n["weight_by_hits"], "expected true or false, got '" + v + "'");
       a.weight_by_hits = v == "true";
     }
     if (n["max_iterations"]) {

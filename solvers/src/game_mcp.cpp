@@ -20,7 +20,8 @@ GameMcp::GameMcp(const problems::CompiledGame& game) : game_(game), ws_(game.mak
     upper_(i) = game.variables()[static_cast<size_t>(i)].bounds.upper;
   }
   for (int j = 0; j < m_; ++j) {
-    const bool ineq = game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality;
+    const bool ineq =
+        game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality;
     lower_(n_ + j) = ineq ? 0.0 : -kInf;
     upper_(n_ + j) = kInf;
   }
@@ -49,7 +50,8 @@ std::shared_ptr<const GameMcp::Shared> GameMcp::build() const {
   for (int j = 0; j < m_ && one_evaluation; ++j) {
     const int o = game_.constraints()[static_cast<size_t>(j)].owner;
     if (o < 0) continue;
-    for (int k = jp.row_start[static_cast<size_t>(j)]; k < jp.row_start[static_cast<size_t>(j) + 1]; ++k)
+    for (int k = jp.row_start[static_cast<size_t>(j)]; k < jp.row_start[static_cast<size_t>(j) + 1];
+         ++k)
       if (owner(jp.col[static_cast<size_t>(k)]) != o) one_evaluation = false;
   }
   if (one_evaluation) {
@@ -60,13 +62,15 @@ std::shared_ptr<const GameMcp::Shared> GameMcp::build() const {
 
   std::vector<Eigen::Triplet<double>> t;
   for (int r = 0; r < hp.rows; ++r)
-    for (int k = hp.row_start[static_cast<size_t>(r)]; k < hp.row_start[static_cast<size_t>(r) + 1]; ++k) {
+    for (int k = hp.row_start[static_cast<size_t>(r)]; k < hp.row_start[static_cast<size_t>(r) + 1];
+         ++k) {
       const int c = hp.col[static_cast<size_t>(k)];
       t.emplace_back(r, c, 0.0);
       t.emplace_back(c, r, 0.0);
     }
   for (int j = 0; j < m_; ++j)
-    for (int k = jp.row_start[static_cast<size_t>(j)]; k < jp.row_start[static_cast<size_t>(j) + 1]; ++k) {
+    for (int k = jp.row_start[static_cast<size_t>(j)]; k < jp.row_start[static_cast<size_t>(j) + 1];
+         ++k) {
       const int v = jp.col[static_cast<size_t>(k)];
       t.emplace_back(n_ + j, v, 0.0);
       if (game_.in_lagrangian(owner(v), j)) t.emplace_back(v, n_ + j, 0.0);
@@ -84,33 +88,42 @@ std::shared_ptr<const GameMcp::Shared> GameMcp::build() const {
   for (const int agent : s->hess_agent) {
     std::vector<int> target(2 * hp.nnz(), -1);
     for (int r = 0; r < hp.rows; ++r)
-      for (int k = hp.row_start[static_cast<size_t>(r)]; k < hp.row_start[static_cast<size_t>(r) + 1]; ++k) {
+      for (int k = hp.row_start[static_cast<size_t>(r)];
+           k < hp.row_start[static_cast<size_t>(r) + 1]; ++k) {
         const int c = hp.col[static_cast<size_t>(k)];
         if (agent < 0 || owner(r) == agent) target[2 * static_cast<size_t>(k)] = index_of(r, c);
-        if (r != c && (agent < 0 || owner(c) == agent)) target[2 * static_cast<size_t>(k) + 1] = index_of(c, r);
+        if (r != c && (agent < 0 || owner(c) == agent))
+          target[2 * static_cast<size_t>(k) + 1] = index_of(c, r);
       }
     s->hess_target.push_back(std::move(target));
   }
   s->jac_to_row_block.assign(jp.nnz(), -1);
   s->jac_to_col_block.assign(jp.nnz(), -1);
   for (int j = 0; j < m_; ++j)
-    for (int k = jp.row_start[static_cast<size_t>(j)]; k < jp.row_start[static_cast<size_t>(j) + 1]; ++k) {
+    for (int k = jp.row_start[static_cast<size_t>(j)]; k < jp.row_start[static_cast<size_t>(j) + 1];
+         ++k) {
       const int v = jp.col[static_cast<size_t>(k)];
       s->jac_to_row_block[static_cast<size_t>(k)] = index_of(n_ + j, v);
-      if (game_.in_lagrangian(owner(v), j)) s->jac_to_col_block[static_cast<size_t>(k)] = index_of(v, n_ + j);
+      if (game_.in_lagrangian(owner(v), j))
+        s->jac_to_col_block[static_cast<size_t>(k)] = index_of(v, n_ + j);
     }
 
   for (const auto& a : game_.agents()) s->condition_names.push_back("stationarity " + a);
   const int agents = static_cast<int>(game_.num_agents());
   bool has_ineq = false, has_eq = false;
-  for (const auto& c : game_.constraints()) (c.kind == problems::ConstraintKind::Inequality ? has_ineq : has_eq) = true;
+  for (const auto& c : game_.constraints())
+    (c.kind == problems::ConstraintKind::Inequality ? has_ineq : has_eq) = true;
   const int ineq_group = has_ineq ? agents : -1;
   const int eq_group = has_eq ? agents + (has_ineq ? 1 : 0) : -1;
-  if (has_ineq) s->condition_names.push_back("inequality constraints (feasibility, complementarity)");
+  if (has_ineq)
+    s->condition_names.push_back("inequality constraints (feasibility, complementarity)");
   if (has_eq) s->condition_names.push_back("equality constraints");
   for (int v = 0; v < n_; ++v) s->condition.push_back(owner(v));
   for (int j = 0; j < m_; ++j)
-    s->condition.push_back(game_.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality ? ineq_group : eq_group);
+    s->condition.push_back(game_.constraints()[static_cast<size_t>(j)].kind ==
+                                   problems::ConstraintKind::Inequality
+                               ? ineq_group
+                               : eq_group);
   return s;
 }
 
@@ -123,15 +136,19 @@ void GameMcp::evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& F) const {
   const auto& vars = game_.variables();
   const auto& gp = game_.gradient_pattern();
   for (int k = 0; k < gp.rows; ++k)
-    for (int e = gp.row_start[static_cast<size_t>(k)]; e < gp.row_start[static_cast<size_t>(k) + 1]; ++e) {
+    for (int e = gp.row_start[static_cast<size_t>(k)]; e < gp.row_start[static_cast<size_t>(k) + 1];
+         ++e) {
       const int v = gp.col[static_cast<size_t>(e)];
-      if (game_.objective_of(vars[static_cast<size_t>(v)].agent) == k) F(v) += grad_[static_cast<size_t>(e)];
+      if (game_.objective_of(vars[static_cast<size_t>(v)].agent) == k)
+        F(v) += grad_[static_cast<size_t>(e)];
     }
   const auto& jp = game_.jacobian_pattern();
   for (int j = 0; j < m_; ++j) {
-    for (int e = jp.row_start[static_cast<size_t>(j)]; e < jp.row_start[static_cast<size_t>(j) + 1]; ++e)
+    for (int e = jp.row_start[static_cast<size_t>(j)]; e < jp.row_start[static_cast<size_t>(j) + 1];
+         ++e)
       if (shared_->jac_to_col_block[static_cast<size_t>(e)] >= 0)
-        F(jp.col[static_cast<size_t>(e)]) -= y_[static_cast<size_t>(j)] * jac_[static_cast<size_t>(e)];
+        F(jp.col[static_cast<size_t>(e)]) -=
+            y_[static_cast<size_t>(j)] * jac_[static_cast<size_t>(e)];
     F(n_ + j) = c_[static_cast<size_t>(j)];
   }
 }

@@ -18,7 +18,8 @@ const char* to_string(StartDistribution::Kind k) {
 std::string MultistartSettings::validate() const {
   if (starts < 1) return "starts = " + std::to_string(starts) + " must be >= 1";
   if (threads < 0) return "threads = " + std::to_string(threads) + " must be >= 0";
-  if (!(distribution.scale > 0)) return "scale = " + std::to_string(distribution.scale) + " must be > 0";
+  if (!(distribution.scale > 0))
+    return "scale = " + std::to_string(distribution.scale) + " must be > 0";
   for (const auto& [name, v] : distribution.overrides)
     if (!(v >= 0)) return "scale of " + name + " = " + std::to_string(v) + " must be >= 0";
   if (!(duplicate_tolerance > 0)) return "duplicate_tolerance must be > 0";
@@ -83,7 +84,8 @@ Eigen::VectorXd start_point(const problems::CompiledGame& g, const MultistartSet
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   for (int v = 0; v < n; ++v) {
-    const double r = s.distribution.kind == StartDistribution::Kind::Normal ? normal(rng) : uniform(rng);
+    const double r =
+        s.distribution.kind == StartDistribution::Kind::Normal ? normal(rng) : uniform(rng);
     const auto& b = g.variables()[static_cast<size_t>(v)].bounds;
     z(v) = std::clamp(sc[static_cast<size_t>(v)] * r, b.lower, b.upper);
   }
@@ -105,10 +107,13 @@ std::vector<std::pair<int, int>> interchangeable_agents(const problems::Compiled
         std::vector<double> x(g.num_variables());
         for (auto& v : x) v = nd(rng);
         const auto y = permuted(x, p);
-        std::vector<double> fx(g.num_objectives()), fy(fx.size()), cx(g.num_constraints()), cy(cx.size());
+        std::vector<double> fx(g.num_objectives()), fy(fx.size()), cx(g.num_constraints()),
+            cy(cx.size());
         g.evaluate(x, fx, cx, ws);
         g.evaluate(y, fy, cy, ws);
-        auto close = [](double a, double b) { return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(a)); };
+        auto close = [](double a, double b) {
+          return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(a));
+        };
         if (g.is_team_game()) {
           same = close(fx[0], fy[0]);
         } else {
@@ -138,7 +143,8 @@ MultistartResult run_multistart(const problems::CompiledGame& g, const Multistar
   auto worker = [&] {
     GameMcp mcp(g);  // one per thread: it owns the evaluation workspace
     for (int i; (i = next.fetch_add(1)) < s.starts;) {
-      results[static_cast<size_t>(i)] = solve_semismooth_newton(mcp, start_point(g, s, i), s.newton);
+      results[static_cast<size_t>(i)] =
+          solve_semismooth_newton(mcp, start_point(g, s, i), s.newton);
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         progress(++done, s.starts);
@@ -164,16 +170,19 @@ MultistartResult run_multistart(const problems::CompiledGame& g, const Multistar
     int id = -1;
     for (size_t k = 0; k < out.solutions.size() && id < 0; ++k) {
       const auto& sol = out.solutions[k];
-      if (distance(r.z, sol.z, n) <= s.duplicate_tolerance * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()))
+      if (distance(r.z, sol.z, n) <=
+          s.duplicate_tolerance * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()))
         id = static_cast<int>(k);
     }
     if (id < 0) {
       DistinctSolution sol;
       sol.z = r.z;
       sol.first_start = i;
-      std::vector<double> x(r.z.data(), r.z.data() + n), f(g.num_objectives()), c(g.num_constraints());
+      std::vector<double> x(r.z.data(), r.z.data() + n), f(g.num_objectives()),
+          c(g.num_constraints());
       g.evaluate(x, f, c, ws);
-      for (size_t a = 0; a < g.num_agents(); ++a) sol.agent_costs.push_back(f[static_cast<size_t>(g.objective_of(static_cast<int>(a)))]);
+      for (size_t a = 0; a < g.num_agents(); ++a)
+        sol.agent_costs.push_back(f[static_cast<size_t>(g.objective_of(static_cast<int>(a)))]);
       sol.team_cost = 0.0;
       for (double v : f) sol.team_cost += v;
       sol.solve = std::move(r);
@@ -195,12 +204,14 @@ MultistartResult run_multistart(const problems::CompiledGame& g, const Multistar
         const auto& other = out.solutions[k];
         if ((ye - other.z.head(n)).lpNorm<Eigen::Infinity>() <=
                 s.duplicate_tolerance * std::max(1.0, other.z.head(n).lpNorm<Eigen::Infinity>()) &&
-            std::find(sol.mirrors.begin(), sol.mirrors.end(), static_cast<int>(k)) == sol.mirrors.end())
+            std::find(sol.mirrors.begin(), sol.mirrors.end(), static_cast<int>(k)) ==
+                sol.mirrors.end())
           sol.mirrors.push_back(static_cast<int>(k));
       }
     }
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  out.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return out;
 }
 

@@ -44,7 +44,8 @@ std::string SemismoothNewtonSettings::validate() const {
   if (!(tolerance > 0)) return bad("tolerance", tolerance, "> 0");
   if (max_iterations < 1) return bad("max_iterations", max_iterations, ">= 1");
   if (!(max_seconds > 0)) return bad("max_seconds", max_seconds, "> 0");
-  if (!(armijo_sigma > 0 && armijo_sigma < 0.5)) return bad("armijo_sigma", armijo_sigma, "in (0, 0.5)");
+  if (!(armijo_sigma > 0 && armijo_sigma < 0.5))
+    return bad("armijo_sigma", armijo_sigma, "in (0, 0.5)");
   if (!(backtrack > 0 && backtrack < 1)) return bad("backtrack", backtrack, "in (0, 1)");
   if (!(min_step > 0 && min_step < 1)) return bad("min_step", min_step, "in (0, 1)");
   if (!(descent_rho >= 0)) return bad("descent_rho", descent_rho, ">= 0");
@@ -52,7 +53,8 @@ std::string SemismoothNewtonSettings::validate() const {
   if (!(regularization > 0)) return bad("regularization", regularization, "> 0");
   if (regularization_tries < 0) return bad("regularization_tries", regularization_tries, ">= 0");
   if (nonmonotone_memory < 1) return bad("nonmonotone_memory", nonmonotone_memory, ">= 1");
-  if (!(penalty_lambda > 0 && penalty_lambda < 1)) return bad("penalty_lambda", penalty_lambda, "in (0, 1)");
+  if (!(penalty_lambda > 0 && penalty_lambda < 1))
+    return bad("penalty_lambda", penalty_lambda, "in (0, 1)");
   if (dense_threshold < 0) return bad("dense_threshold", dense_threshold, ">= 0");
   return {};
 }
@@ -60,7 +62,8 @@ std::string SemismoothNewtonSettings::validate() const {
 void natural_residual(const Eigen::VectorXd& z, const Eigen::VectorXd& F, const Eigen::VectorXd& l,
                       const Eigen::VectorXd& u, Eigen::VectorXd& r) {
   r.resize(z.size());
-  for (Eigen::Index i = 0; i < z.size(); ++i) r(i) = std::abs(z(i) - std::clamp(z(i) - F(i), l(i), u(i)));
+  for (Eigen::Index i = 0; i < z.size(); ++i)
+    r(i) = std::abs(z(i) - std::clamp(z(i) - F(i), l(i), u(i)));
 }
 
 namespace {
@@ -99,8 +102,9 @@ class Solver {
     J_ = p.jacobian_pattern();
     J_.makeCompressed();
     build_newton_pattern();
-    const bool dense = s.linear_solver == LinearSolverChoice::DenseLu ||
-                       (s.linear_solver == LinearSolverChoice::Automatic && n_ <= s.dense_threshold);
+    const bool dense =
+        s.linear_solver == LinearSolverChoice::DenseLu ||
+        (s.linear_solver == LinearSolverChoice::Automatic && n_ <= s.dense_threshold);
     linear_ = make_linear_solver(dense ? LinearSolverKind::DenseLu : LinearSolverKind::Klu);
   }
 
@@ -119,11 +123,13 @@ class Solver {
     };
     if (const std::string err = s_.validate(); !err.empty())
       return finish(SolveStatus::NumericalFailure, "invalid settings: " + err);
-    if (z0.size() != n_) return finish(SolveStatus::NumericalFailure, "start has the wrong dimension");
+    if (z0.size() != n_)
+      return finish(SolveStatus::NumericalFailure, "start has the wrong dimension");
     z_ = z0.cwiseMax(l_).cwiseMin(u_);
     p_.evaluate(z_, F_);
     ++res.function_evaluations;
-    if (!F_.allFinite()) return finish(SolveStatus::NumericalFailure, "F is not finite at the start");
+    if (!F_.allFinite())
+      return finish(SolveStatus::NumericalFailure, "F is not finite at the start");
     merit_ = phi_values(z_, F_, Phi_);
     std::deque<double> history{merit_};
     Eigen::VectorXd d, grad, z_trial, F_trial, Phi_trial;
@@ -136,10 +142,13 @@ class Solver {
       natural_residual(z_, F_, l_, u_, r_);
       res.natural_residual = r_.size() ? r_.lpNorm<Eigen::Infinity>() : 0.0;
       res.merit = merit_;
-      if (res.natural_residual <= s_.tolerance) return finish(SolveStatus::Solved, "natural residual below tolerance");
+      if (res.natural_residual <= s_.tolerance)
+        return finish(SolveStatus::Solved, "natural residual below tolerance");
       if (res.iterations >= s_.max_iterations)
-        return finish(SolveStatus::IterationLimit, "reached " + std::to_string(s_.max_iterations) + " iterations");
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > s_.max_seconds)
+        return finish(SolveStatus::IterationLimit,
+                      "reached " + std::to_string(s_.max_iterations) + " iterations");
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
+          s_.max_seconds)
         return finish(SolveStatus::TimeLimit, "reached the time limit");
       ++res.iterations;
       p_.jacobian(z_, J_);
@@ -151,7 +160,8 @@ class Solver {
       bool newton = solve_newton(d, res);
       if (newton) {
         const double slope = grad.dot(d);
-        newton = std::isfinite(slope) && slope <= -s_.descent_rho * std::pow(d.norm(), s_.descent_p);
+        newton =
+            std::isfinite(slope) && slope <= -s_.descent_rho * std::pow(d.norm(), s_.descent_p);
       }
       if (!newton) d = -grad;
       const double reference = *std::max_element(history.begin(), history.end());
@@ -178,7 +188,10 @@ class Solver {
           break;
         }
       }
-      if (!accepted) return finish(SolveStatus::LineSearchStalled, "no step length down to " + std::to_string(s_.min_step) + " decreased the merit function");
+      if (!accepted)
+        return finish(SolveStatus::LineSearchStalled, "no step length down to " +
+                                                          std::to_string(s_.min_step) +
+                                                          " decreased the merit function");
       (newton ? res.newton_steps : res.gradient_steps)++;
       z_.swap(z_trial);
       F_.swap(F_trial);
@@ -246,7 +259,8 @@ class Solver {
   void build_newton_pattern() {
     std::vector<Eigen::Triplet<double>> t;
     for (int c = 0; c < J_.outerSize(); ++c)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(J_, c); it; ++it) t.emplace_back(it.row(), it.col(), 0.0);
+      for (Eigen::SparseMatrix<double>::InnerIterator it(J_, c); it; ++it)
+        t.emplace_back(it.row(), it.col(), 0.0);
     for (int i = 0; i < n_; ++i) t.emplace_back(i, i, 0.0);
     H_.resize(n_, n_);
     H_.setFromTriplets(t.begin(), t.end());
@@ -270,7 +284,8 @@ class Solver {
     std::fill(h, h + H_.nonZeros(), 0.0);
     const double* j = J_.valuePtr();
     const int* rows = J_.innerIndexPtr();
-    for (Eigen::Index k = 0; k < J_.nonZeros(); ++k) h[j_to_h_[static_cast<size_t>(k)]] = Db_(rows[k]) * j[k];
+    for (Eigen::Index k = 0; k < J_.nonZeros(); ++k)
+      h[j_to_h_[static_cast<size_t>(k)]] = Db_(rows[k]) * j[k];
     for (int i = 0; i < n_; ++i) h[diag_[static_cast<size_t>(i)]] += Da_(i);
   }
 
@@ -278,7 +293,8 @@ class Solver {
     if (linear_->factor(H_) && linear_->solve(-Phi_, d) && d.allFinite()) return true;
     // Singular: proximal shifts H + delta I with growing delta.
     double scale = 1.0;
-    for (int i = 0; i < n_; ++i) scale = std::max(scale, std::abs(H_.valuePtr()[diag_[static_cast<size_t>(i)]]));
+    for (int i = 0; i < n_; ++i)
+      scale = std::max(scale, std::abs(H_.valuePtr()[diag_[static_cast<size_t>(i)]]));
     double delta = s_.regularization * scale;
     for (int k = 0; k < s_.regularization_tries; ++k, delta *= 10) {
       for (int i = 0; i < n_; ++i) H_.valuePtr()[diag_[static_cast<size_t>(i)]] += delta;

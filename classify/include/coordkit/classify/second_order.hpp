@@ -32,13 +32,14 @@ struct BlockEvidence {
 
 struct JointVerdict {
   SolutionClass solution_class = SolutionClass::Rejected;
-  double threshold = 0.0;                // the eigenvalue threshold used for every block
-  BlockEvidence full;                    // the whole Hessian
-  std::vector<BlockEvidence> agents;     // each agent's diagonal block
+  double threshold = 0.0;             // the eigenvalue threshold used for every block
+  BlockEvidence full;                 // the whole Hessian
+  std::vector<BlockEvidence> agents;  // each agent's diagonal block
 };
 
 // `agent_variables[i]`: the indices of agent i's variables in H.
-JointVerdict classify_joint(const Eigen::MatrixXd& H, const std::vector<std::vector<int>>& agent_variables,
+JointVerdict classify_joint(const Eigen::MatrixXd& H,
+                            const std::vector<std::vector<int>>& agent_variables,
                             const SecondOrderSettings& s = {});
 
 // The variables of each stage 1..T (index 0 unused): stage_variables[t] lists indices into H.

@@ -40,13 +40,13 @@ struct ClassifiedSolution {
   classify::JointVerdict verdict;
   std::vector<int> contiguous_end;  // Family::Contiguous: per start s, the last e with [s, e] PD
   std::vector<bool> subsets;        // Family::AllSubsets: per mask
-  std::vector<std::vector<int>> maximal_sets;  // non-dominated coordinated stage sets
+  std::vector<std::vector<int>> maximal_sets;   // non-dominated coordinated stage sets
   std::vector<double> maximal_min_eigenvalues;  // evidence for each maximal set
 };
 
 struct IntervalResult {
-  std::vector<int> stages;  // sorted, 1-based
-  int start = 0, end = 0;   // for contiguous intervals; 0 otherwise
+  std::vector<int> stages;   // sorted, 1-based
+  int start = 0, end = 0;    // for contiguous intervals; 0 otherwise
   std::vector<int> members;  // solution ids in SOL_S
   bool excluded = false;     // SOL_S empty: not in the coordination problem, p = 0
   double fbar = 0.0, q = 0.0, c = 0.0, p = 0.0;

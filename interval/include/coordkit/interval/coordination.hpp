@@ -12,8 +12,9 @@ namespace coordkit::interval {
 struct CoordinationSolution {
   std::vector<double> p;
   double objective = 0.0;
-  double multiplier = 0.0;    // nu, the multiplier of sum p = 1
-  double kkt_residual = 0.0;  // max over stationarity, sign of the bound multipliers, sum p = 1, p >= 0
+  double multiplier = 0.0;  // nu, the multiplier of sum p = 1
+  double kkt_residual =
+      0.0;  // max over stationarity, sign of the bound multipliers, sum p = 1, p >= 0
 };
 
 // c_S > 0; sizes equal and nonempty; throws std::invalid_argument otherwise.

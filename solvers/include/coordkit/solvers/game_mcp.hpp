@@ -38,8 +38,9 @@ class GameMcp final : public Mcp {
     std::vector<int> condition;
     // Hessian lower-triangle entry k goes to values[to_upper[k]] and values[to_lower[k]]
     // (-1 when that side is taken from another agent's Lagrangian or is the same diagonal entry).
-    std::vector<std::vector<int>> hess_target;  // per Hessian evaluation: target per entry, two each
-    std::vector<int> hess_agent;                // which agent's Lagrangian each evaluation uses
+    std::vector<std::vector<int>>
+        hess_target;              // per Hessian evaluation: target per entry, two each
+    std::vector<int> hess_agent;  // which agent's Lagrangian each evaluation uses
     std::vector<int> jac_to_row_block, jac_to_col_block;  // per Jacobian entry, -1 if none
   };
   std::shared_ptr<const Shared> build() const;

@@ -25,9 +25,9 @@ struct StartDistribution {
 const char* to_string(StartDistribution::Kind k);
 
 struct MultistartSettings {
-  int starts = 1000;                 // number of random starts N
-  std::uint64_t seed = 1;            // start i uses a generator seeded by (seed, i)
-  int threads = 0;                   // 0: all hardware threads
+  int starts = 1000;       // number of random starts N
+  std::uint64_t seed = 1;  // start i uses a generator seeded by (seed, i)
+  int threads = 0;         // 0: all hardware threads
   StartDistribution distribution;
   // Two converged points are one solution when their decision variables differ by at most
   // duplicate_tolerance * max(1, |x|_inf) in the infinity norm.
@@ -43,12 +43,12 @@ struct DistinctSolution {
   SemismoothNewtonResult solve;  // the solve of that first start
   double team_cost = 0.0;        // the team objective (sum of the agents' costs if general-sum)
   std::vector<double> agent_costs;
-  std::vector<int> mirrors;      // ids of solutions obtained by swapping interchangeable agents
+  std::vector<int> mirrors;  // ids of solutions obtained by swapping interchangeable agents
 };
 
 struct MultistartResult {
-  std::vector<DistinctSolution> solutions;     // in order of first discovery
-  std::vector<int> solution_of_start;          // per start: solution id, or -1 when it failed
+  std::vector<DistinctSolution> solutions;  // in order of first discovery
+  std::vector<int> solution_of_start;       // per start: solution id, or -1 when it failed
   std::map<std::string, int> failures_by_status;
   int converged = 0;
   int threads_used = 1;

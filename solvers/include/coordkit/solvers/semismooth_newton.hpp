@@ -20,11 +20,11 @@ namespace coordkit::solvers {
 
 enum class SolveStatus {
   NotRun,
-  Solved,              // natural residual <= tolerance
-  IterationLimit,      // max_iterations reached
-  TimeLimit,           // max_seconds reached
-  LineSearchStalled,   // no step length satisfied the Armijo condition
-  NumericalFailure,    // non-finite F or J, or no usable direction
+  Solved,             // natural residual <= tolerance
+  IterationLimit,     // max_iterations reached
+  TimeLimit,          // max_seconds reached
+  LineSearchStalled,  // no step length satisfied the Armijo condition
+  NumericalFailure,   // non-finite F or J, or no usable direction
 };
 const char* to_string(SolveStatus s);
 
@@ -32,26 +32,27 @@ enum class LinearSolverChoice { Automatic, DenseLu, Klu };
 const char* to_string(LinearSolverChoice c);
 
 struct SemismoothNewtonSettings {
-  double tolerance = 1e-10;       // on the natural residual ||z - mid(l, u, z - F)||_inf
-  int max_iterations = 200;       // Newton or gradient iterations
-  double max_seconds = 60.0;      // wall-clock limit per solve
-  double armijo_sigma = 1e-4;     // sufficient decrease parameter
-  double backtrack = 0.5;         // step length factor per line-search trial
-  double min_step = 1e-12;        // the line search stalls below this step length
-  double descent_rho = 1e-10;     // Newton direction d must satisfy grad' d <= -rho ||d||^p
+  double tolerance = 1e-10;    // on the natural residual ||z - mid(l, u, z - F)||_inf
+  int max_iterations = 200;    // Newton or gradient iterations
+  double max_seconds = 60.0;   // wall-clock limit per solve
+  double armijo_sigma = 1e-4;  // sufficient decrease parameter
+  double backtrack = 0.5;      // step length factor per line-search trial
+  double min_step = 1e-12;     // the line search stalls below this step length
+  double descent_rho = 1e-10;  // Newton direction d must satisfy grad' d <= -rho ||d||^p
   double descent_p = 2.1;
-  double regularization = 1e-10;  // first proximal shift (relative to max |H_ii|) when H is singular
-  int regularization_tries = 8;   // shifts grow tenfold per try
+  double regularization =
+      1e-10;                     // first proximal shift (relative to max |H_ii|) when H is singular
+  int regularization_tries = 8;  // shifts grow tenfold per try
   // Nonmonotone Armijo (Grippo, Lampariello, Lucidi): a step must decrease the merit relative to
   // the largest of the last M merits; 1 is the monotone rule. Measured on the paper's T = 10 game
   // from 200 normal(0, 0.8) starts: M = 1 solves 96, M = 10 solves 158, M = 30 solves 190+.
   // A watchdog returns to the best point and switches to the monotone rule after M iterations
   // without a new best merit.
   int nonmonotone_memory = 30;
-  bool penalized = false;         // penalised Fischer-Burmeister (Chen, Chen, Kanzow)
-  double penalty_lambda = 0.95;   // its weight of the FB part, in (0, 1)
+  bool penalized = false;        // penalised Fischer-Burmeister (Chen, Chen, Kanzow)
+  double penalty_lambda = 0.95;  // its weight of the FB part, in (0, 1)
   LinearSolverChoice linear_solver = LinearSolverChoice::Automatic;
-  int dense_threshold = 300;      // Automatic: dense LU up to this dimension, KLU above
+  int dense_threshold = 300;  // Automatic: dense LU up to this dimension, KLU above
 
   // Empty when valid; otherwise names the field, its value and the bound it breaks.
   std::string validate() const;
@@ -60,12 +61,13 @@ struct SemismoothNewtonSettings {
 struct SemismoothNewtonResult {
   SolveStatus status = SolveStatus::NotRun;
   Eigen::VectorXd z;
-  double natural_residual = 0.0;                 // infinity norm
+  double natural_residual = 0.0;  // infinity norm
   std::vector<std::string> condition_names;
-  std::vector<double> residual_per_condition;    // max natural residual in each condition group
-  double merit = 0.0;                            // 1/2 ||Phi||^2
+  std::vector<double> residual_per_condition;  // max natural residual in each condition group
+  double merit = 0.0;                          // 1/2 ||Phi||^2
   int iterations = 0, newton_steps = 0, gradient_steps = 0, regularized_steps = 0;
-  int watchdog_restarts = 0;  // returns to the best point after M nonmonotone steps without progress
+  int watchdog_restarts =
+      0;  // returns to the best point after M nonmonotone steps without progress
   int function_evaluations = 0, jacobian_evaluations = 0;
   LinearSolverKind linear_solver = LinearSolverKind::DenseLu;
   double seconds = 0.0;
