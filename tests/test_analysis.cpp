@@ -240,3 +240,41 @@ TEST(Classification, IntervalSweepAgreesWithEigenvaluesOfEverySubBlock) {
       }
   }
 }
+
+TEST(Multistart, StartsFollowTheDistributionAndItsOverrides) {
+  const auto g = paper("paper/dynamic_T6.yaml");
+  coordkit::solvers::MultistartSettings s;
+  s.distribution.kind = coordkit::solvers::StartDistribution::Kind::Uniform;
+  s.distribution.scale = 0.25;
+  s.distribution.overrides = {{"b.u", 2.0}, {"a.u[3]", 0.0}};
+  double max_a = 0, max_b = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::VectorXd z = coordkit::solvers::start_point(g, s, i);
+    EXPECT_EQ(z, coordkit::solvers::start_point(g, s, i));  // a pure function of (seed, i)
+    for (size_t v = 0; v < g.num_variables(); ++v) {
+      const auto& info = g.variables()[v];
+      if (info.agent == 0 && info.stage == 3) {
+        EXPECT_EQ(z(static_cast<long>(v)), 0.0);
+      }
+      (info.agent == 0 ? max_a : max_b) = std::max(info.agent == 0 ? max_a : max_b, std::abs(z(static_cast<long>(v))));
+    }
+  }
+  EXPECT_LE(max_a, 0.25);
+  EXPECT_GT(max_a, 0.2);
+  EXPECT_LE(max_b, 2.0);
+  EXPECT_GT(max_b, 1.5);
+}
+
+TEST(Loader, ScaleOverridesNameRealVariables) {
+  const std::string base = "agents:\n  - {name: a, controls: [u]}\nhorizon: 3\nobjective: [{expr: \"a.u^2\"}]\nanalysis:\n";
+  const cp::Game ok = cp::load_game_from_string(base + "  scale_overrides: {a.u: 0.5, \"a.u[2]\": 0}\n", "f.yaml");
+  ASSERT_EQ(ok.analysis.scale_overrides.size(), 2u);
+  EXPECT_EQ(ok.analysis.scale_overrides[1].first, "a.u[2]");
+  try {
+    cp::load_game_from_string(base + "  scale_overrides: {\"a.u[9]\": 1}\n", "f.yaml");
+    FAIL();
+  } catch (const cp::InputError& e) {
+    EXPECT_EQ(e.line(), 6);
+    EXPECT_NE(e.message().find("stage 9 is outside the horizon"), std::string::npos) << e.what();
+  }
+}

@@ -347,6 +347,9 @@ class Loader {
           throw error_at(item["name"],
                          "state " + a.name + "." + st.name +
                              " has no initial value: give 'initial' in its type or in the agent");
+      agent_index_[a.name] = static_cast<int>(g.agents.size());
+      for (const auto& c : a.controls) agent_vars_[a.name].insert(c.name);
+      for (const auto& st : a.states) agent_vars_[a.name].insert(st.name);
       g.agents.push_back(std::move(a));
     }
   }
@@ -451,11 +454,42 @@ class Loader {
     }
   }
 
+  // scale_overrides: {a.u: 0.5, "b.u[3]": 2}: per-variable scales of the start distribution.
+  void load_scale_overrides(const YAML::Node& n, AnalysisSettings& a) const {
+    expect_map(n, "a mapping of variables (a.u or a.u[3]) to scales");
+    for (const auto& kv : n) {
+      const std::string key = scalar(kv.first, "a variable (a.u or a.u[3])");
+      Expr e;
+      try {
+        e = parse_expression(key);
+      } catch (const ExprSyntaxError& err) {
+        throw InputError(where(kv.first, "scale override", key), err.offset(), err.what());
+      }
+      const bool absolute = e->kind == ExprNode::Kind::Var && e->stage.base == StageRef::Base::Absolute;
+      const bool all_stages = e->kind == ExprNode::Kind::Var && e->stage.base == StageRef::Base::Current &&
+                              e->stage.offset == 0 && key.find('[') == std::string::npos;
+      if (e->agent.empty() || (!absolute && !all_stages))
+        throw error_at(kv.first, "expected a variable as agent.name or agent.name[stage], got '" + key + "'");
+      const int ai = agent_index_.count(e->agent) ? agent_index_.at(e->agent) : -1;
+      if (ai < 0) throw error_at(kv.first, "unknown agent '" + e->agent + "'");
+      if (!agent_vars_.at(e->agent).count(e->name))
+        throw error_at(kv.first, "agent '" + e->agent + "' has no control or state named '" + e->name + "'");
+      if (absolute && (e->stage.offset < 1 || e->stage.offset > horizon_ + 1))
+        throw error_at(kv.first, "stage " + std::to_string(e->stage.offset) + " is outside the horizon");
+      const double v = constant(kv.second, "a scale (a number >= 0)");
+      if (!(v >= 0)) throw error_at(kv.second, "expected a scale >= 0");
+      a.scale_overrides.emplace_back(absolute ? e->agent + "." + e->name + "[" + std::to_string(e->stage.offset) + "]"
+                                              : e->agent + "." + e->name,
+                                     v);
+    }
+  }
+
   void load_analysis(const YAML::Node& n, AnalysisSettings& a) const {
     expect_map(n, "a mapping of analysis settings");
     check_keys(
         n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
-            "duplicate_tolerance", "family", "coordination_cost", "cost_scale", "weight_by_hits"});
+            "duplicate_tolerance", "family", "coordination_cost", "cost_scale", "weight_by_hits",
+            "scale_overrides"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -478,6 +512,7 @@ class Loader {
         throw error_at(n[key], std::string("expected a positive number for ") + key);
     };
     positive("scale", a.start_scale);
+    if (n["scale_overrides"]) load_scale_overrides(n["scale_overrides"], a);
     positive("tolerance", a.tolerance);
     positive("duplicate_tolerance", a.duplicate_tolerance);
     positive("cost_scale", a.cost_scale);
@@ -514,6 +549,8 @@ class Loader {
   std::vector<std::string> lines_;
   std::map<std::string, double> params_;
   std::map<std::string, AgentSpec> types_;
+  std::map<std::string, int> agent_index_;
+  std::map<std::string, std::set<std::string>> agent_vars_;
   int horizon_ = 1;
 };
 
