@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 #include <set>
 
 #include "coordkit/interval/analysis.hpp"
@@ -277,4 +278,33 @@ TEST(Loader, ScaleOverridesNameRealVariables) {
     EXPECT_EQ(e.line(), 6);
     EXPECT_NE(e.message().find("stage 9 is outside the horizon"), std::string::npos) << e.what();
   }
+}
+
+TEST(Classification, SlidingWindowSweepMatchesBruteForceOnRandomMatrices) {
+  std::mt19937_64 rng(77);
+  std::normal_distribution<double> nd(0, 1);
+  int positive = 0, negative = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int T = 12, per = 1 + trial % 3, n = T * per;
+    // A positive diagonal with random couplings: definiteness fails on some intervals only.
+    Eigen::MatrixXd A(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A(i, j) = 0.35 * nd(rng);
+    Eigen::MatrixXd H = 0.5 * (A + A.transpose());
+    H.diagonal().array() += 1.0;
+    cc::StageVariables stages(T + 1);
+    for (int v = 0; v < n; ++v) stages[static_cast<size_t>(v % T) + 1].push_back(v);
+    const double threshold = 1e-8;
+    const auto end = cc::contiguous_coordination(H, stages, threshold);
+    for (int s = 1; s <= T; ++s)
+      for (int e = s; e <= T; ++e) {
+        std::vector<int> list;
+        for (int t = s; t <= e; ++t) list.push_back(t);
+        const bool pd = cc::min_eigenvalue_on_stages(H, stages, list) > threshold;
+        (pd ? positive : negative)++;
+        EXPECT_EQ(pd, e <= end[static_cast<size_t>(s)]) << "trial " << trial << " [" << s << ", " << e << "]";
+      }
+  }
+  EXPECT_GT(positive, 100);  // both outcomes occur, so the comparison means something
+  EXPECT_GT(negative, 100);
 }

@@ -79,41 +79,81 @@ JointVerdict classify_joint(const Eigen::MatrixXd& H,
   return v;
 }
 
+namespace {
+
+// A Cholesky factor L L' = M of a growing and shrinking window of stages, M = H - threshold I on
+// the window's variables. Appending a stage is one block step; dropping the first stage is a
+// rank-k update of the trailing factor (A22 = L21 L21' + L22 L22'), so a sweep over all starts
+// costs O(T) block operations.
+class WindowFactor {
+ public:
+  WindowFactor(const Eigen::MatrixXd& H, double threshold) : H_(H), threshold_(threshold) {}
+
+  // Appends the variables `add`; false (and no change) when the result is not positive definite.
+  bool append(const std::vector<int>& add) {
+    const auto m = static_cast<Eigen::Index>(idx_.size()), k = static_cast<Eigen::Index>(add.size());
+    if (k == 0) return true;
+    Eigen::MatrixXd C(m, k), D(k, k);
+    for (Eigen::Index i = 0; i < m; ++i)
+      for (Eigen::Index j = 0; j < k; ++j) C(i, j) = H_(idx_[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
+    for (Eigen::Index i = 0; i < k; ++i)
+      for (Eigen::Index j = 0; j < k; ++j) D(i, j) = H_(add[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
+    D.diagonal().array() -= threshold_;
+    const Eigen::MatrixXd X = m ? Eigen::MatrixXd(L_.triangularView<Eigen::Lower>().solve(C)) : Eigen::MatrixXd(0, k);
+    Eigen::LLT<Eigen::MatrixXd> llt(D - X.transpose() * X);
+    if (llt.info() != Eigen::Success) return false;
+    Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(m + k, m + k);
+    grown.topLeftCorner(m, m) = L_;
+    grown.bottomLeftCorner(k, m) = X.transpose();
+    grown.bottomRightCorner(k, k) = llt.matrixL();
+    L_.swap(grown);
+    idx_.insert(idx_.end(), add.begin(), add.end());
+    return true;
+  }
+
+  // Drops the first `k` variables of the window.
+  void drop_front(size_t k) {
+    const auto kk = static_cast<Eigen::Index>(k), m = static_cast<Eigen::Index>(idx_.size()) - kk;
+    Eigen::MatrixXd L22 = L_.bottomRightCorner(m, m);
+    const Eigen::MatrixXd L21 = L_.bottomLeftCorner(m, kk);
+    for (Eigen::Index c = 0; c < kk; ++c) rank_one_update(L22, L21.col(c));
+    L_.swap(L22);
+    idx_.erase(idx_.begin(), idx_.begin() + static_cast<long>(k));
+  }
+
+ private:
+  // L L' + x x' = L+ L+' in place (Givens-style update of a lower Cholesky factor).
+  static void rank_one_update(Eigen::MatrixXd& L, Eigen::VectorXd x) {
+    for (Eigen::Index k = 0; k < L.rows(); ++k) {
+      const double r = std::hypot(L(k, k), x(k)), c = r / L(k, k), s = x(k) / L(k, k);
+      L(k, k) = r;
+      for (Eigen::Index i = k + 1; i < L.rows(); ++i) {
+        L(i, k) = (L(i, k) + s * x(i)) / c;
+        x(i) = c * x(i) - s * L(i, k);
+      }
+    }
+  }
+
+  const Eigen::MatrixXd& H_;
+  double threshold_;
+  Eigen::MatrixXd L_ = Eigen::MatrixXd(0, 0);
+  std::vector<int> idx_;
+};
+
+}  // namespace
+
 std::vector<int> contiguous_coordination(const Eigen::MatrixXd& H, const StageVariables& stages,
                                          double threshold) {
+  // Two pointers: [s, e] positive definite implies [s + 1, e] is, so the end never moves back.
   const int T = static_cast<int>(stages.size()) - 1;
   std::vector<int> end(static_cast<size_t>(T) + 1, 0);
+  WindowFactor window(H, threshold);
+  int e = 0;  // the window is [s, e]; empty when e < s
   for (int s = 1; s <= T; ++s) {
-    // L L' = H[S, S] - threshold I for the current S = [s, e], grown one stage at a time.
-    Eigen::MatrixXd L(0, 0);
-    std::vector<int> idx;
-    int e = s - 1;
-    for (int next = s; next <= T; ++next) {
-      const std::vector<int>& add = stages[static_cast<size_t>(next)];
-      const auto m = static_cast<Eigen::Index>(idx.size()),
-                 k = static_cast<Eigen::Index>(add.size());
-      Eigen::MatrixXd C(m, k), D(k, k);
-      for (Eigen::Index i = 0; i < m; ++i)
-        for (Eigen::Index j = 0; j < k; ++j)
-          C(i, j) = H(idx[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
-      for (Eigen::Index i = 0; i < k; ++i)
-        for (Eigen::Index j = 0; j < k; ++j)
-          D(i, j) = H(add[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
-      D.diagonal().array() -= threshold;
-      const Eigen::MatrixXd X =
-          m ? Eigen::MatrixXd(L.triangularView<Eigen::Lower>().solve(C)) : Eigen::MatrixXd(0, k);
-      const Eigen::MatrixXd schur = D - X.transpose() * X;
-      Eigen::LLT<Eigen::MatrixXd> llt(schur);
-      if (k > 0 && llt.info() != Eigen::Success) break;
-      Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(m + k, m + k);
-      grown.topLeftCorner(m, m) = L;
-      grown.bottomLeftCorner(k, m) = X.transpose();
-      if (k > 0) grown.bottomRightCorner(k, k) = llt.matrixL();
-      L.swap(grown);
-      idx.insert(idx.end(), add.begin(), add.end());
-      e = next;
-    }
+    if (e < s - 1) e = s - 1;
+    while (e < T && window.append(stages[static_cast<size_t>(e) + 1])) ++e;
     end[static_cast<size_t>(s)] = e;
+    if (e >= s) window.drop_front(stages[static_cast<size_t>(s)].size());
   }
   return end;
 }

@@ -46,9 +46,10 @@ JointVerdict classify_joint(const Eigen::MatrixXd& H,
 using StageVariables = std::vector<std::vector<int>>;
 
 // For every start s = 1..T, the largest end e >= s such that H on the stages [s, e] is positive
-// definite (s - 1 when not even [s, s] is). Each start grows one incremental Cholesky
-// factorisation of H - threshold I block by block and stops at the first failure, which is
-// exact because positive definiteness on [s, e] implies it on every sub-interval.
+// definite (s - 1 when not even [s, s] is). One Cholesky factorisation of H - threshold I on a
+// sliding window [s, e]: stages are appended at the end while it stays positive definite and
+// dropped from the front by rank updates, O(T) block operations in all; exact because positive
+// definiteness on [s, e] implies it on every sub-interval.
 std::vector<int> contiguous_coordination(const Eigen::MatrixXd& H, const StageVariables& stages,
                                          double threshold);
 
