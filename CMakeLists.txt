@@ -18,7 +18,10 @@ include(GNUInstallDirs)
 
 # Warnings are errors in no one's build but are kept at zero (see README).
 add_library(coordkit_warnings INTERFACE)
-target_compile_options(coordkit_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# -Wno-restrict: GCC 12 reports a false positive (GCC bug 105329) inside libstdc++ string
+# concatenation at -O2 and above.
+target_compile_options(coordkit_warnings INTERFACE -Wall -Wextra -Wpedantic
+                                                   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 add_subdirectory(problems)
 add_subdirectory(solvers)

@@ -7,6 +7,7 @@
 #include "cli.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "figures.hpp"
 #include "report.hpp"
 
 namespace coordkit::app {
@@ -80,7 +81,7 @@ int run_analyze(const std::vector<std::string>& args) {
       "weight-by-hits",
       "fbar(S) weighted by hit counts instead of uniform over distinct solutions")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
-      "quiet,q", "no progress bar and no summary");
+      "quiet,q", "no progress bar and no summary")("plots", "also draw the figures into DIR (coordkit plot)");
   add_compile_options(d);
   po::positional_options_description pos;
   pos.add("file", 1);
@@ -117,6 +118,16 @@ int run_analyze(const std::vector<std::string>& args) {
   if (!quiet)
     std::cout << summary_table(cg, analysis) << "report: " << (dir / "report.json").string()
               << '\n';
+  if (vm.count("plots")) {
+    try {
+      const auto files = plot_report((dir / "report.json").string(), dir.string());
+      if (!quiet) std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const problems::InputError*>(&e)) throw;
+      std::cerr << "coordkit analyze: " << e.what() << '\n';
+      return kFailure;
+    }
+  }
   return kOk;
 }
 

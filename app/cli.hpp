@@ -40,5 +40,6 @@ void write_output(const std::string& path, const std::string& text);
 int run_check(const std::vector<std::string>& args);
 int run_eval(const std::vector<std::string>& args);
 int run_analyze(const std::vector<std::string>& args);
+int run_plot(const std::vector<std::string>& args);
 
 }  // namespace coordkit::app

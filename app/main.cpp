@@ -16,6 +16,7 @@ const char* kMainUsage =
     "  eval FILE --at POINT     objectives, gradients, constraints and Hessian at a point (JSON)\n"
     "  analyze FILE             first-order solutions, their classification, the intervals on\n"
     "                           which each is coordinated and the coordination problem (JSON)\n"
+    "  plot REPORT.json         the paper's figures from a report (PNG and SVG, gnuplot)\n"
     "\n"
     "`coordkit <command> --help` describes a command's options.\n"
     "exit codes: 0 success, 1 bad input (problem, point or report file), 2 bad command line,\n"
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     if (command == "check") return run_check(args);
     if (command == "eval") return run_eval(args);
     if (command == "analyze") return run_analyze(args);
+    if (command == "plot") return run_plot(args);
     std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
     return kUsage;
   } catch (const UsageError& e) {

@@ -10,6 +10,9 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
+// Solutions of games with at most this many decision variables carry their dense Hessian.
+constexpr int kMaxReportedHessian = 64;
+
 json settings_json(const interval::AnalysisSettings& s) {
   const auto& m = s.multistart;
   json overrides = json::object();
@@ -36,6 +39,36 @@ json settings_json(const interval::AnalysisSettings& s) {
                        {"weight_by_hits", s.coordination.weight_by_hits},
                        {"q", s.coordination.q ? "given" : "uniform"}};
   return j;
+}
+
+// The team cost on a grid around the solutions of a two-variable game (the paper's Fig. 1), so
+// that the plots never evaluate the model.
+json landscape(const problems::CompiledGame& game, const interval::Analysis& a) {
+  double half = 2.0;
+  for (const auto& s : a.multistart.solutions) half = std::max(half, 1.5 * s.z.head(2).lpNorm<Eigen::Infinity>());
+  const int points = 121;
+  auto ws = game.make_workspace();
+  std::vector<double> x(2), f(game.num_objectives()), c(game.num_constraints());
+  json values = json::array();
+  for (int j = 0; j < points; ++j) {
+    json row = json::array();
+    for (int i = 0; i < points; ++i) {
+      x[0] = -half + 2 * half * i / (points - 1);
+      x[1] = -half + 2 * half * j / (points - 1);
+      game.evaluate(x, f, c, ws);
+      double total = 0;
+      for (double v : f) total += v;
+      row.push_back(total);
+    }
+    values.push_back(row);
+  }
+  const auto& v = game.variables();
+  return {{"x", game.agents()[static_cast<size_t>(v[0].agent)] + "." + v[0].name},
+          {"y", game.agents()[static_cast<size_t>(v[1].agent)] + "." + v[1].name},
+          {"x_range", {-half, half}},
+          {"y_range", {-half, half}},
+          {"points", points},
+          {"team_cost", values}};
 }
 
 json set_json(const std::vector<int>& stages, interval::Family f) {
@@ -122,6 +155,18 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     for (size_t k = 0; k < c.maximal_sets.size(); ++k)
       maximal.push_back({{"set", set_json(c.maximal_sets[k], a.settings.coordination.family)},
                          {"min_eigenvalue", c.maximal_min_eigenvalues[k]}});
+    json hessian = nullptr;
+    if (n <= kMaxReportedHessian) {
+      std::vector<double> y(s.z.data() + n, s.z.data() + s.z.size()), h(game.hessian_pattern().nnz());
+      game.weighted_hessian(x, std::vector<double>(game.num_objectives(), 1.0), y, h, ws);
+      const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
+      hessian = json::array();
+      for (int i = 0; i < n; ++i) {
+        json row = json::array();
+        for (int j = 0; j < n; ++j) row.push_back(H(i, j));
+        hessian.push_back(row);
+      }
+    }
     sols.push_back({{"id", id},
                     {"class", classify::to_string(c.verdict.solution_class)},
                     {"team_cost", s.team_cost},
@@ -144,9 +189,11 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                      {{"threshold", c.verdict.threshold},
                       {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
                       {"agent_min_eigenvalues", agent_eigs}}},
-                    {"maximal_coordinated_sets", maximal}});
+                    {"maximal_coordinated_sets", maximal},
+                    {"hessian", hessian}});
   }
   r["solutions"] = sols;
+  if (n == 2) r["landscape"] = landscape(game, a);
   json intervals = json::array();
   for (const auto& I : a.intervals) {
     json e;

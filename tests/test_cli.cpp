@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <iterator>
+#include <tuple>
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -18,8 +21,8 @@ struct CliRun {
   std::string out;  // stdout and stderr
 };
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(COORDKIT_CLI) + " " + args + " 2>&1";
+CliRun run_with_env(const std::string& env, const std::string& args) {
+  const std::string cmd = (env.empty() ? "" : "env " + env + " ") + std::string(COORDKIT_CLI) + " " + args + " 2>&1";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -30,6 +33,8 @@ CliRun run(const std::string& args) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+CliRun run(const std::string& args) { return run_with_env("", args); }
 
 std::string temp_file(const std::string& name, const std::string& content) {
   const auto path = std::filesystem::temp_directory_path() / ("coordkit_cli_" + name);
@@ -153,4 +158,92 @@ TEST(Cli, AnalyzeRejectsBadSettings) {
       run("analyze " + file + " --family all-subsets --starts 0 --quiet --out /tmp/never");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("starts = 0"), std::string::npos) << r.out;
+}
+
+namespace {
+// Width and height from a PNG's IHDR chunk (bytes 16..23, big-endian).
+std::pair<unsigned, unsigned> png_size(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  unsigned char h[24] = {};
+  in.read(reinterpret_cast<char*>(h), 24);
+  if (!in || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return {0, 0};
+  auto be = [&](int o) { return (unsigned(h[o]) << 24) | (unsigned(h[o + 1]) << 16) | (unsigned(h[o + 2]) << 8) | h[o + 3]; };
+  return {be(16), be(20)};
+}
+
+// A fresh T = 6 report in a directory of the test's own (ctest runs tests in parallel).
+std::filesystem::path t6_report(const std::string& test) {
+  const auto dir = std::filesystem::temp_directory_path() / ("coordkit_cli_plot_" + test);
+  std::filesystem::remove_all(dir);
+  const CliRun r = run("analyze " + coordkit::test::data_path("paper/dynamic_T6.yaml") + " --starts 300 --quiet --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  return dir / "report.json";
+}
+
+size_t files_in(const std::filesystem::path& dir) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
+  return n;
+}
+}  // namespace
+
+TEST(CliPlot, T6ReportGivesFiguresOfTheExpectedSize) {
+  const auto report = t6_report("sizes");
+  const auto out = report.parent_path() / "figures";
+  const CliRun r = run("plot " + report.string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const auto& [name, w, h] : {std::tuple{"trajectories", 1200u, 900u}, {"p_heatmap", 900u, 800u}, {"fbar_heatmap", 900u, 800u}}) {
+    const auto png = out / (std::string(name) + ".png");
+    ASSERT_TRUE(std::filesystem::exists(png)) << png;
+    EXPECT_GT(std::filesystem::file_size(png), 5000u) << png;
+    EXPECT_EQ(png_size(png), std::make_pair(w, h)) << png;
+    EXPECT_GT(std::filesystem::file_size(out / (std::string(name) + ".svg")), 5000u);
+  }
+  EXPECT_FALSE(std::filesystem::exists(out / "landscape.png"));  // only for two-variable games
+  // A relative output directory works too (gnuplot runs in a directory of its own).
+  const std::string relative = "coordkit_relative_figures";
+  std::filesystem::remove_all(relative);
+  const CliRun rel = run("plot " + report.string() + " --out " + relative);
+  ASSERT_EQ(rel.exit_code, 0) << rel.out;
+  EXPECT_EQ(png_size(std::filesystem::path(relative) / "p_heatmap.png"), std::make_pair(900u, 800u));
+  std::filesystem::remove_all(relative);
+}
+
+TEST(CliPlot, StaticReportHasTheLandscapeFigures) {
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_plot_static";
+  std::filesystem::remove_all(dir);
+  const CliRun r = run("analyze " + coordkit::test::data_path("paper/static.yaml") + " --quiet --plots --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(png_size(dir / "landscape.png"), std::make_pair(900u, 800u));
+  EXPECT_EQ(png_size(dir / "slice.png"), std::make_pair(900u, 500u));
+  EXPECT_EQ(png_size(dir / "hessians.png"), std::make_pair(1200u, 900u));
+}
+
+TEST(CliPlot, TruncatedReportIsAClearErrorAndWritesNothing) {
+  const auto report = t6_report("truncated");
+  std::ifstream in(report);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto dir = report.parent_path() / "bad";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "truncated.json") << text.substr(0, text.size() / 2);
+  auto j = nlohmann::json::parse(text);
+  j["solutions"][0].erase("states");
+  std::ofstream(dir / "missing.json") << j.dump();
+  for (const char* name : {"truncated.json", "missing.json"}) {
+    const CliRun r = run("plot " + (dir / name).string() + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_NE(r.out.find(name), std::string::npos) << r.out;
+    EXPECT_EQ(files_in(dir), 2u) << "nothing but the two bad reports";
+  }
+  const CliRun missing = run("plot " + (dir / "missing.json").string() + " --out " + dir.string());
+  EXPECT_NE(missing.out.find("solutions[0]: missing field 'states'"), std::string::npos) << missing.out;
+}
+
+TEST(CliPlot, MissingGnuplotNamesThePackage) {
+  const auto report = t6_report("no_gnuplot");
+  const auto out = report.parent_path() / "no-gnuplot";
+  const CliRun r = run_with_env("PATH=/nonexistent", "plot " + report.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 3) << r.out;
+  EXPECT_NE(r.out.find("gnuplot-nox"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out / "trajectories.png"));
 }

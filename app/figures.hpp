@@ -1,0 +1,24 @@
+#pragma once
+// Figures drawn from a report with gnuplot (pngcairo and svg terminals). The plotter reads the
+// report only and never evaluates the model: whatever a figure needs is in the report.
+#include <string>
+#include <vector>
+
+namespace coordkit::app {
+
+struct PlotOptions {
+  bool mirrors = false;   // also draw the mirror image of each solution
+  bool rejected = false;  // also draw rejected solutions
+  std::string gnuplot = "gnuplot";
+};
+
+// Validates the whole report first (a malformed one is an InputError and nothing is written),
+// renders into a temporary directory and moves the figures into `dir` only when every one
+// rendered. Returns the files written. Throws std::runtime_error when gnuplot is missing or fails.
+std::vector<std::string> plot_report(const std::string& report_path, const std::string& dir,
+                                     const PlotOptions& options = {});
+
+// Where the gnuplot executable is on PATH; empty when it is not.
+std::string find_on_path(const std::string& program);
+
+}  // namespace coordkit::app

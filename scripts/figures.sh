@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Regenerates the figures shown in README (docs/figures/) from fresh analyses of the problem files.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+BUILD_DIR=${COORDKIT_BUILD_DIR:-build}
+mkdir -p docs/figures
+for f in data/paper/static.yaml data/paper/dynamic_T6.yaml data/paper/dynamic_T10.yaml data/robots/swap_2d.yaml; do
+  name=$(basename "$f" .yaml)
+  "$BUILD_DIR/app/coordkit" analyze "$f" --out "out/$name" --plots --quiet
+  for png in out/"$name"/*.png; do
+    cp "$png" "docs/figures/${name}_$(basename "$png")"
+  done
+done
+ls docs/figures
