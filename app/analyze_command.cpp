@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <optional>
 #include <iostream>
 
 #include "cli.hpp"
@@ -81,7 +82,8 @@ int run_analyze(const std::vector<std::string>& args) {
       "weight-by-hits",
       "fbar(S) weighted by hit counts instead of uniform over distinct solutions")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
-      "quiet,q", "no progress bar and no summary")("plots", "also draw the figures into DIR (coordkit plot)");
+      "quiet,q", "no progress bar and no summary")("plots", "also draw the figures into DIR (coordkit plot)")(
+      "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README");
   add_compile_options(d);
   po::positional_options_description pos;
   pos.add("file", 1);
@@ -114,10 +116,17 @@ int run_analyze(const std::vector<std::string>& args) {
   if (ec)
     throw problems::InputError(dir.string(), 0, 0, "",
                                "cannot create the output directory: " + ec.message());
-  write_output((dir / "report.json").string(), make_report(cg, file, analysis).dump(2) + "\n");
+  std::optional<interval::CrossChecks> checks;
+  if (vm.count("checks")) checks = interval::run_cross_checks(cg, analysis);
+  write_output((dir / "report.json").string(),
+               make_report(cg, file, analysis, checks ? &*checks : nullptr).dump(2) + "\n");
   if (!quiet)
     std::cout << summary_table(cg, analysis) << "report: " << (dir / "report.json").string()
               << '\n';
+  if (checks && !quiet)
+    std::cout << "cross-checks: " << (checks->all_passed ? "all passed" : "SOME FAILED (see checks in the report)")
+              << "; Ipopt from " << checks->starts.starts << " starts found " << checks->starts.local_minima
+              << " local minima, " << checks->starts.missed.size() << " missed by the multistart\n";
   if (vm.count("plots")) {
     try {
       const auto files = plot_report((dir / "report.json").string(), dir.string());

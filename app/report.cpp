@@ -79,7 +79,7 @@ json set_json(const std::vector<int>& stages, interval::Family f) {
 }  // namespace
 
 json make_report(const problems::CompiledGame& game, const std::string& problem_file,
-                 const interval::Analysis& a) {
+                 const interval::Analysis& a, const interval::CrossChecks* checks) {
   const int n = static_cast<int>(game.num_variables());
   json r;
   r["schema"] = "coordkit.report";
@@ -191,6 +191,22 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                       {"agent_min_eigenvalues", agent_eigs}}},
                     {"maximal_coordinated_sets", maximal},
                     {"hessian", hessian}});
+    if (checks) {
+      const auto& c = checks->solutions[id];
+      json br = json::object();
+      for (size_t i = 0; i < game.num_agents(); ++i)
+        br[game.agents()[i]] = {{"largest_relative_improvement", c.best_response_improvement[i]},
+                                {"status", c.best_response_status[i]}};
+      sols.back()["checks"] = {{"ipopt_from_perturbations",
+                                {{"verdict", c.ipopt_verdict},
+                                 {"runs", c.ipopt_runs},
+                                 {"recovered", c.ipopt_recovered},
+                                 {"lower_cost", c.ipopt_lower_cost},
+                                 {"elsewhere", c.ipopt_elsewhere},
+                                 {"failed", c.ipopt_failed},
+                                 {"best_cost", c.ipopt_best_cost}}},
+                               {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
+    }
   }
   r["solutions"] = sols;
   if (n == 2) r["landscape"] = landscape(game, a);
@@ -213,6 +229,27 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     intervals.push_back(e);
   }
   r["intervals"] = intervals;
+  if (checks) {
+    const auto& st = checks->starts;
+    json missed = json::array();
+    for (const auto& m : st.missed)
+      missed.push_back({{"start", m.start}, {"cost", m.cost}, {"x", std::vector<double>(m.x.data(), m.x.data() + m.x.size())}});
+    r["checks"] = {{"all_passed", checks->all_passed},
+                   {"settings",
+                    {{"perturbations", checks->settings.perturbations},
+                     {"perturbation", checks->settings.perturbation},
+                     {"ipopt_starts", checks->settings.ipopt_starts},
+                     {"point_tolerance", checks->settings.point_tolerance},
+                     {"cost_tolerance", checks->settings.cost_tolerance}}},
+                   {"ipopt_from_starts",
+                    {{"verdict", st.verdict},
+                     {"starts", st.starts},
+                     {"converged", st.converged},
+                     {"local_minima", st.local_minima},
+                     {"matched_coordinated", st.matched},
+                     {"matched_not_coordinated", st.matched_not_coordinated},
+                     {"missed_by_multistart", missed}}}};
+  }
   r["coordination"] = {{"solved", a.coordination_solved},
                        {"objective", a.coordination_objective},
                        {"kkt_residual", a.coordination_kkt_residual},

@@ -4,14 +4,17 @@
 #include <string>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/checks.hpp"
 
 namespace coordkit::app {
 
 inline constexpr int kReportSchemaVersion = 1;
 
+// `checks` (optional) adds the cross-checks of `coordkit analyze --checks`.
 nlohmann::ordered_json make_report(const problems::CompiledGame& game,
                                    const std::string& problem_file,
-                                   const interval::Analysis& analysis);
+                                   const interval::Analysis& analysis,
+                                   const interval::CrossChecks* checks = nullptr);
 
 // A short human-readable summary (solutions and the intervals with the most mass).
 std::string summary_table(const problems::CompiledGame& game, const interval::Analysis& analysis);

@@ -1,0 +1,118 @@
+#include "coordkit/interval/checks.hpp"
+
+#include <cmath>
+#include <random>
+
+namespace coordkit::interval {
+
+namespace {
+
+Eigen::VectorXd perturbed(const Eigen::VectorXd& x, double size, std::mt19937_64& rng) {
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::VectorXd d(x.size());
+  for (Eigen::Index i = 0; i < d.size(); ++i) d(i) = nd(rng);
+  return x + size * std::max(1.0, x.lpNorm<Eigen::Infinity>()) * d / std::max(1e-300, d.lpNorm<Eigen::Infinity>());
+}
+
+bool same_point(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tol) {
+  return (a - b).lpNorm<Eigen::Infinity>() <= tol * std::max(1.0, b.lpNorm<Eigen::Infinity>());
+}
+
+}  // namespace
+
+CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis& a, const CheckSettings& s) {
+  CrossChecks out;
+  out.settings = s;
+  const int n = static_cast<int>(game.num_variables());
+  std::mt19937_64 rng(s.seed);
+  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
+    const auto& sol = a.multistart.solutions[id];
+    const auto& verdict = a.classified[id].verdict;
+    const Eigen::VectorXd x = sol.z.head(n);
+    SolutionChecks c;
+    // Ipopt from perturbed starts.
+    c.ipopt_best_cost = sol.team_cost;
+    for (int k = 0; k < s.perturbations; ++k) {
+      const auto r = solvers::solve_joint_ipopt(game, perturbed(x, s.perturbation, rng));
+      ++c.ipopt_runs;
+      if (!r.converged) {
+        ++c.ipopt_failed;
+        continue;
+      }
+      const double tol = s.cost_tolerance * std::max(1.0, std::abs(sol.team_cost));
+      c.ipopt_best_cost = std::min(c.ipopt_best_cost, r.cost);
+      if (same_point(r.x, x, s.point_tolerance) && std::abs(r.cost - sol.team_cost) <= tol) {
+        ++c.ipopt_recovered;
+      } else if (r.cost < sol.team_cost - tol) {
+        ++c.ipopt_lower_cost;
+      } else {
+        ++c.ipopt_elsewhere;
+      }
+    }
+    const int converged = c.ipopt_runs - c.ipopt_failed;
+    if (verdict.solution_class == classify::SolutionClass::Coordinated) {
+      c.ipopt_verdict = converged > 0 && c.ipopt_recovered == converged ? "pass" : "fail";
+    } else if (verdict.solution_class == classify::SolutionClass::Uncoordinated) {
+      c.ipopt_verdict = converged > 0 && c.ipopt_lower_cost == converged ? "pass" : "fail";
+    } else {
+      c.ipopt_verdict = "not applicable";
+    }
+    // NLopt best responses (a Nash check) where every agent block is positive definite.
+    const bool nash_candidate = verdict.solution_class != classify::SolutionClass::Rejected;
+    c.nash_verdict = nash_candidate ? "pass" : "not applicable";
+    for (int i = 0; i < static_cast<int>(game.num_agents()); ++i) {
+      double worst = 0.0;
+      std::string status = "not run";
+      if (nash_candidate) {
+        for (int k = 0; k <= s.perturbations; ++k) {
+          const Eigen::VectorXd start = k == 0 ? x : perturbed(x, s.perturbation, rng);
+          const auto br = solvers::best_response_nlopt(game, i, x, start);
+          status = br.status;
+          if (!br.converged) continue;
+          worst = std::max(worst, (br.cost_at_solution - br.best_cost) / std::max(1.0, std::abs(br.cost_at_solution)));
+        }
+        if (worst > 1e3 * s.cost_tolerance) c.nash_verdict = "fail";
+      }
+      c.best_response_improvement.push_back(worst);
+      c.best_response_status.push_back(status);
+    }
+    if (c.ipopt_verdict == "fail" || c.nash_verdict == "fail") out.all_passed = false;
+    out.solutions.push_back(std::move(c));
+  }
+
+  // Ipopt from the multistart's own starts.
+  auto& st = out.starts;
+  st.starts = std::min(s.ipopt_starts, a.settings.multistart.starts);
+  auto ws = game.make_workspace();
+  for (int i = 0; i < st.starts; ++i) {
+    const Eigen::VectorXd z0 = solvers::start_point(game, a.settings.multistart, i);
+    const auto r = solvers::solve_joint_ipopt(game, z0.head(n));
+    if (!r.converged) continue;
+    ++st.converged;
+    // A local minimum: the team Lagrangian's Hessian positive definite (unconstrained test).
+    std::vector<double> xv(r.x.data(), r.x.data() + n), yv(r.multipliers.data(), r.multipliers.data() + r.multipliers.size()),
+        h(game.hessian_pattern().nnz());
+    game.weighted_hessian(xv, std::vector<double>(game.num_objectives(), 1.0), yv, h, ws);
+    const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
+    std::vector<std::vector<int>> agents;
+    for (size_t k = 0; k < game.num_agents(); ++k) agents.push_back(game.agent_variables(static_cast<int>(k)));
+    if (classify::classify_joint(H, agents, a.settings.second_order).solution_class != classify::SolutionClass::Coordinated)
+      continue;
+    ++st.local_minima;
+    int match = -1;
+    for (size_t id = 0; id < a.multistart.solutions.size() && match < 0; ++id)
+      if (same_point(r.x, a.multistart.solutions[id].z.head(n), s.point_tolerance)) match = static_cast<int>(id);
+    if (match < 0) {
+      st.missed.push_back({r.cost, r.x, i});
+    } else if (a.classified[static_cast<size_t>(match)].verdict.solution_class == classify::SolutionClass::Coordinated) {
+      ++st.matched;
+    } else {
+      ++st.matched_not_coordinated;
+    }
+  }
+  st.verdict = st.missed.empty() && st.matched_not_coordinated == 0 ? "pass" : "fail";
+  if (st.verdict == "fail") out.all_passed = false;
+  return out;
+}
+
+}  // namespace coordkit::interval

@@ -1,0 +1,50 @@
+#pragma once
+// Independent solvers for cross-checks: Ipopt on the joint (team) problem with exact Hessians,
+// and NLopt (SLSQP) for one agent's best response with the others fixed. Both only read the
+// compiled game; no exception ever crosses into the C/C++ libraries' callbacks.
+#include <Eigen/Dense>
+#include <string>
+
+#include "coordkit/problems/compiled_game.hpp"
+
+namespace coordkit::solvers {
+
+struct JointSolve {
+  std::string status;  // Ipopt's return status in words ("solve succeeded", ...)
+  bool converged = false;
+  Eigen::VectorXd x;            // decision variables
+  Eigen::VectorXd multipliers;  // in coordkit's sign convention: L = f - y'c, y >= 0 for g >= 0
+  double cost = 0.0;            // team objective (sum of the objectives)
+  int iterations = 0;
+};
+
+struct JointSolveSettings {
+  double tolerance = 1e-10;
+  int max_iterations = 500;
+};
+
+// min sum_k f_k(x) subject to every constraint (shared and private) and the variable bounds.
+JointSolve solve_joint_ipopt(const problems::CompiledGame& game, const Eigen::VectorXd& x0,
+                             const JointSolveSettings& s = {});
+
+struct BestResponse {
+  std::string status;           // NLopt's result in words
+  bool converged = false;
+  double cost_at_solution = 0;  // agent i's objective at the solution
+  double best_cost = 0;         // after minimising over agent i's variables
+  Eigen::VectorXd x;            // the full point with agent i's best response
+};
+
+struct BestResponseSettings {
+  double relative_tolerance = 1e-12;
+  int max_evaluations = 2000;
+};
+
+// Agent i's best response to the others at `x_others` (a full vector; only the other agents'
+// entries are used), started from `x_start` (agent i's entries used): SLSQP with agent i's
+// bounds and the constraints in agent i's Lagrangian (shared and private to i).
+BestResponse best_response_nlopt(const problems::CompiledGame& game, int agent,
+                                 const Eigen::VectorXd& x_others, const Eigen::VectorXd& x_start,
+                                 const BestResponseSettings& s = {});
+
+}  // namespace coordkit::solvers

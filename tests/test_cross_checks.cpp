@@ -1,0 +1,106 @@
+// Ipopt (joint problem) and NLopt (best responses) as independent checks of the classification.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "coordkit/interval/checks.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "test_support.hpp"
+
+namespace cp = coordkit::problems;
+namespace ci = coordkit::interval;
+namespace cs = coordkit::solvers;
+
+namespace {
+cp::CompiledGame paper(const char* file) { return cp::compile(cp::load_game(coordkit::test::data_path(file))); }
+}  // namespace
+
+TEST(Ipopt, LeavesTheUncoordinatedOriginForTheCoordinatedCost) {
+  const auto g = paper("paper/static.yaml");
+  const auto r = cs::solve_joint_ipopt(g, Eigen::Vector2d(1e-3, -2e-3));
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_NEAR(r.cost, 0.886142, 1e-6);
+  EXPECT_NEAR(r.x(0), -r.x(1), 1e-8);
+}
+
+TEST(Ipopt, JointProblemWithConstraintsIsFeasible) {
+  const auto g = paper("robots/swap_2d.yaml");
+  const auto x0 = coordkit::test::random_point(g.num_variables(), 3, 0.1);
+  const auto r = cs::solve_joint_ipopt(g, Eigen::Map<const Eigen::VectorXd>(x0.data(), static_cast<long>(x0.size())));
+  ASSERT_TRUE(r.converged) << r.status;
+  auto ws = g.make_workspace();
+  std::vector<double> x(r.x.data(), r.x.data() + r.x.size()), f(1), c(g.num_constraints());
+  g.evaluate(x, f, c, ws);
+  for (size_t j = 0; j < c.size(); ++j) {
+    if (g.constraints()[j].kind == cp::ConstraintKind::Equality) {
+      EXPECT_NEAR(c[j], 0.0, 1e-8) << g.constraints()[j].label;
+    } else {
+      EXPECT_GE(c[j], -1e-8) << g.constraints()[j].label;
+      EXPECT_GE(r.multipliers(static_cast<long>(j)), -1e-8);  // our sign convention: y >= 0
+    }
+  }
+  EXPECT_NEAR(r.cost, f[0], 1e-12);
+}
+
+TEST(NloptBestResponse, NoAgentImprovesAtANashPointButOneDoesAtASaddle) {
+  const auto g = paper("paper/static.yaml");
+  // (0, 0): each agent's own problem is locally convex there: no improvement.
+  const Eigen::Vector2d origin(0, 0);
+  for (int i = 0; i < 2; ++i) {
+    const auto br = cs::best_response_nlopt(g, i, origin, Eigen::Vector2d(0.01, -0.02));
+    ASSERT_TRUE(br.converged) << br.status;
+    EXPECT_NEAR(br.best_cost, br.cost_at_solution, 1e-10);
+  }
+  // T = 6 at the origin: a first-order point whose agent blocks are indefinite.
+  const auto t6 = paper("paper/dynamic_T6.yaml");
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(12);
+  Eigen::VectorXd start = zero;
+  start(2) = 1e-2;
+  const auto br = cs::best_response_nlopt(t6, 0, zero, start);
+  ASSERT_TRUE(br.converged) << br.status;
+  EXPECT_LT(br.best_cost, br.cost_at_solution - 1e-3);
+}
+
+TEST(CrossChecks, StaticGameAllPassAndAreNotVacuous) {
+  const auto g = paper("paper/static.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 100;
+  const auto a = ci::run_analysis(g, s);
+  ci::CheckSettings cs;
+  cs.ipopt_starts = 40;
+  const auto c = ci::run_cross_checks(g, a, cs);
+  EXPECT_TRUE(c.all_passed);
+  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
+    const auto& k = c.solutions[id];
+    EXPECT_EQ(k.ipopt_runs, cs.perturbations);
+    if (a.classified[id].verdict.solution_class == coordkit::classify::SolutionClass::Coordinated) {
+      EXPECT_EQ(k.ipopt_recovered, cs.perturbations);
+    } else {
+      EXPECT_EQ(k.ipopt_lower_cost, cs.perturbations);
+      EXPECT_NEAR(k.ipopt_best_cost, 0.886142, 1e-6);
+    }
+    EXPECT_EQ(k.nash_verdict, "pass");
+  }
+  EXPECT_EQ(c.starts.starts, 40);
+  EXPECT_GT(c.starts.local_minima, 30);
+  EXPECT_EQ(c.starts.matched, c.starts.local_minima);
+}
+
+TEST(CrossChecks, AMissedSolutionIsReported) {
+  // With one start the multistart finds one solution of the static game; Ipopt from the first 40
+  // starts of the same stream finds the coordinated ones and reports those the multistart missed.
+  const auto g = paper("paper/static.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 1;
+  const auto a = ci::run_analysis(g, s);
+  ASSERT_EQ(a.multistart.solutions.size(), 1u);
+  ci::CheckSettings cs;
+  cs.ipopt_starts = 40;
+  ci::Analysis a40 = a;
+  a40.settings.multistart.starts = 40;  // Ipopt uses the first 40 of the same stream of starts
+  const auto c = ci::run_cross_checks(g, a40, cs);
+  EXPECT_FALSE(c.all_passed);
+  EXPECT_EQ(c.starts.verdict, "fail");
+  EXPECT_GE(c.starts.missed.size(), 1u);
+  for (const auto& m : c.starts.missed) EXPECT_NEAR(m.cost, 0.886142, 1e-6);
+}
