@@ -41,5 +41,6 @@ int run_check(const std::vector<std::string>& args);
 int run_eval(const std::vector<std::string>& args);
 int run_analyze(const std::vector<std::string>& args);
 int run_plot(const std::vector<std::string>& args);
+int run_verify(const std::vector<std::string>& args);
 
 }  // namespace coordkit::app

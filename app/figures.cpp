@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "coordkit/problems/input_error.hpp"
+#include "report_reader.hpp"
 
 extern char** environ;
 
@@ -63,36 +64,16 @@ struct Report {
 
 class Reader {
  public:
-  explicit Reader(std::string path) : path_(std::move(path)) {}
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw problems::InputError(path_, 0, 0, "", "malformed report: " + where + ": " + what);
-  }
-  const json& at(const json& j, const std::string& key, const std::string& where) const {
-    if (!j.is_object() || !j.contains(key)) fail(where, "missing field '" + key + "'");
-    return j[key];
-  }
+  explicit Reader(const std::string& path) : r_(path) {}
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const { r_.fail(where, what); }
+  const json& at(const json& j, const std::string& key, const std::string& where) const { return r_.at(j, key, where); }
   template <class T>
   T get(const json& j, const std::string& key, const std::string& where) const {
-    const json& v = at(j, key, where);
-    try {
-      return v.get<T>();
-    } catch (const json::exception&) {
-      fail(where + "." + key, "has the wrong type");
-    }
+    return r_.get<T>(j, key, where);
   }
 
   Report read() const {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) throw problems::InputError(path_, 0, 0, "", "cannot open the report");
-    json j;
-    try {
-      j = json::parse(in);
-    } catch (const json::parse_error& e) {
-      throw problems::InputError(path_, 0, 0, "", std::string("the report is not valid JSON (truncated?): ") + e.what());
-    }
-    if (get<std::string>(j, "schema", "report") != "coordkit.report") fail("schema", "not a coordkit report");
-    if (get<int>(j, "schema_version", "report") != 1)
-      fail("schema_version", "version " + std::to_string(get<int>(j, "schema_version", "report")) + " is not supported (expected 1)");
+    const json& j = r_.document();
     Report r;
     const json& p = at(j, "problem", "report");
     r.name = get<std::string>(p, "name", "problem");
@@ -127,18 +108,7 @@ class Reader {
       sol.full_min_eigenvalue = get<double>(ev, "full_min_eigenvalue", w + ".evidence");
       sol.threshold = get<double>(ev, "threshold", w + ".evidence");
       for (const auto& a : r.agents) sol.agent_min_eigenvalues.push_back(get<double>(at(ev, "agent_min_eigenvalues", w), a, w + ".evidence"));
-      const auto values = get<std::map<std::string, std::map<std::string, std::vector<double>>>>(s, "variables", w);
-      sol.x.assign(vars.size(), 0.0);
-      for (size_t v = 0; v < vars.size(); ++v) {
-        const std::string a = vars[v]["agent"], name = get<std::string>(vars[v], "name", "problem.variables");
-        const int stage = get<int>(vars[v], "stage", "problem.variables");
-        const auto& series = values.count(a) && values.at(a).count(name) ? values.at(a).at(name) : std::vector<double>{};
-        // Controls start at stage 1, state variables at stage 2.
-        const int first = get<std::string>(vars[v], "kind", "problem.variables") == "control" ? 1 : 2;
-        const size_t pos = static_cast<size_t>(stage - first);
-        if (pos >= series.size()) fail(w + ".variables", "has no value for " + a + "." + name + "[" + std::to_string(stage) + "]");
-        sol.x[v] = series[pos];
-      }
+      sol.x = r_.variables(k);
       r.solutions.push_back(std::move(sol));
     }
     for (const json& I : at(j, "intervals", "report")) {
@@ -173,7 +143,7 @@ class Reader {
   }
 
  private:
-  std::string path_;
+  ReportReader r_;
 };
 
 // ---- gnuplot ---------------------------------------------------------------------------------

@@ -247,3 +247,57 @@ TEST(CliPlot, MissingGnuplotNamesThePackage) {
   EXPECT_NE(r.out.find("gnuplot-nox"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out / "trajectories.png"));
 }
+
+namespace {
+std::filesystem::path write_json(const std::filesystem::path& p, const nlohmann::json& j) {
+  std::ofstream(p) << j.dump(1);
+  return p;
+}
+}  // namespace
+
+TEST(CliVerify, FreshReportVerifiesAndTamperingIsCaught) {
+  const auto report = t6_report("verify");
+  const CliRun ok = run("verify " + report.string());
+  ASSERT_EQ(ok.exit_code, 0) << ok.out;
+  EXPECT_NE(ok.out.find(", 0 failed"), std::string::npos) << ok.out;
+  const auto original = nlohmann::json::parse(std::ifstream(report));
+  const auto dir = report.parent_path();
+
+  auto moved = original;  // a variable off by 1e-3: stationarity fails
+  moved["solutions"][0]["variables"]["a"]["u"][2] = moved["solutions"][0]["variables"]["a"]["u"][2].get<double>() + 1e-3;
+  const CliRun r1 = run("verify " + write_json(dir / "moved.json", moved).string());
+  EXPECT_EQ(r1.exit_code, 3) << r1.out;
+  EXPECT_NE(r1.out.find("FAIL: residual"), std::string::npos) << r1.out;
+
+  auto relabelled = original;  // a verdict that the numbers do not support
+  for (auto& s : relabelled["solutions"])
+    if (s["class"] == "uncoordinated") s["class"] = "coordinated";
+  const CliRun r2 = run("verify " + write_json(dir / "relabelled.json", relabelled).string());
+  EXPECT_EQ(r2.exit_code, 3) << r2.out;
+  EXPECT_NE(r2.out.find("FAIL: class"), std::string::npos) << r2.out;
+
+  auto costly = original;
+  costly["solutions"][1]["team_cost"] = costly["solutions"][1]["team_cost"].get<double>() * (1 + 1e-6);
+  const CliRun r3 = run("verify " + write_json(dir / "costly.json", costly).string());
+  EXPECT_EQ(r3.exit_code, 3) << r3.out;
+  EXPECT_NE(r3.out.find("FAIL: cost"), std::string::npos) << r3.out;
+}
+
+TEST(CliVerify, WrongSchemaMissingFieldOrOtherProblemAreClearErrors) {
+  const auto report = t6_report("verify_errors");
+  const auto original = nlohmann::json::parse(std::ifstream(report));
+  const auto dir = report.parent_path();
+  auto v2 = original;
+  v2["schema_version"] = 2;
+  const CliRun a = run("verify " + write_json(dir / "v2.json", v2).string());
+  EXPECT_EQ(a.exit_code, 1);
+  EXPECT_NE(a.out.find("version 2 is not supported (expected 1)"), std::string::npos) << a.out;
+  auto missing = original;
+  missing["solutions"][0].erase("multipliers");
+  const CliRun b = run("verify " + write_json(dir / "missing.json", missing).string());
+  EXPECT_EQ(b.exit_code, 1);
+  EXPECT_NE(b.out.find("solutions[0]: missing field 'multipliers'"), std::string::npos) << b.out;
+  const CliRun c = run("verify " + report.string() + " --problem " + coordkit::test::data_path("paper/dynamic_T10.yaml"));
+  EXPECT_EQ(c.exit_code, 1);
+  EXPECT_NE(c.out.find("does not match the problem"), std::string::npos) << c.out;
+}
