@@ -2,8 +2,8 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <optional>
 #include <iostream>
+#include <optional>
 
 #include "cli.hpp"
 #include "coordkit/interval/analysis.hpp"
@@ -82,7 +82,8 @@ int run_analyze(const std::vector<std::string>& args) {
       "weight-by-hits",
       "fbar(S) weighted by hit counts instead of uniform over distinct solutions")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
-      "quiet,q", "no progress bar and no summary")("plots", "also draw the figures into DIR (coordkit plot)")(
+      "quiet,q", "no progress bar and no summary")(
+      "plots", "also draw the figures into DIR (coordkit plot)")(
       "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README");
   add_compile_options(d);
   po::positional_options_description pos;
@@ -124,9 +125,11 @@ int run_analyze(const std::vector<std::string>& args) {
     std::cout << summary_table(cg, analysis) << "report: " << (dir / "report.json").string()
               << '\n';
   if (checks && !quiet)
-    std::cout << "cross-checks: " << (checks->all_passed ? "all passed" : "SOME FAILED (see checks in the report)")
-              << "; Ipopt from " << checks->starts.starts << " starts found " << checks->starts.local_minima
-              << " local minima, " << checks->starts.missed.size() << " missed by the multistart\n";
+    std::cout << "cross-checks: "
+              << (checks->all_passed ? "all passed" : "SOME FAILED (see checks in the report)")
+              << "; Ipopt from " << checks->starts.starts << " starts found "
+              << checks->starts.local_minima << " local minima, " << checks->starts.missed.size()
+              << " missed by the multistart\n";
   if (vm.count("plots")) {
     try {
       const auto files = plot_report((dir / "report.json").string(), dir.string());

@@ -42,5 +42,6 @@ int run_eval(const std::vector<std::string>& args);
 int run_analyze(const std::vector<std::string>& args);
 int run_plot(const std::vector<std::string>& args);
 int run_verify(const std::vector<std::string>& args);
+int run_regress(const std::vector<std::string>& args);
 
 }  // namespace coordkit::app

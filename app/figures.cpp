@@ -33,7 +33,8 @@ struct Solution {
   std::string cls;
   double cost = 0;
   std::vector<int> mirrors;
-  std::map<std::string, std::map<std::string, std::vector<double>>> states;  // agent -> state -> z_t
+  std::map<std::string, std::map<std::string, std::vector<double>>>
+      states;  // agent -> state -> z_t
   std::vector<std::vector<int>> maximal;
   std::vector<std::vector<double>> hessian;  // empty when the report has none
   std::vector<double> agent_min_eigenvalues;
@@ -65,8 +66,12 @@ struct Report {
 class Reader {
  public:
   explicit Reader(const std::string& path) : r_(path) {}
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const { r_.fail(where, what); }
-  const json& at(const json& j, const std::string& key, const std::string& where) const { return r_.at(j, key, where); }
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    r_.fail(where, what);
+  }
+  const json& at(const json& j, const std::string& key, const std::string& where) const {
+    return r_.at(j, key, where);
+  }
   template <class T>
   T get(const json& j, const std::string& key, const std::string& where) const {
     return r_.get<T>(j, key, where);
@@ -83,13 +88,14 @@ class Reader {
     r.agent_variables.resize(r.agents.size());
     const json& vars = at(p, "variables", "problem");
     for (size_t v = 0; v < vars.size(); ++v) {
-      const std::string a = get<std::string>(vars[v], "agent", "problem.variables[" + std::to_string(v) + "]");
+      const std::string a =
+          get<std::string>(vars[v], "agent", "problem.variables[" + std::to_string(v) + "]");
       const auto it = std::find(r.agents.begin(), r.agents.end(), a);
       if (it == r.agents.end()) fail("problem.variables", "unknown agent '" + a + "'");
       r.agent_variables[static_cast<size_t>(it - r.agents.begin())].push_back(static_cast<int>(v));
     }
-    r.contiguous = get<std::string>(at(at(j, "settings", "report"), "coordination", "settings"), "family",
-                                    "settings.coordination") == "contiguous";
+    r.contiguous = get<std::string>(at(at(j, "settings", "report"), "coordination", "settings"),
+                                    "family", "settings.coordination") == "contiguous";
     const json& sols = at(j, "solutions", "report");
     if (!sols.is_array()) fail("solutions", "is not a list");
     for (size_t k = 0; k < sols.size(); ++k) {
@@ -100,14 +106,18 @@ class Reader {
       sol.cls = get<std::string>(s, "class", w);
       sol.cost = get<double>(s, "team_cost", w);
       sol.mirrors = get<std::vector<int>>(s, "mirrors", w);
-      sol.states = get<std::map<std::string, std::map<std::string, std::vector<double>>>>(s, "states", w);
-      for (const json& m : at(s, "maximal_coordinated_sets", w)) sol.maximal.push_back(get<std::vector<int>>(m, "set", w + ".maximal_coordinated_sets"));
+      sol.states =
+          get<std::map<std::string, std::map<std::string, std::vector<double>>>>(s, "states", w);
+      for (const json& m : at(s, "maximal_coordinated_sets", w))
+        sol.maximal.push_back(get<std::vector<int>>(m, "set", w + ".maximal_coordinated_sets"));
       const json& h = at(s, "hessian", w);
       if (!h.is_null()) sol.hessian = get<std::vector<std::vector<double>>>(s, "hessian", w);
       const json& ev = at(s, "evidence", w);
       sol.full_min_eigenvalue = get<double>(ev, "full_min_eigenvalue", w + ".evidence");
       sol.threshold = get<double>(ev, "threshold", w + ".evidence");
-      for (const auto& a : r.agents) sol.agent_min_eigenvalues.push_back(get<double>(at(ev, "agent_min_eigenvalues", w), a, w + ".evidence"));
+      for (const auto& a : r.agents)
+        sol.agent_min_eigenvalues.push_back(
+            get<double>(at(ev, "agent_min_eigenvalues", w), a, w + ".evidence"));
       sol.x = r_.variables(k);
       r.solutions.push_back(std::move(sol));
     }
@@ -127,7 +137,8 @@ class Reader {
       r.has_landscape = true;
       r.lx = get<std::string>(l, "x", "landscape");
       r.ly = get<std::string>(l, "y", "landscape");
-      const auto xr = get<std::vector<double>>(l, "x_range", "landscape"), yr = get<std::vector<double>>(l, "y_range", "landscape");
+      const auto xr = get<std::vector<double>>(l, "x_range", "landscape"),
+                 yr = get<std::vector<double>>(l, "y_range", "landscape");
       if (xr.size() != 2 || yr.size() != 2) fail("landscape", "ranges need two numbers");
       r.x0 = xr[0];
       r.x1 = xr[1];
@@ -135,7 +146,8 @@ class Reader {
       r.y1 = yr[1];
       r.grid = get<std::vector<std::vector<double>>>(l, "team_cost", "landscape");
       const size_t pts = static_cast<size_t>(get<int>(l, "points", "landscape"));
-      if (pts < 2 || r.grid.size() != pts) fail("landscape", "the grid does not have 'points' rows");
+      if (pts < 2 || r.grid.size() != pts)
+        fail("landscape", "the grid does not have 'points' rows");
       for (const auto& row : r.grid)
         if (row.size() != pts) fail("landscape", "a grid row does not have 'points' values");
     }
@@ -161,9 +173,12 @@ std::string color_of(const std::string& cls) {
 std::string quote(std::string s) {
   std::string out;
   for (char c : s) {
-    if (c == '\'') out += "''";
-    else if (c == '_' || c == '^' || c == '{' || c == '}' || c == '@' || c == '&' || c == '~') out += std::string("\\\\") + c;
-    else out += c;
+    if (c == '\'')
+      out += "''";
+    else if (c == '_' || c == '^' || c == '{' || c == '}' || c == '@' || c == '&' || c == '~')
+      out += std::string("\\\\") + c;
+    else
+      out += c;
   }
   return "'" + out + "'";
 }
@@ -179,11 +194,13 @@ std::vector<const Solution*> drawn(const Report& r, const PlotOptions& o) {
   std::vector<const Solution*> out;
   std::vector<const Solution*> order;
   for (const auto& s : r.solutions) order.push_back(&s);
-  std::stable_sort(order.begin(), order.end(), [](const Solution* a, const Solution* b) { return a->cost < b->cost; });
+  std::stable_sort(order.begin(), order.end(),
+                   [](const Solution* a, const Solution* b) { return a->cost < b->cost; });
   std::set<int> shown;
   for (const Solution* s : order) {
     if (!o.rejected && s->cls == "rejected") continue;
-    if (!o.mirrors && std::any_of(s->mirrors.begin(), s->mirrors.end(), [&](int m) { return shown.count(m) && m != s->id; }))
+    if (!o.mirrors && std::any_of(s->mirrors.begin(), s->mirrors.end(),
+                                  [&](int m) { return shown.count(m) && m != s->id; }))
       continue;
     shown.insert(s->id);
     out.push_back(s);
@@ -215,16 +232,21 @@ Figure landscape(const Report& r) {
       if (s.cls == cls) os << s.x[0] << ' ' << s.x[1] << " 0\n";
     os << "EOD\n";
   }
-  os << "set title " << quote(r.name + ": team cost") << "\nset xlabel " << quote(r.lx) << "\nset ylabel " << quote(r.ly)
-     << "\nset view map\nset size ratio -1\nset contour base\nset cntrparam levels 18\nunset clabel\n"
+  os << "set title " << quote(r.name + ": team cost") << "\nset xlabel " << quote(r.lx)
+     << "\nset ylabel " << quote(r.ly)
+     << "\nset view map\nset size ratio -1\nset contour base\nset cntrparam levels 18\nunset "
+        "clabel\n"
         "set pm3d at b\nset palette rgb 33,13,10\nset key top left box opaque\n"
-        "set xrange [" << r.x0 << ":" << r.x1 << "]\nset yrange [" << r.y0 << ":" << r.y1 << "]\n"
+        "set xrange ["
+     << r.x0 << ":" << r.x1 << "]\nset yrange [" << r.y0 << ":" << r.y1 << "]\n"
      << "splot $grid u 1:2:3 w pm3d notitle, $grid u 1:2:3 w l lc rgb 'black' nosurface notitle, "
         "$coordinated u 1:2:3 w p pt 3 ps 3 lw 2 lc rgb '#2ca02c' nocontours title 'coordinated', "
-        "$uncoordinated u 1:2:3 w p pt 3 ps 3 lw 2 lc rgb '#d62728' nocontours title 'uncoordinated'";
+        "$uncoordinated u 1:2:3 w p pt 3 ps 3 lw 2 lc rgb '#d62728' nocontours title "
+        "'uncoordinated'";
   bool any_rejected = false;
   for (const auto& s : r.solutions) any_rejected |= s.cls == "rejected";
-  if (any_rejected) os << ", $rejected u 1:2:3 w p pt 2 ps 2 lc rgb '#7f7f7f' nocontours title 'rejected'";
+  if (any_rejected)
+    os << ", $rejected u 1:2:3 w p pt 2 ps 2 lc rgb '#7f7f7f' nocontours title 'rejected'";
   os << '\n';
   return {"landscape", 900, 800, os.str()};
 }
@@ -244,13 +266,15 @@ Figure slice(const Report& r) {
   const double y = r.y0 + (r.y1 - r.y0) * static_cast<double>(row) / static_cast<double>(pts - 1);
   std::ostringstream os;
   os << "$slice << EOD\n";
-  for (size_t i = 0; i < pts; ++i) os << r.x0 + (r.x1 - r.x0) * static_cast<double>(i) / static_cast<double>(pts - 1) << ' ' << r.grid[row][i] << '\n';
+  for (size_t i = 0; i < pts; ++i)
+    os << r.x0 + (r.x1 - r.x0) * static_cast<double>(i) / static_cast<double>(pts - 1) << ' '
+       << r.grid[row][i] << '\n';
   os << "EOD\n$on << EOD\n";
   for (const auto& s : r.solutions)
     if (std::abs(s.x[1] - y) < 1e-6) os << s.x[0] << ' ' << s.cost << ' ' << '"' << s.cls << "\"\n";
   os << "EOD\n";
-  os << "set title " << quote(r.name + ": slice at " + r.ly + " = " + fmt(y, 3)) << "\nset xlabel " << quote(r.lx)
-     << "\nset ylabel 'team cost'\nset grid\nset key top center\n"
+  os << "set title " << quote(r.name + ": slice at " + r.ly + " = " + fmt(y, 3)) << "\nset xlabel "
+     << quote(r.lx) << "\nset ylabel 'team cost'\nset grid\nset key top center\n"
      << "plot $slice u 1:2 w l lw 2 lc rgb '#1f77b4' title 'team cost', "
         "$on u 1:2 w p pt 7 ps 2 lc rgb '#d62728' title 'solutions on the slice'\n";
   return {"slice", 900, 500, os.str()};
@@ -264,8 +288,10 @@ Figure hessians(const Report& r, const std::vector<const Solution*>& sols) {
   if (with.size() > 9) with.resize(9);
   int cols, rows;
   layout(with.size(), cols, rows);
-  os << "set multiplot layout " << rows << "," << cols << " title " << quote(r.name + ": Hessian at each solution") << "\n";
-  os << "set palette defined (-1 '#2166ac', 0 'white', 1 '#b2182b')\nunset key\nset size ratio -1\nset xtics 1\nset ytics 1\n";
+  os << "set multiplot layout " << rows << "," << cols << " title "
+     << quote(r.name + ": Hessian at each solution") << "\n";
+  os << "set palette defined (-1 '#2166ac', 0 'white', 1 '#b2182b')\nunset key\nset size ratio "
+        "-1\nset xtics 1\nset ytics 1\n";
   for (const Solution* s : with) {
     const size_t n = s->hessian.size();
     double m = 1e-12;
@@ -284,16 +310,19 @@ Figure hessians(const Report& r, const std::vector<const Solution*>& sols) {
       agents += (a ? ", " : "") + fmt(s->agent_min_eigenvalues[a], 3);
     }
     const bool full = s->full_min_eigenvalue > s->threshold;
-    os << "set title " << quote("#" + std::to_string(s->id) + " " + s->cls + ": full H " + (full ? "PD" : "not PD") + " (min eig " +
-                                fmt(s->full_min_eigenvalue, 3) + "), blocks " + (blocks ? "PD" : "not PD") + " (" + agents + ")")
-       << " font ',9'\nset cbrange [" << -m << ":" << m << "]\nset xrange [-0.5:" << n - 0.5 << "]\nset yrange [" << n - 0.5
-       << ":-0.5]\n";
+    os << "set title "
+       << quote("#" + std::to_string(s->id) + " " + s->cls + ": full H " +
+                (full ? "PD" : "not PD") + " (min eig " + fmt(s->full_min_eigenvalue, 3) +
+                "), blocks " + (blocks ? "PD" : "not PD") + " (" + agents + ")")
+       << " font ',9'\nset cbrange [" << -m << ":" << m << "]\nset xrange [-0.5:" << n - 0.5
+       << "]\nset yrange [" << n - 0.5 << ":-0.5]\n";
     // Agent blocks outlined.
     os << "unset object\n";
     size_t at = 0;
     for (const auto& vars : r.agent_variables) {
-      os << "set object rect from " << at - 0.5 << "," << at - 0.5 << " to " << at + vars.size() - 0.5 << ","
-         << at + vars.size() - 0.5 << " fs empty border lc rgb 'black' lw 2 front\n";
+      os << "set object rect from " << at - 0.5 << "," << at - 0.5 << " to "
+         << at + vars.size() - 0.5 << "," << at + vars.size() - 0.5
+         << " fs empty border lc rgb 'black' lw 2 front\n";
       at += vars.size();
     }
     os << "plot $H" << s->id << " matrix w image";
@@ -312,8 +341,10 @@ Figure trajectories(const Report& r, const std::vector<const Solution*>& sols) {
   if (shown.size() > 12) shown.resize(12);
   int cols, rows;
   layout(shown.size(), cols, rows);
-  os << "set multiplot layout " << rows << "," << cols << " title " << quote(r.name + ": trajectories and coordination intervals") << "\n";
-  os << "set grid\nset xlabel 't'\nset key bottom left font ',8'\nset xrange [1:" << r.horizon + 1 << "]\n";
+  os << "set multiplot layout " << rows << "," << cols << " title "
+     << quote(r.name + ": trajectories and coordination intervals") << "\n";
+  os << "set grid\nset xlabel 't'\nset key bottom left font ',8'\nset xrange [1:" << r.horizon + 1
+     << "]\n";
   const char* colors[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b"};
   for (const Solution* s : shown) {
     double lo = 1e300, hi = -1e300;
@@ -330,8 +361,9 @@ Figure trajectories(const Report& r, const std::vector<const Solution*>& sols) {
         hi = std::max(hi, z[t]);
       }
       os << "EOD\n";
-      plot += std::string(plot.empty() ? "" : ", ") + "$z" + std::to_string(s->id) + "_" + std::to_string(k) + " u 1:2 w lp pt 7 ps 0.6 lw 2 lc rgb '" +
-              colors[k % 4] + "' title " + quote(agent + "." + state);
+      plot += std::string(plot.empty() ? "" : ", ") + "$z" + std::to_string(s->id) + "_" +
+              std::to_string(k) + " u 1:2 w lp pt 7 ps 0.6 lw 2 lc rgb '" + colors[k % 4] +
+              "' title " + quote(agent + "." + state);
       ++k;
     }
     if (plot.empty()) continue;
@@ -340,11 +372,14 @@ Figure trajectories(const Report& r, const std::vector<const Solution*>& sols) {
     os << "unset object\nset yrange [" << bottom << ":" << hi + 0.1 * span << "]\n";
     for (size_t b = 0; b < s->maximal.size(); ++b) {
       const double y0 = lo - bar * (1.5 * static_cast<double>(b) + 1.5);
-      os << "set object rect from " << s->maximal[b].front() << "," << y0 << " to " << s->maximal[b].back() + 1 << "," << y0 + bar
+      os << "set object rect from " << s->maximal[b].front() << "," << y0 << " to "
+         << s->maximal[b].back() + 1 << "," << y0 + bar
          << " fc rgb '#2ca02c' fs solid 0.8 noborder\n";
     }
-    os << "set title " << quote("#" + std::to_string(s->id) + " " + s->cls + ", cost " + fmt(s->cost)) << " font ',10' tc rgb '"
-       << color_of(s->cls) << "'\nset ylabel 'z_t'\nplot " << plot << '\n';
+    os << "set title "
+       << quote("#" + std::to_string(s->id) + " " + s->cls + ", cost " + fmt(s->cost))
+       << " font ',10' tc rgb '" << color_of(s->cls) << "'\nset ylabel 'z_t'\nplot " << plot
+       << '\n';
   }
   os << "unset multiplot\n";
   return {"trajectories", 1200, 900, os.str()};
@@ -364,13 +399,18 @@ Figure heatmap(const Report& r, bool probability) {
       const bool defined = it != at.end() && (probability || !it->second->excluded);
       const double v = defined ? (probability ? it->second->p : it->second->fbar) : 0.0;
       os << s << ' ' << e << ' ' << (defined ? fmt(v, 6) : std::string("NaN")) << '\n';
-      if (defined && (!probability || v > 0)) labels << s << ' ' << e << " \"" << fmt(v, probability ? 3 : 2) << "\"\n";
+      if (defined && (!probability || v > 0))
+        labels << s << ' ' << e << " \"" << fmt(v, probability ? 3 : 2) << "\"\n";
     }
   os << "EOD\n$labels << EOD\n" << labels.str() << "EOD\n";
-  os << "set title " << quote(r.name + (probability ? ": optimal coordination distribution p*" : ": mean cost fbar(S) of the solutions coordinated on S"))
-     << "\nset xlabel 'interval end'\nset ylabel 'interval start'\nset xrange [0.5:" << T + 0.5 << "]\nset yrange [" << T + 0.5
+  os << "set title "
+     << quote(r.name + (probability ? ": optimal coordination distribution p*"
+                                    : ": mean cost fbar(S) of the solutions coordinated on S"))
+     << "\nset xlabel 'interval end'\nset ylabel 'interval start'\nset xrange [0.5:" << T + 0.5
+     << "]\nset yrange [" << T + 0.5
      << ":0.5]\nset xtics 1\nset ytics 1\nset size ratio -1\nunset key\n"
-     << (probability ? "set palette defined (0 'white', 1 '#fdae6b', 2 '#e6550d', 3 '#7f2704')\nset cbrange [0:*]\n"
+     << (probability ? "set palette defined (0 'white', 1 '#fdae6b', 2 '#e6550d', 3 "
+                       "'#7f2704')\nset cbrange [0:*]\n"
                      : "set palette defined (0 '#2ca02c', 1 'white', 2 '#d62728')\n")
      << "plot $m u 2:1:3 w image, $labels u 2:1:3 w labels font '," << (T > 8 ? 7 : 9) << "'\n";
   return {probability ? "p_heatmap" : "fbar_heatmap", 900, 800, os.str()};
@@ -384,7 +424,8 @@ Figure robots(const Report& r, const std::vector<const Solution*>& sols) {
   int cols, rows;
   layout(shown.size(), cols, rows);
   const double radius = r.parameters.count("radius") ? r.parameters.at("radius") : 0.0;
-  os << "set multiplot layout " << rows << "," << cols << " title " << quote(r.name + ": paths in the plane") << "\n";
+  os << "set multiplot layout " << rows << "," << cols << " title "
+     << quote(r.name + ": paths in the plane") << "\n";
   // One square window for every panel, around all paths.
   double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
   for (const Solution* s : shown)
@@ -396,7 +437,8 @@ Figure robots(const Report& r, const std::vector<const Solution*>& sols) {
   const double half = 0.5 * std::max(xhi - xlo, yhi - ylo) + radius + 0.1;
   const double cx = 0.5 * (xlo + xhi), cy = 0.5 * (ylo + yhi);
   os << "set grid\nset size ratio -1\nset key top right font ',8'\nset xlabel 'x'\nset ylabel 'y'\n"
-     << "set xrange [" << cx - half << ":" << cx + half << "]\nset yrange [" << cy - half << ":" << cy + half << "]\n";
+     << "set xrange [" << cx - half << ":" << cx + half << "]\nset yrange [" << cy - half << ":"
+     << cy + half << "]\n";
   const char* colors[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b"};
   for (const Solution* s : shown) {
     std::string plot;
@@ -408,17 +450,25 @@ Figure robots(const Report& r, const std::vector<const Solution*>& sols) {
       const auto& py = it->second.at("py");
       const std::string d = "$p" + std::to_string(s->id) + "_" + std::to_string(k);
       os << d << " << EOD\n";
-      for (size_t t = 0; t < std::min(px.size(), py.size()); ++t) os << px[t] << ' ' << py[t] << ' ' << radius << '\n';
+      for (size_t t = 0; t < std::min(px.size(), py.size()); ++t)
+        os << px[t] << ' ' << py[t] << ' ' << radius << '\n';
       os << "EOD\n";
       const std::string c = colors[k % 4];
-      if (radius > 0) plot += std::string(plot.empty() ? "" : ", ") + d + " u 1:2:3 w circles lc rgb '" + c + "' fs transparent solid 0.08 noborder notitle";
-      plot += std::string(plot.empty() ? "" : ", ") + d + " u 1:2 w lp pt 7 ps 0.5 lw 2 lc rgb '" + c + "' title " + quote(agent) + ", " + d +
-              " every ::0::0 u 1:2 w p pt 9 ps 2 lc rgb '" + c + "' " + (k ? "notitle" : "title 'start'") + ", " + d +
-              " every ::" + std::to_string(px.size() - 1) + " u 1:2 w p pt 5 ps 2 lc rgb '" + c + "' " + (k ? "notitle" : "title 'end'");
+      if (radius > 0)
+        plot += std::string(plot.empty() ? "" : ", ") + d + " u 1:2:3 w circles lc rgb '" + c +
+                "' fs transparent solid 0.08 noborder notitle";
+      plot += std::string(plot.empty() ? "" : ", ") + d + " u 1:2 w lp pt 7 ps 0.5 lw 2 lc rgb '" +
+              c + "' title " + quote(agent) + ", " + d +
+              " every ::0::0 u 1:2 w p pt 9 ps 2 lc rgb '" + c + "' " +
+              (k ? "notitle" : "title 'start'") + ", " + d +
+              " every ::" + std::to_string(px.size() - 1) + " u 1:2 w p pt 5 ps 2 lc rgb '" + c +
+              "' " + (k ? "notitle" : "title 'end'");
       ++k;
     }
     if (plot.empty()) continue;
-    os << "set title " << quote("#" + std::to_string(s->id) + " " + s->cls + ", cost " + fmt(s->cost)) << " font ',10'\nplot " << plot << '\n';
+    os << "set title "
+       << quote("#" + std::to_string(s->id) + " " + s->cls + ", cost " + fmt(s->cost))
+       << " font ',10'\nplot " << plot << '\n';
   }
   os << "unset multiplot\n";
   return {"robots", 1200, 800, os.str()};
@@ -433,7 +483,8 @@ bool has_robots(const Report& r) {
 
 int run_gnuplot(const std::string& gnuplot, const fs::path& script, const fs::path& cwd) {
   const std::string script_s = script.string();
-  std::vector<char*> argv{const_cast<char*>(gnuplot.c_str()), const_cast<char*>(script_s.c_str()), nullptr};
+  std::vector<char*> argv{const_cast<char*>(gnuplot.c_str()), const_cast<char*>(script_s.c_str()),
+                          nullptr};
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
@@ -449,7 +500,8 @@ int run_gnuplot(const std::string& gnuplot, const fs::path& script, const fs::pa
 }  // namespace
 
 std::string find_on_path(const std::string& program) {
-  if (program.find('/') != std::string::npos) return access(program.c_str(), X_OK) == 0 ? program : "";
+  if (program.find('/') != std::string::npos)
+    return access(program.c_str(), X_OK) == 0 ? program : "";
   const char* path = std::getenv("PATH");
   std::istringstream dirs(path ? path : "");
   for (std::string d; std::getline(dirs, d, ':');) {
@@ -459,21 +511,27 @@ std::string find_on_path(const std::string& program) {
   return "";
 }
 
-std::vector<std::string> plot_report(const std::string& report_path, const std::string& dir, const PlotOptions& o) {
+std::vector<std::string> plot_report(const std::string& report_path, const std::string& dir,
+                                     const PlotOptions& o) {
   const Report r = Reader(report_path).read();
   const std::string gnuplot = find_on_path(o.gnuplot);
   if (gnuplot.empty())
-    throw std::runtime_error("gnuplot not found on PATH: install the Debian package gnuplot-nox (apt-get install gnuplot-nox)");
+    throw std::runtime_error(
+        "gnuplot not found on PATH: install the Debian package gnuplot-nox (apt-get install "
+        "gnuplot-nox)");
   const auto sols = drawn(r, o);
   std::vector<Figure> figures;
   if (r.has_landscape) {
     figures.push_back(landscape(r));
     figures.push_back(slice(r));
   }
-  if (std::any_of(sols.begin(), sols.end(), [](const Solution* s) { return !s->hessian.empty(); }) && r.has_landscape)
+  if (std::any_of(sols.begin(), sols.end(),
+                  [](const Solution* s) { return !s->hessian.empty(); }) &&
+      r.has_landscape)
     figures.push_back(hessians(r, sols));
   if (r.horizon > 1 && !sols.empty()) figures.push_back(trajectories(r, sols));
-  const bool any_member = std::any_of(r.intervals.begin(), r.intervals.end(), [](const Interval& I) { return !I.excluded; });
+  const bool any_member = std::any_of(r.intervals.begin(), r.intervals.end(),
+                                      [](const Interval& I) { return !I.excluded; });
   if (r.contiguous && any_member && r.horizon > 1) {
     figures.push_back(heatmap(r, true));
     figures.push_back(heatmap(r, false));
@@ -489,7 +547,9 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
 
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw problems::InputError(dir, 0, 0, "", "cannot create the output directory: " + ec.message());
+  if (ec)
+    throw problems::InputError(dir, 0, 0, "",
+                               "cannot create the output directory: " + ec.message());
   const fs::path tmp = fs::absolute(fs::path(dir) / (".coordkit-plot-" + std::to_string(getpid())));
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp);
@@ -498,13 +558,17 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
     for (const Figure& f : figures) {
       std::ofstream gp(tmp / (f.name + ".gp"));
       for (const char* term : {"png", "svg"}) {
-        gp << (std::string(term) == "png" ? "set terminal pngcairo enhanced font 'Sans,10' size " : "set terminal svg enhanced font 'Sans,10' size ")
-           << f.width << "," << f.height << "\nset output '" << f.name << "." << term << "'\nreset session\n" << f.body
-           << "\nunset output\n";
+        gp << (std::string(term) == "png" ? "set terminal pngcairo enhanced font 'Sans,10' size "
+                                          : "set terminal svg enhanced font 'Sans,10' size ")
+           << f.width << "," << f.height << "\nset output '" << f.name << "." << term
+           << "'\nreset session\n"
+           << f.body << "\nunset output\n";
       }
       gp.close();
       const int rc = run_gnuplot(gnuplot, tmp / (f.name + ".gp"), tmp);
-      if (rc != 0) throw std::runtime_error("gnuplot failed on " + f.name + ".gp (exit code " + std::to_string(rc) + ")");
+      if (rc != 0)
+        throw std::runtime_error("gnuplot failed on " + f.name + ".gp (exit code " +
+                                 std::to_string(rc) + ")");
       for (const char* ext : {".png", ".svg"})
         if (!fs::exists(tmp / (f.name + ext)) || fs::file_size(tmp / (f.name + ext)) == 0)
           throw std::runtime_error("gnuplot wrote no " + f.name + ext);

@@ -18,6 +18,7 @@ const char* kMainUsage =
     "                           which each is coordinated and the coordination problem (JSON)\n"
     "  plot REPORT.json         the paper's figures from a report (PNG and SVG, gnuplot)\n"
     "  verify REPORT.json       recompute every residual and verdict of a stored report\n"
+    "  regress REPORT EXPECTED  compare an analysis with a stored expected outcome\n"
     "\n"
     "`coordkit <command> --help` describes a command's options.\n"
     "exit codes: 0 success, 1 bad input (problem, point or report file), 2 bad command line,\n"
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
     if (command == "analyze") return run_analyze(args);
     if (command == "plot") return run_plot(args);
     if (command == "verify") return run_verify(args);
+    if (command == "regress") return run_regress(args);
     std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
     return kUsage;
   } catch (const UsageError& e) {

@@ -45,7 +45,8 @@ json settings_json(const interval::AnalysisSettings& s) {
 // that the plots never evaluate the model.
 json landscape(const problems::CompiledGame& game, const interval::Analysis& a) {
   double half = 2.0;
-  for (const auto& s : a.multistart.solutions) half = std::max(half, 1.5 * s.z.head(2).lpNorm<Eigen::Infinity>());
+  for (const auto& s : a.multistart.solutions)
+    half = std::max(half, 1.5 * s.z.head(2).lpNorm<Eigen::Infinity>());
   const int points = 121;
   auto ws = game.make_workspace();
   std::vector<double> x(2), f(game.num_objectives()), c(game.num_constraints());
@@ -157,7 +158,8 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                          {"min_eigenvalue", c.maximal_min_eigenvalues[k]}});
     json hessian = nullptr;
     if (n <= kMaxReportedHessian) {
-      std::vector<double> y(s.z.data() + n, s.z.data() + s.z.size()), h(game.hessian_pattern().nnz());
+      std::vector<double> y(s.z.data() + n, s.z.data() + s.z.size()),
+          h(game.hessian_pattern().nnz());
       game.weighted_hessian(x, std::vector<double>(game.num_objectives(), 1.0), y, h, ws);
       const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
       hessian = json::array();
@@ -197,15 +199,16 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
       for (size_t i = 0; i < game.num_agents(); ++i)
         br[game.agents()[i]] = {{"largest_relative_improvement", c.best_response_improvement[i]},
                                 {"status", c.best_response_status[i]}};
-      sols.back()["checks"] = {{"ipopt_from_perturbations",
-                                {{"verdict", c.ipopt_verdict},
-                                 {"runs", c.ipopt_runs},
-                                 {"recovered", c.ipopt_recovered},
-                                 {"lower_cost", c.ipopt_lower_cost},
-                                 {"elsewhere", c.ipopt_elsewhere},
-                                 {"failed", c.ipopt_failed},
-                                 {"best_cost", c.ipopt_best_cost}}},
-                               {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
+      sols.back()["checks"] = {
+          {"ipopt_from_perturbations",
+           {{"verdict", c.ipopt_verdict},
+            {"runs", c.ipopt_runs},
+            {"recovered", c.ipopt_recovered},
+            {"lower_cost", c.ipopt_lower_cost},
+            {"elsewhere", c.ipopt_elsewhere},
+            {"failed", c.ipopt_failed},
+            {"best_cost", c.ipopt_best_cost}}},
+          {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
     }
   }
   r["solutions"] = sols;
@@ -233,7 +236,9 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     const auto& st = checks->starts;
     json missed = json::array();
     for (const auto& m : st.missed)
-      missed.push_back({{"start", m.start}, {"cost", m.cost}, {"x", std::vector<double>(m.x.data(), m.x.data() + m.x.size())}});
+      missed.push_back({{"start", m.start},
+                        {"cost", m.cost},
+                        {"x", std::vector<double>(m.x.data(), m.x.data() + m.x.size())}});
     r["checks"] = {{"all_passed", checks->all_passed},
                    {"settings",
                     {{"perturbations", checks->settings.perturbations},

@@ -15,9 +15,11 @@ ReportReader::ReportReader(std::string path) : path_(std::move(path)) {
   try {
     j_ = json::parse(in);
   } catch (const json::parse_error& e) {
-    throw problems::InputError(path_, 0, 0, "", std::string("the report is not valid JSON (truncated?): ") + e.what());
+    throw problems::InputError(
+        path_, 0, 0, "", std::string("the report is not valid JSON (truncated?): ") + e.what());
   }
-  if (get<std::string>(j_, "schema", "report") != "coordkit.report") fail("schema", "not a coordkit report");
+  if (get<std::string>(j_, "schema", "report") != "coordkit.report")
+    fail("schema", "not a coordkit report");
   const int version = get<int>(j_, "schema_version", "report");
   if (version != kReportSchemaVersion)
     fail("schema_version", "version " + std::to_string(version) + " is not supported (expected " +
@@ -28,7 +30,8 @@ void ReportReader::fail(const std::string& where, const std::string& what) const
   throw problems::InputError(path_, 0, 0, "", "malformed report: " + where + ": " + what);
 }
 
-const json& ReportReader::at(const json& j, const std::string& key, const std::string& where) const {
+const json& ReportReader::at(const json& j, const std::string& key,
+                             const std::string& where) const {
   if (!j.is_object() || !j.contains(key)) fail(where, "missing field '" + key + "'");
   return j[key];
 }
@@ -40,7 +43,8 @@ std::vector<double> ReportReader::variables(size_t k) const {
   std::vector<double> x(vars.size());
   for (size_t v = 0; v < vars.size(); ++v) {
     const std::string where = "problem.variables[" + std::to_string(v) + "]";
-    const auto agent = get<std::string>(vars[v], "agent", where), name = get<std::string>(vars[v], "name", where);
+    const auto agent = get<std::string>(vars[v], "agent", where),
+               name = get<std::string>(vars[v], "name", where);
     const int stage = get<int>(vars[v], "stage", where);
     // Controls are listed from stage 1, state variables (constrained form) from stage 2.
     const int first = get<std::string>(vars[v], "kind", where) == "control" ? 1 : 2;
@@ -49,7 +53,8 @@ std::vector<double> ReportReader::variables(size_t k) const {
     const json& series = values[agent][name];
     const size_t pos = static_cast<size_t>(stage - first);
     if (pos >= series.size() || !series[pos].is_number())
-      fail(w + ".variables", "no value for " + agent + "." + name + "[" + std::to_string(stage) + "]");
+      fail(w + ".variables",
+           "no value for " + agent + "." + name + "[" + std::to_string(stage) + "]");
     x[v] = series[pos].get<double>();
   }
   return x;
@@ -60,7 +65,9 @@ std::vector<double> ReportReader::multipliers(size_t k) const {
   const std::string w = "solutions[" + std::to_string(k) + "]";
   const json& values = at(at(j_, "solutions", "report")[k], "multipliers", w);
   std::vector<double> y(cons.size());
-  for (size_t c = 0; c < cons.size(); ++c) y[c] = get<double>(values, get<std::string>(cons[c], "name", "problem.constraints"), w + ".multipliers");
+  for (size_t c = 0; c < cons.size(); ++c)
+    y[c] = get<double>(values, get<std::string>(cons[c], "name", "problem.constraints"),
+                       w + ".multipliers");
   return y;
 }
 

@@ -14,7 +14,8 @@ class ReportReader {
   const std::string& path() const { return path_; }
 
   [[noreturn]] void fail(const std::string& where, const std::string& what) const;
-  const nlohmann::json& at(const nlohmann::json& j, const std::string& key, const std::string& where) const;
+  const nlohmann::json& at(const nlohmann::json& j, const std::string& key,
+                           const std::string& where) const;
   template <class T>
   T get(const nlohmann::json& j, const std::string& key, const std::string& where) const {
     const nlohmann::json& v = at(j, key, where);

@@ -26,21 +26,28 @@ problems::CompiledGame matching_problem(const ReportReader& r, const std::string
   const auto f = problems::formulation_from_string(r.get<std::string>(p, "formulation", "problem"));
   if (!f) r.fail("problem.formulation", "unknown formulation");
   o.formulation = *f;
-  for (const auto& [name, value] : r.get<std::map<std::string, double>>(p, "parameters", "problem")) {
-    if (!game.parameter(name)) r.fail("problem.parameters", "'" + name + "' is not a parameter of " + file);
+  for (const auto& [name, value] :
+       r.get<std::map<std::string, double>>(p, "parameters", "problem")) {
+    if (!game.parameter(name))
+      r.fail("problem.parameters", "'" + name + "' is not a parameter of " + file);
     o.parameters.emplace_back(name, value);
   }
   problems::CompiledGame g = problems::compile(game, o);
   auto mismatch = [&](const std::string& what) {
-    throw problems::InputError(r.path(), 0, 0, "", "the report does not match the problem " + file + ": " + what);
+    throw problems::InputError(r.path(), 0, 0, "",
+                               "the report does not match the problem " + file + ": " + what);
   };
   if (r.get<int>(p, "horizon", "problem") != g.horizon()) mismatch("the horizon differs");
-  if (r.get<std::vector<std::string>>(p, "agents", "problem") != g.agents()) mismatch("the agents differ");
+  if (r.get<std::vector<std::string>>(p, "agents", "problem") != g.agents())
+    mismatch("the agents differ");
   const json& vars = r.at(p, "variables", "problem");
-  if (vars.size() != g.num_variables()) mismatch(std::to_string(vars.size()) + " variables in the report, " + std::to_string(g.num_variables()) + " in the problem");
+  if (vars.size() != g.num_variables())
+    mismatch(std::to_string(vars.size()) + " variables in the report, " +
+             std::to_string(g.num_variables()) + " in the problem");
   for (size_t v = 0; v < vars.size(); ++v) {
     const auto& info = g.variables()[v];
-    if (r.get<std::string>(vars[v], "agent", "problem.variables") != g.agents()[static_cast<size_t>(info.agent)] ||
+    if (r.get<std::string>(vars[v], "agent", "problem.variables") !=
+            g.agents()[static_cast<size_t>(info.agent)] ||
         r.get<std::string>(vars[v], "name", "problem.variables") != info.name ||
         r.get<int>(vars[v], "stage", "problem.variables") != info.stage)
       mismatch("variable " + std::to_string(v) + " is " + info.label + " in the problem");
@@ -49,11 +56,13 @@ problems::CompiledGame matching_problem(const ReportReader& r, const std::string
   if (cons.size() != g.num_constraints()) mismatch("the constraints differ");
   for (size_t c = 0; c < cons.size(); ++c)
     if (r.get<std::string>(cons[c], "name", "problem.constraints") != g.constraints()[c].label)
-      mismatch("constraint " + std::to_string(c) + " is " + g.constraints()[c].label + " in the problem");
+      mismatch("constraint " + std::to_string(c) + " is " + g.constraints()[c].label +
+               " in the problem");
   return g;
 }
 
-std::vector<std::vector<int>> stored_sets(const ReportReader& r, const json& s, bool contiguous, const std::string& w) {
+std::vector<std::vector<int>> stored_sets(const ReportReader& r, const json& s, bool contiguous,
+                                          const std::string& w) {
   std::vector<std::vector<int>> out;
   for (const json& m : r.at(s, "maximal_coordinated_sets", w)) {
     const auto set = r.get<std::vector<int>>(m, "set", w + ".maximal_coordinated_sets");
@@ -61,7 +70,8 @@ std::vector<std::vector<int>> stored_sets(const ReportReader& r, const json& s, 
       out.push_back(set);
       continue;
     }
-    if (set.size() != 2) r.fail(w + ".maximal_coordinated_sets", "a contiguous set is [start, end]");
+    if (set.size() != 2)
+      r.fail(w + ".maximal_coordinated_sets", "a contiguous set is [start, end]");
     std::vector<int> full;
     for (int t = set[0]; t <= set[1]; ++t) full.push_back(t);
     out.push_back(full);
@@ -73,43 +83,53 @@ std::vector<std::vector<int>> stored_sets(const ReportReader& r, const json& s, 
 
 int run_verify(const std::vector<std::string>& args) {
   po::options_description d("coordkit verify options");
-  d.add_options()("report", po::value<std::string>()->required(), "report.json written by coordkit analyze")(
-      "problem", po::value<std::string>(), "the problem file (default: the one named in the report)")(
-      "tol", po::value<double>()->default_value(1e-8), "largest accepted KKT residual (any condition)")(
-      "cost-tol", po::value<double>()->default_value(1e-9), "largest accepted relative cost difference");
+  d.add_options()("report", po::value<std::string>()->required(),
+                  "report.json written by coordkit analyze")(
+      "problem", po::value<std::string>(),
+      "the problem file (default: the one named in the report)")(
+      "tol", po::value<double>()->default_value(1e-8),
+      "largest accepted KKT residual (any condition)")("cost-tol",
+                                                       po::value<double>()->default_value(1e-9),
+                                                       "largest accepted relative cost difference");
   po::positional_options_description pos;
   pos.add("report", 1);
   po::variables_map vm;
-  if (!parse_command_line(args, d, pos,
-                          "usage: coordkit verify REPORT.json [--problem FILE] [--tol T] [--cost-tol C]\n"
-                          "Recomputes every solution's KKT residuals, cost and second-order verdicts\n"
-                          "from the problem and the stored variables and multipliers. Exit code 3 when\n"
-                          "a residual exceeds --tol or a cost or verdict differs.",
-                          vm))
+  if (!parse_command_line(
+          args, d, pos,
+          "usage: coordkit verify REPORT.json [--problem FILE] [--tol T] [--cost-tol C]\n"
+          "Recomputes every solution's KKT residuals, cost and second-order verdicts\n"
+          "from the problem and the stored variables and multipliers. Exit code 3 when\n"
+          "a residual exceeds --tol or a cost or verdict differs.",
+          vm))
     return kOk;
   const ReportReader r(vm["report"].as<std::string>());
   const json& doc = r.document();
-  const std::string file = vm.count("problem") ? vm["problem"].as<std::string>()
-                                               : r.get<std::string>(r.at(doc, "problem", "report"), "file", "problem");
+  const std::string file =
+      vm.count("problem") ? vm["problem"].as<std::string>()
+                          : r.get<std::string>(r.at(doc, "problem", "report"), "file", "problem");
   const problems::CompiledGame g = matching_problem(r, file);
   interval::AnalysisSettings settings;
   const json& st = r.at(doc, "settings", "report");
-  settings.second_order.relative_tolerance = r.get<double>(r.at(st, "second_order", "settings"), "relative_tolerance", "settings.second_order");
-  const bool contiguous = r.get<std::string>(r.at(st, "coordination", "settings"), "family", "settings.coordination") == "contiguous";
-  settings.coordination.family = contiguous ? interval::Family::Contiguous : interval::Family::AllSubsets;
+  settings.second_order.relative_tolerance = r.get<double>(
+      r.at(st, "second_order", "settings"), "relative_tolerance", "settings.second_order");
+  const bool contiguous = r.get<std::string>(r.at(st, "coordination", "settings"), "family",
+                                             "settings.coordination") == "contiguous";
+  settings.coordination.family =
+      contiguous ? interval::Family::Contiguous : interval::Family::AllSubsets;
   const double tol = vm["tol"].as<double>(), cost_tol = vm["cost-tol"].as<double>();
   const json& sols = r.at(doc, "solutions", "report");
   const int n = static_cast<int>(g.num_variables());
   int failures = 0;
-  std::printf("%-4s %14s %10s %10s %10s %10s  %-14s %-14s %s\n", "id", "team cost", "|cost d|", "station.", "feasib.",
-              "compl.", "class stored", "recomputed", "verdict");
+  std::printf("%-4s %14s %10s %10s %10s %10s  %-14s %-14s %s\n", "id", "team cost", "|cost d|",
+              "station.", "feasib.", "compl.", "class stored", "recomputed", "verdict");
   for (size_t k = 0; k < sols.size(); ++k) {
     const std::string w = "solutions[" + std::to_string(k) + "]";
     const std::vector<double> x = r.variables(k), y = r.multipliers(k);
     const auto kkt = solvers::kkt_residuals(g, x, y);
     double stationarity = 0;
     for (double s : kkt.stationarity) stationarity = std::max(stationarity, s);
-    const double feasibility = std::max({kkt.bound_violation, kkt.inequality_violation, kkt.equality_violation});
+    const double feasibility =
+        std::max({kkt.bound_violation, kkt.inequality_violation, kkt.equality_violation});
     const double compl_sign = std::max(kkt.complementarity, kkt.multiplier_sign);
     auto ws = g.make_workspace();
     std::vector<double> f(g.num_objectives()), c(g.num_constraints());
@@ -128,14 +148,17 @@ int run_verify(const std::vector<std::string>& args) {
     if (kkt.max() > tol) why.push_back("residual");
     if (cost_diff > cost_tol * std::max(1.0, std::abs(stored_cost))) why.push_back("cost");
     if (stored_class != recomputed) why.push_back("class");
-    if (stored_sets(r, sols[k], contiguous, w) != cls.maximal_sets) why.push_back("coordinated sets");
+    if (stored_sets(r, sols[k], contiguous, w) != cls.maximal_sets)
+      why.push_back("coordinated sets");
     std::string verdict = why.empty() ? "ok" : "FAIL:";
     for (const auto& reason : why) verdict += " " + reason;
     failures += why.empty() ? 0 : 1;
-    std::printf("%-4zu %14.9f %10.2e %10.2e %10.2e %10.2e  %-14s %-14s %s\n", k, stored_cost, cost_diff, stationarity,
-                feasibility, compl_sign, stored_class.c_str(), recomputed.c_str(), verdict.c_str());
+    std::printf("%-4zu %14.9f %10.2e %10.2e %10.2e %10.2e  %-14s %-14s %s\n", k, stored_cost,
+                cost_diff, stationarity, feasibility, compl_sign, stored_class.c_str(),
+                recomputed.c_str(), verdict.c_str());
   }
-  std::printf("%zu solutions, %d failed (tolerances: residual %.1e, relative cost %.1e)\n", sols.size(), failures, tol, cost_tol);
+  std::printf("%zu solutions, %d failed (tolerances: residual %.1e, relative cost %.1e)\n",
+              sols.size(), failures, tol, cost_tol);
   return failures ? kFailure : kOk;
 }
 

@@ -31,3 +31,17 @@ add_test(NAME install.consumer_project
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
+
+# Regression over data/: a fresh analysis of every problem file, re-verified from the report
+# (coordkit verify) and compared with the expected outcome stored beside the file.
+foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d)
+  string(REPLACE "/" "." name ${problem})
+  set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
+  add_test(NAME regression.${name}.analyze
+           COMMAND coordkit_cli analyze ${PROJECT_SOURCE_DIR}/data/${problem}.yaml --quiet --out ${report_dir})
+  set_tests_properties(regression.${name}.analyze PROPERTIES FIXTURES_SETUP ${name})
+  add_test(NAME regression.${name}.verify COMMAND coordkit_cli verify ${report_dir}/report.json)
+  add_test(NAME regression.${name}.expected
+           COMMAND coordkit_cli regress ${report_dir}/report.json ${PROJECT_SOURCE_DIR}/data/${problem}.expected.json)
+  set_tests_properties(regression.${name}.verify regression.${name}.expected PROPERTIES FIXTURES_REQUIRED ${name})
+endforeach()

@@ -257,7 +257,8 @@ TEST(Multistart, StartsFollowTheDistributionAndItsOverrides) {
       if (info.agent == 0 && info.stage == 3) {
         EXPECT_EQ(z(static_cast<long>(v)), 0.0);
       }
-      (info.agent == 0 ? max_a : max_b) = std::max(info.agent == 0 ? max_a : max_b, std::abs(z(static_cast<long>(v))));
+      (info.agent == 0 ? max_a : max_b) =
+          std::max(info.agent == 0 ? max_a : max_b, std::abs(z(static_cast<long>(v))));
     }
   }
   EXPECT_LE(max_a, 0.25);
@@ -267,8 +268,11 @@ TEST(Multistart, StartsFollowTheDistributionAndItsOverrides) {
 }
 
 TEST(Loader, ScaleOverridesNameRealVariables) {
-  const std::string base = "agents:\n  - {name: a, controls: [u]}\nhorizon: 3\nobjective: [{expr: \"a.u^2\"}]\nanalysis:\n";
-  const cp::Game ok = cp::load_game_from_string(base + "  scale_overrides: {a.u: 0.5, \"a.u[2]\": 0}\n", "f.yaml");
+  const std::string base =
+      "agents:\n  - {name: a, controls: [u]}\nhorizon: 3\nobjective: [{expr: "
+      "\"a.u^2\"}]\nanalysis:\n";
+  const cp::Game ok =
+      cp::load_game_from_string(base + "  scale_overrides: {a.u: 0.5, \"a.u[2]\": 0}\n", "f.yaml");
   ASSERT_EQ(ok.analysis.scale_overrides.size(), 2u);
   EXPECT_EQ(ok.analysis.scale_overrides[1].first, "a.u[2]");
   try {
@@ -302,7 +306,8 @@ TEST(Classification, SlidingWindowSweepMatchesBruteForceOnRandomMatrices) {
         for (int t = s; t <= e; ++t) list.push_back(t);
         const bool pd = cc::min_eigenvalue_on_stages(H, stages, list) > threshold;
         (pd ? positive : negative)++;
-        EXPECT_EQ(pd, e <= end[static_cast<size_t>(s)]) << "trial " << trial << " [" << s << ", " << e << "]";
+        EXPECT_EQ(pd, e <= end[static_cast<size_t>(s)])
+            << "trial " << trial << " [" << s << ", " << e << "]";
       }
   }
   EXPECT_GT(positive, 100);  // both outcomes occur, so the comparison means something

@@ -2,15 +2,14 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
-#include <iterator>
-#include <tuple>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "test_support.hpp"
 
@@ -22,7 +21,8 @@ struct CliRun {
 };
 
 CliRun run_with_env(const std::string& env, const std::string& args) {
-  const std::string cmd = (env.empty() ? "" : "env " + env + " ") + std::string(COORDKIT_CLI) + " " + args + " 2>&1";
+  const std::string cmd =
+      (env.empty() ? "" : "env " + env + " ") + std::string(COORDKIT_CLI) + " " + args + " 2>&1";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -167,7 +167,10 @@ std::pair<unsigned, unsigned> png_size(const std::filesystem::path& p) {
   unsigned char h[24] = {};
   in.read(reinterpret_cast<char*>(h), 24);
   if (!in || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return {0, 0};
-  auto be = [&](int o) { return (unsigned(h[o]) << 24) | (unsigned(h[o + 1]) << 16) | (unsigned(h[o + 2]) << 8) | h[o + 3]; };
+  auto be = [&](int o) {
+    return (unsigned(h[o]) << 24) | (unsigned(h[o + 1]) << 16) | (unsigned(h[o + 2]) << 8) |
+           h[o + 3];
+  };
   return {be(16), be(20)};
 }
 
@@ -175,7 +178,8 @@ std::pair<unsigned, unsigned> png_size(const std::filesystem::path& p) {
 std::filesystem::path t6_report(const std::string& test) {
   const auto dir = std::filesystem::temp_directory_path() / ("coordkit_cli_plot_" + test);
   std::filesystem::remove_all(dir);
-  const CliRun r = run("analyze " + coordkit::test::data_path("paper/dynamic_T6.yaml") + " --starts 300 --quiet --out " + dir.string());
+  const CliRun r = run("analyze " + coordkit::test::data_path("paper/dynamic_T6.yaml") +
+                       " --starts 300 --quiet --out " + dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.out;
   return dir / "report.json";
 }
@@ -192,7 +196,9 @@ TEST(CliPlot, T6ReportGivesFiguresOfTheExpectedSize) {
   const auto out = report.parent_path() / "figures";
   const CliRun r = run("plot " + report.string() + " --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const auto& [name, w, h] : {std::tuple{"trajectories", 1200u, 900u}, {"p_heatmap", 900u, 800u}, {"fbar_heatmap", 900u, 800u}}) {
+  for (const auto& [name, w, h] : {std::tuple{"trajectories", 1200u, 900u},
+                                   {"p_heatmap", 900u, 800u},
+                                   {"fbar_heatmap", 900u, 800u}}) {
     const auto png = out / (std::string(name) + ".png");
     ASSERT_TRUE(std::filesystem::exists(png)) << png;
     EXPECT_GT(std::filesystem::file_size(png), 5000u) << png;
@@ -205,14 +211,16 @@ TEST(CliPlot, T6ReportGivesFiguresOfTheExpectedSize) {
   std::filesystem::remove_all(relative);
   const CliRun rel = run("plot " + report.string() + " --out " + relative);
   ASSERT_EQ(rel.exit_code, 0) << rel.out;
-  EXPECT_EQ(png_size(std::filesystem::path(relative) / "p_heatmap.png"), std::make_pair(900u, 800u));
+  EXPECT_EQ(png_size(std::filesystem::path(relative) / "p_heatmap.png"),
+            std::make_pair(900u, 800u));
   std::filesystem::remove_all(relative);
 }
 
 TEST(CliPlot, StaticReportHasTheLandscapeFigures) {
   const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_plot_static";
   std::filesystem::remove_all(dir);
-  const CliRun r = run("analyze " + coordkit::test::data_path("paper/static.yaml") + " --quiet --plots --out " + dir.string());
+  const CliRun r = run("analyze " + coordkit::test::data_path("paper/static.yaml") +
+                       " --quiet --plots --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(png_size(dir / "landscape.png"), std::make_pair(900u, 800u));
   EXPECT_EQ(png_size(dir / "slice.png"), std::make_pair(900u, 500u));
@@ -236,13 +244,15 @@ TEST(CliPlot, TruncatedReportIsAClearErrorAndWritesNothing) {
     EXPECT_EQ(files_in(dir), 2u) << "nothing but the two bad reports";
   }
   const CliRun missing = run("plot " + (dir / "missing.json").string() + " --out " + dir.string());
-  EXPECT_NE(missing.out.find("solutions[0]: missing field 'states'"), std::string::npos) << missing.out;
+  EXPECT_NE(missing.out.find("solutions[0]: missing field 'states'"), std::string::npos)
+      << missing.out;
 }
 
 TEST(CliPlot, MissingGnuplotNamesThePackage) {
   const auto report = t6_report("no_gnuplot");
   const auto out = report.parent_path() / "no-gnuplot";
-  const CliRun r = run_with_env("PATH=/nonexistent", "plot " + report.string() + " --out " + out.string());
+  const CliRun r =
+      run_with_env("PATH=/nonexistent", "plot " + report.string() + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 3) << r.out;
   EXPECT_NE(r.out.find("gnuplot-nox"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out / "trajectories.png"));
@@ -264,7 +274,8 @@ TEST(CliVerify, FreshReportVerifiesAndTamperingIsCaught) {
   const auto dir = report.parent_path();
 
   auto moved = original;  // a variable off by 1e-3: stationarity fails
-  moved["solutions"][0]["variables"]["a"]["u"][2] = moved["solutions"][0]["variables"]["a"]["u"][2].get<double>() + 1e-3;
+  moved["solutions"][0]["variables"]["a"]["u"][2] =
+      moved["solutions"][0]["variables"]["a"]["u"][2].get<double>() + 1e-3;
   const CliRun r1 = run("verify " + write_json(dir / "moved.json", moved).string());
   EXPECT_EQ(r1.exit_code, 3) << r1.out;
   EXPECT_NE(r1.out.find("FAIL: residual"), std::string::npos) << r1.out;
@@ -277,7 +288,8 @@ TEST(CliVerify, FreshReportVerifiesAndTamperingIsCaught) {
   EXPECT_NE(r2.out.find("FAIL: class"), std::string::npos) << r2.out;
 
   auto costly = original;
-  costly["solutions"][1]["team_cost"] = costly["solutions"][1]["team_cost"].get<double>() * (1 + 1e-6);
+  costly["solutions"][1]["team_cost"] =
+      costly["solutions"][1]["team_cost"].get<double>() * (1 + 1e-6);
   const CliRun r3 = run("verify " + write_json(dir / "costly.json", costly).string());
   EXPECT_EQ(r3.exit_code, 3) << r3.out;
   EXPECT_NE(r3.out.find("FAIL: cost"), std::string::npos) << r3.out;
@@ -297,7 +309,32 @@ TEST(CliVerify, WrongSchemaMissingFieldOrOtherProblemAreClearErrors) {
   const CliRun b = run("verify " + write_json(dir / "missing.json", missing).string());
   EXPECT_EQ(b.exit_code, 1);
   EXPECT_NE(b.out.find("solutions[0]: missing field 'multipliers'"), std::string::npos) << b.out;
-  const CliRun c = run("verify " + report.string() + " --problem " + coordkit::test::data_path("paper/dynamic_T10.yaml"));
+  const CliRun c = run("verify " + report.string() + " --problem " +
+                       coordkit::test::data_path("paper/dynamic_T10.yaml"));
   EXPECT_EQ(c.exit_code, 1);
   EXPECT_NE(c.out.find("does not match the problem"), std::string::npos) << c.out;
+}
+
+TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
+  const auto report = t6_report("regress");
+  const auto dir = report.parent_path();
+  const auto expected = (dir / "expected.json").string();
+  const CliRun w = run("regress " + report.string() + " " + expected + " --update");
+  ASSERT_EQ(w.exit_code, 0) << w.out;
+  EXPECT_NE(w.out.find("written"), std::string::npos) << w.out;
+  const CliRun same = run("regress " + report.string() + " " + expected);
+  EXPECT_EQ(same.exit_code, 0) << same.out;
+  auto e = nlohmann::json::parse(std::ifstream(expected));
+  e["solutions"][0]["team_cost"] = e["solutions"][0]["team_cost"].get<double>() + 1e-3;
+  e["leading_intervals"][0]["p"] = 0.5;
+  e["iteration_ceiling"] = 1;
+  std::ofstream(expected) << e.dump();
+  const CliRun diff = run("regress " + report.string() + " " + expected);
+  EXPECT_EQ(diff.exit_code, 3) << diff.out;
+  EXPECT_NE(diff.out.find("3 differences"), std::string::npos) << diff.out;
+  EXPECT_NE(diff.out.find("solution 0 (by cost)"), std::string::npos) << diff.out;
+  EXPECT_NE(diff.out.find("above the ceiling 1"), std::string::npos) << diff.out;
+  const CliRun update = run("regress " + report.string() + " " + expected + " --update");
+  EXPECT_NE(update.out.find("what changed"), std::string::npos) << update.out;
+  EXPECT_EQ(run("regress " + report.string() + " " + expected).exit_code, 0);
 }

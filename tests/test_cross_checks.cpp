@@ -12,7 +12,9 @@ namespace ci = coordkit::interval;
 namespace cs = coordkit::solvers;
 
 namespace {
-cp::CompiledGame paper(const char* file) { return cp::compile(cp::load_game(coordkit::test::data_path(file))); }
+cp::CompiledGame paper(const char* file) {
+  return cp::compile(cp::load_game(coordkit::test::data_path(file)));
+}
 }  // namespace
 
 TEST(Ipopt, LeavesTheUncoordinatedOriginForTheCoordinatedCost) {
@@ -26,7 +28,8 @@ TEST(Ipopt, LeavesTheUncoordinatedOriginForTheCoordinatedCost) {
 TEST(Ipopt, JointProblemWithConstraintsIsFeasible) {
   const auto g = paper("robots/swap_2d.yaml");
   const auto x0 = coordkit::test::random_point(g.num_variables(), 3, 0.1);
-  const auto r = cs::solve_joint_ipopt(g, Eigen::Map<const Eigen::VectorXd>(x0.data(), static_cast<long>(x0.size())));
+  const auto r = cs::solve_joint_ipopt(
+      g, Eigen::Map<const Eigen::VectorXd>(x0.data(), static_cast<long>(x0.size())));
   ASSERT_TRUE(r.converged) << r.status;
   auto ws = g.make_workspace();
   std::vector<double> x(r.x.data(), r.x.data() + r.x.size()), f(1), c(g.num_constraints());

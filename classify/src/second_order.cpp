@@ -91,15 +91,19 @@ class WindowFactor {
 
   // Appends the variables `add`; false (and no change) when the result is not positive definite.
   bool append(const std::vector<int>& add) {
-    const auto m = static_cast<Eigen::Index>(idx_.size()), k = static_cast<Eigen::Index>(add.size());
+    const auto m = static_cast<Eigen::Index>(idx_.size()),
+               k = static_cast<Eigen::Index>(add.size());
     if (k == 0) return true;
     Eigen::MatrixXd C(m, k), D(k, k);
     for (Eigen::Index i = 0; i < m; ++i)
-      for (Eigen::Index j = 0; j < k; ++j) C(i, j) = H_(idx_[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
+      for (Eigen::Index j = 0; j < k; ++j)
+        C(i, j) = H_(idx_[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
     for (Eigen::Index i = 0; i < k; ++i)
-      for (Eigen::Index j = 0; j < k; ++j) D(i, j) = H_(add[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
+      for (Eigen::Index j = 0; j < k; ++j)
+        D(i, j) = H_(add[static_cast<size_t>(i)], add[static_cast<size_t>(j)]);
     D.diagonal().array() -= threshold_;
-    const Eigen::MatrixXd X = m ? Eigen::MatrixXd(L_.triangularView<Eigen::Lower>().solve(C)) : Eigen::MatrixXd(0, k);
+    const Eigen::MatrixXd X =
+        m ? Eigen::MatrixXd(L_.triangularView<Eigen::Lower>().solve(C)) : Eigen::MatrixXd(0, k);
     Eigen::LLT<Eigen::MatrixXd> llt(D - X.transpose() * X);
     if (llt.info() != Eigen::Success) return false;
     Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(m + k, m + k);

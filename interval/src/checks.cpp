@@ -11,7 +11,8 @@ Eigen::VectorXd perturbed(const Eigen::VectorXd& x, double size, std::mt19937_64
   std::normal_distribution<double> nd(0.0, 1.0);
   Eigen::VectorXd d(x.size());
   for (Eigen::Index i = 0; i < d.size(); ++i) d(i) = nd(rng);
-  return x + size * std::max(1.0, x.lpNorm<Eigen::Infinity>()) * d / std::max(1e-300, d.lpNorm<Eigen::Infinity>());
+  return x + size * std::max(1.0, x.lpNorm<Eigen::Infinity>()) * d /
+                 std::max(1e-300, d.lpNorm<Eigen::Infinity>());
 }
 
 bool same_point(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tol) {
@@ -20,7 +21,8 @@ bool same_point(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tol) 
 
 }  // namespace
 
-CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis& a, const CheckSettings& s) {
+CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis& a,
+                             const CheckSettings& s) {
   CrossChecks out;
   out.settings = s;
   const int n = static_cast<int>(game.num_variables());
@@ -69,7 +71,8 @@ CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis&
           const auto br = solvers::best_response_nlopt(game, i, x, start);
           status = br.status;
           if (!br.converged) continue;
-          worst = std::max(worst, (br.cost_at_solution - br.best_cost) / std::max(1.0, std::abs(br.cost_at_solution)));
+          worst = std::max(worst, (br.cost_at_solution - br.best_cost) /
+                                      std::max(1.0, std::abs(br.cost_at_solution)));
         }
         if (worst > 1e3 * s.cost_tolerance) c.nash_verdict = "fail";
       }
@@ -90,21 +93,26 @@ CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis&
     if (!r.converged) continue;
     ++st.converged;
     // A local minimum: the team Lagrangian's Hessian positive definite (unconstrained test).
-    std::vector<double> xv(r.x.data(), r.x.data() + n), yv(r.multipliers.data(), r.multipliers.data() + r.multipliers.size()),
+    std::vector<double> xv(r.x.data(), r.x.data() + n),
+        yv(r.multipliers.data(), r.multipliers.data() + r.multipliers.size()),
         h(game.hessian_pattern().nnz());
     game.weighted_hessian(xv, std::vector<double>(game.num_objectives(), 1.0), yv, h, ws);
     const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
     std::vector<std::vector<int>> agents;
-    for (size_t k = 0; k < game.num_agents(); ++k) agents.push_back(game.agent_variables(static_cast<int>(k)));
-    if (classify::classify_joint(H, agents, a.settings.second_order).solution_class != classify::SolutionClass::Coordinated)
+    for (size_t k = 0; k < game.num_agents(); ++k)
+      agents.push_back(game.agent_variables(static_cast<int>(k)));
+    if (classify::classify_joint(H, agents, a.settings.second_order).solution_class !=
+        classify::SolutionClass::Coordinated)
       continue;
     ++st.local_minima;
     int match = -1;
     for (size_t id = 0; id < a.multistart.solutions.size() && match < 0; ++id)
-      if (same_point(r.x, a.multistart.solutions[id].z.head(n), s.point_tolerance)) match = static_cast<int>(id);
+      if (same_point(r.x, a.multistart.solutions[id].z.head(n), s.point_tolerance))
+        match = static_cast<int>(id);
     if (match < 0) {
       st.missed.push_back({r.cost, r.x, i});
-    } else if (a.classified[static_cast<size_t>(match)].verdict.solution_class == classify::SolutionClass::Coordinated) {
+    } else if (a.classified[static_cast<size_t>(match)].verdict.solution_class ==
+               classify::SolutionClass::Coordinated) {
       ++st.matched;
     } else {
       ++st.matched_not_coordinated;

@@ -465,31 +465,36 @@ class Loader {
       } catch (const ExprSyntaxError& err) {
         throw InputError(where(kv.first, "scale override", key), err.offset(), err.what());
       }
-      const bool absolute = e->kind == ExprNode::Kind::Var && e->stage.base == StageRef::Base::Absolute;
-      const bool all_stages = e->kind == ExprNode::Kind::Var && e->stage.base == StageRef::Base::Current &&
-                              e->stage.offset == 0 && key.find('[') == std::string::npos;
+      const bool absolute =
+          e->kind == ExprNode::Kind::Var && e->stage.base == StageRef::Base::Absolute;
+      const bool all_stages = e->kind == ExprNode::Kind::Var &&
+                              e->stage.base == StageRef::Base::Current && e->stage.offset == 0 &&
+                              key.find('[') == std::string::npos;
       if (e->agent.empty() || (!absolute && !all_stages))
-        throw error_at(kv.first, "expected a variable as agent.name or agent.name[stage], got '" + key + "'");
+        throw error_at(kv.first,
+                       "expected a variable as agent.name or agent.name[stage], got '" + key + "'");
       const int ai = agent_index_.count(e->agent) ? agent_index_.at(e->agent) : -1;
       if (ai < 0) throw error_at(kv.first, "unknown agent '" + e->agent + "'");
       if (!agent_vars_.at(e->agent).count(e->name))
-        throw error_at(kv.first, "agent '" + e->agent + "' has no control or state named '" + e->name + "'");
+        throw error_at(kv.first,
+                       "agent '" + e->agent + "' has no control or state named '" + e->name + "'");
       if (absolute && (e->stage.offset < 1 || e->stage.offset > horizon_ + 1))
-        throw error_at(kv.first, "stage " + std::to_string(e->stage.offset) + " is outside the horizon");
+        throw error_at(kv.first,
+                       "stage " + std::to_string(e->stage.offset) + " is outside the horizon");
       const double v = constant(kv.second, "a scale (a number >= 0)");
       if (!(v >= 0)) throw error_at(kv.second, "expected a scale >= 0");
-      a.scale_overrides.emplace_back(absolute ? e->agent + "." + e->name + "[" + std::to_string(e->stage.offset) + "]"
-                                              : e->agent + "." + e->name,
-                                     v);
+      a.scale_overrides.emplace_back(
+          absolute ? e->agent + "." + e->name + "[" + std::to_string(e->stage.offset) + "]"
+                   : e->agent + "." + e->name,
+          v);
     }
   }
 
   void load_analysis(const YAML::Node& n, AnalysisSettings& a) const {
     expect_map(n, "a mapping of analysis settings");
-    check_keys(
-        n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
-            "duplicate_tolerance", "family", "coordination_cost", "cost_scale", "weight_by_hits",
-            "scale_overrides"});
+    check_keys(n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
+                   "duplicate_tolerance", "family", "coordination_cost", "cost_scale",
+                   "weight_by_hits", "scale_overrides"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");

@@ -1,12 +1,13 @@
 #include "coordkit/solvers/cross_checks.hpp"
 
+#include <nlopt.h>
+
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <nlopt.h>
 
 namespace coordkit::solvers {
 
@@ -73,7 +74,9 @@ class JointTnlp final : public Ipopt::TNLP {
     }
     for (Ipopt::Index j = 0; j < m; ++j) {
       gl[j] = 0.0;
-      gu[j] = g_.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality ? kBig : 0.0;
+      gu[j] = g_.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality
+                  ? kBig
+                  : 0.0;
     }
     return true;
   }
@@ -98,19 +101,21 @@ class JointTnlp final : public Ipopt::TNLP {
       for (size_t e = 0; e < p.nnz(); ++e) grad[p.col[e]] += grad_[e];
     });
   }
-  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* gv) override {
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m,
+              Ipopt::Number* gv) override {
     return guarded([&] {
       values(x);
       std::copy(c_.begin(), c_.begin() + m, gv);
     });
   }
-  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index* rows,
-                  Ipopt::Index* cols, Ipopt::Number* v) override {
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index,
+                  Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* v) override {
     return guarded([&] {
       const auto& p = g_.jacobian_pattern();
       if (!v) {
         for (int r = 0; r < p.rows; ++r)
-          for (int e = p.row_start[static_cast<size_t>(r)]; e < p.row_start[static_cast<size_t>(r) + 1]; ++e) {
+          for (int e = p.row_start[static_cast<size_t>(r)];
+               e < p.row_start[static_cast<size_t>(r) + 1]; ++e) {
             rows[e] = r;
             cols[e] = p.col[static_cast<size_t>(e)];
           }
@@ -121,13 +126,14 @@ class JointTnlp final : public Ipopt::TNLP {
     });
   }
   bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number sigma, Ipopt::Index m,
-              const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols,
-              Ipopt::Number* v) override {
+              const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows,
+              Ipopt::Index* cols, Ipopt::Number* v) override {
     return guarded([&] {
       const auto& p = g_.hessian_pattern();
       if (!v) {
         for (int r = 0; r < p.rows; ++r)
-          for (int e = p.row_start[static_cast<size_t>(r)]; e < p.row_start[static_cast<size_t>(r) + 1]; ++e) {
+          for (int e = p.row_start[static_cast<size_t>(r)];
+               e < p.row_start[static_cast<size_t>(r) + 1]; ++e) {
             rows[e] = r;
             cols[e] = p.col[static_cast<size_t>(e)];
           }
@@ -141,9 +147,10 @@ class JointTnlp final : public Ipopt::TNLP {
       std::copy(hess_.begin(), hess_.end(), v);
     });
   }
-  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
-                         const Ipopt::Number*, Ipopt::Index m, const Ipopt::Number*, const Ipopt::Number* lambda,
-                         Ipopt::Number obj, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index m,
+                         const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     out_.status = ipopt_status(status);
     out_.converged = status == Ipopt::SUCCESS;
     out_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
@@ -206,9 +213,12 @@ double br_objective(unsigned n, const double* xi, double* grad, void* data) {
       d->g->first_derivatives(d->x, d->grad, d->jac, d->ws);
       std::fill(grad, grad + n, 0.0);
       const auto& p = d->g->gradient_pattern();
-      for (int e = p.row_start[static_cast<size_t>(k)]; e < p.row_start[static_cast<size_t>(k) + 1]; ++e) {
-        const auto it = std::lower_bound(d->vars.begin(), d->vars.end(), p.col[static_cast<size_t>(e)]);
-        if (it != d->vars.end() && *it == p.col[static_cast<size_t>(e)]) grad[it - d->vars.begin()] = d->grad[static_cast<size_t>(e)];
+      for (int e = p.row_start[static_cast<size_t>(k)]; e < p.row_start[static_cast<size_t>(k) + 1];
+           ++e) {
+        const auto it =
+            std::lower_bound(d->vars.begin(), d->vars.end(), p.col[static_cast<size_t>(e)]);
+        if (it != d->vars.end() && *it == p.col[static_cast<size_t>(e)])
+          grad[it - d->vars.begin()] = d->grad[static_cast<size_t>(e)];
       }
     }
     return d->f[static_cast<size_t>(k)];
@@ -220,7 +230,8 @@ double br_objective(unsigned n, const double* xi, double* grad, void* data) {
 }
 
 // NLopt wants fc(x) <= 0 (and = 0 for equalities): fc = -c for our c >= 0.
-void br_constraints(unsigned m, double* result, unsigned n, const double* xi, double* grad, void* data, bool equality) {
+void br_constraints(unsigned m, double* result, unsigned n, const double* xi, double* grad,
+                    void* data, bool equality) {
   auto* d = static_cast<BrData*>(data);
   try {
     d->at(xi);
@@ -228,16 +239,20 @@ void br_constraints(unsigned m, double* result, unsigned n, const double* xi, do
     if (grad) d->g->first_derivatives(d->x, d->grad, d->jac, d->ws);
     unsigned row = 0;
     for (int j : d->cons) {
-      const bool eq = d->g->constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Equality;
+      const bool eq =
+          d->g->constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Equality;
       if (eq != equality) continue;
       result[row] = -d->c[static_cast<size_t>(j)];
       if (grad) {
         std::fill(grad + row * n, grad + (row + 1) * n, 0.0);
         const auto& p = d->g->jacobian_pattern();
-        for (int e = p.row_start[static_cast<size_t>(j)]; e < p.row_start[static_cast<size_t>(j) + 1]; ++e) {
-          const auto it = std::lower_bound(d->vars.begin(), d->vars.end(), p.col[static_cast<size_t>(e)]);
+        for (int e = p.row_start[static_cast<size_t>(j)];
+             e < p.row_start[static_cast<size_t>(j) + 1]; ++e) {
+          const auto it =
+              std::lower_bound(d->vars.begin(), d->vars.end(), p.col[static_cast<size_t>(e)]);
           if (it != d->vars.end() && *it == p.col[static_cast<size_t>(e)])
-            grad[row * n + static_cast<unsigned>(it - d->vars.begin())] = -d->jac[static_cast<size_t>(e)];
+            grad[row * n + static_cast<unsigned>(it - d->vars.begin())] =
+                -d->jac[static_cast<size_t>(e)];
         }
       }
       ++row;
@@ -301,13 +316,16 @@ JointSolve solve_joint_ipopt(const problems::CompiledGame& game, const Eigen::Ve
   Ipopt::SmartPtr<Ipopt::TNLP> nlp = new JointTnlp(game, x0, out);
   const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
   if (Ipopt::IsValid(app->Statistics())) out.iterations = app->Statistics()->IterationCount();
-  if (out.x.size() == 0) out.status = "ipopt failed (status " + std::to_string(static_cast<int>(st)) + ")";
+  if (out.x.size() == 0)
+    out.status = "ipopt failed (status " + std::to_string(static_cast<int>(st)) + ")";
   return out;
 }
 
-BestResponse best_response_nlopt(const problems::CompiledGame& game, int agent, const Eigen::VectorXd& x_others,
-                                 const Eigen::VectorXd& x_start, const BestResponseSettings& s) {
-  BrData d{&game, agent, game.agent_variables(agent), {}, {}, {}, {}, {}, {}, game.make_workspace()};
+BestResponse best_response_nlopt(const problems::CompiledGame& game, int agent,
+                                 const Eigen::VectorXd& x_others, const Eigen::VectorXd& x_start,
+                                 const BestResponseSettings& s) {
+  BrData d{&game, agent, game.agent_variables(agent), {}, {}, {}, {},
+           {},    {},    game.make_workspace()};
   for (int j = 0; j < static_cast<int>(game.num_constraints()); ++j)
     if (game.in_lagrangian(agent, j)) d.cons.push_back(j);
   d.x.assign(x_others.data(), x_others.data() + x_others.size());
@@ -335,7 +353,9 @@ BestResponse best_response_nlopt(const problems::CompiledGame& game, int agent, 
   nlopt_set_min_objective(d.opt, br_objective, &d);
   unsigned m_ineq = 0, m_eq = 0;
   for (int j : d.cons)
-    (game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Equality ? m_eq : m_ineq)++;
+    (game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Equality
+         ? m_eq
+         : m_ineq)++;
   if (m_ineq) {
     const std::vector<double> tol(m_ineq, 1e-10);
     nlopt_add_inequality_mconstraint(d.opt, m_ineq, br_inequalities, &d, tol.data());

@@ -6,15 +6,17 @@
 namespace coordkit::solvers {
 
 double KktResiduals::max() const {
-  double m = std::max({bound_violation, inequality_violation, equality_violation, complementarity, multiplier_sign});
+  double m = std::max({bound_violation, inequality_violation, equality_violation, complementarity,
+                       multiplier_sign});
   for (double s : stationarity) m = std::max(m, s);
   return m;
 }
 
-KktResiduals kkt_residuals(const problems::CompiledGame& g, std::span<const double> x, std::span<const double> y) {
+KktResiduals kkt_residuals(const problems::CompiledGame& g, std::span<const double> x,
+                           std::span<const double> y) {
   auto ws = g.make_workspace();
-  std::vector<double> f(g.num_objectives()), c(g.num_constraints()), grad(g.gradient_pattern().nnz()),
-      jac(g.jacobian_pattern().nnz());
+  std::vector<double> f(g.num_objectives()), c(g.num_constraints()),
+      grad(g.gradient_pattern().nnz()), jac(g.jacobian_pattern().nnz());
   g.evaluate(x, f, c, ws);
   g.first_derivatives(x, grad, jac, ws);
   const auto& vars = g.variables();
@@ -22,13 +24,16 @@ KktResiduals kkt_residuals(const problems::CompiledGame& g, std::span<const doub
   std::vector<double> dL(vars.size(), 0.0);
   const auto& gp = g.gradient_pattern();
   for (int k = 0; k < gp.rows; ++k)
-    for (int e = gp.row_start[static_cast<size_t>(k)]; e < gp.row_start[static_cast<size_t>(k) + 1]; ++e) {
+    for (int e = gp.row_start[static_cast<size_t>(k)]; e < gp.row_start[static_cast<size_t>(k) + 1];
+         ++e) {
       const int v = gp.col[static_cast<size_t>(e)];
-      if (g.objective_of(vars[static_cast<size_t>(v)].agent) == k) dL[static_cast<size_t>(v)] += grad[static_cast<size_t>(e)];
+      if (g.objective_of(vars[static_cast<size_t>(v)].agent) == k)
+        dL[static_cast<size_t>(v)] += grad[static_cast<size_t>(e)];
     }
   const auto& jp = g.jacobian_pattern();
   for (int j = 0; j < jp.rows; ++j)
-    for (int e = jp.row_start[static_cast<size_t>(j)]; e < jp.row_start[static_cast<size_t>(j) + 1]; ++e) {
+    for (int e = jp.row_start[static_cast<size_t>(j)]; e < jp.row_start[static_cast<size_t>(j) + 1];
+         ++e) {
       const int v = jp.col[static_cast<size_t>(e)];
       if (g.in_lagrangian(vars[static_cast<size_t>(v)].agent, j))
         dL[static_cast<size_t>(v)] -= y[static_cast<size_t>(j)] * jac[static_cast<size_t>(e)];

@@ -26,7 +26,8 @@ struct CheckSettings {
 
 struct SolutionChecks {
   // Ipopt from perturbed starts.
-  int ipopt_runs = 0, ipopt_recovered = 0, ipopt_lower_cost = 0, ipopt_elsewhere = 0, ipopt_failed = 0;
+  int ipopt_runs = 0, ipopt_recovered = 0, ipopt_lower_cost = 0, ipopt_elsewhere = 0,
+      ipopt_failed = 0;
   double ipopt_best_cost = 0.0;
   std::string ipopt_verdict;  // "pass", "fail" or "not applicable"
   // NLopt best responses: the largest improvement each agent found, relative to max(1, |f_i|).
@@ -44,7 +45,7 @@ struct MissedMinimum {
 struct StartChecks {
   int starts = 0, converged = 0, local_minima = 0, matched = 0, matched_not_coordinated = 0;
   std::vector<MissedMinimum> missed;  // local minima that no distinct solution matches
-  std::string verdict;                // "pass" when every local minimum matched a coordinated solution
+  std::string verdict;  // "pass" when every local minimum matched a coordinated solution
 };
 
 struct CrossChecks {

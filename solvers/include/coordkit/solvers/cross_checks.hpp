@@ -28,7 +28,7 @@ JointSolve solve_joint_ipopt(const problems::CompiledGame& game, const Eigen::Ve
                              const JointSolveSettings& s = {});
 
 struct BestResponse {
-  std::string status;           // NLopt's result in words
+  std::string status;  // NLopt's result in words
   bool converged = false;
   double cost_at_solution = 0;  // agent i's objective at the solution
   double best_cost = 0;         // after minimising over agent i's variables

@@ -1,0 +1,192 @@
+// coordkit regress REPORT.json EXPECTED.json [--update]: compare a fresh analysis with the
+// expected outcome stored beside a problem file (costs and classes of the distinct solutions, p*
+// on the leading intervals, a residual bound and an iteration ceiling), or rewrite it on purpose.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "cli.hpp"
+#include "report_reader.hpp"
+
+namespace coordkit::app {
+
+namespace {
+
+using nlohmann::json;
+using ojson = nlohmann::ordered_json;
+
+constexpr int kLeadingIntervals = 5;
+
+struct Outcome {
+  std::vector<std::pair<std::string, double>> solutions;     // (class, cost), sorted
+  std::vector<std::pair<std::vector<int>, double>> leading;  // intervals with the most mass
+  double worst_residual = 0;
+  int most_iterations = 0;
+};
+
+Outcome outcome_of(const ReportReader& r) {
+  Outcome o;
+  const json& doc = r.document();
+  for (const json& s : r.at(doc, "solutions", "report")) {
+    o.solutions.emplace_back(r.get<std::string>(s, "class", "solutions"),
+                             r.get<double>(s, "team_cost", "solutions"));
+    const json& solve = r.at(s, "solve", "solutions");
+    o.worst_residual =
+        std::max(o.worst_residual, r.get<double>(solve, "natural_residual", "solutions.solve"));
+    o.most_iterations =
+        std::max(o.most_iterations, r.get<int>(solve, "iterations", "solutions.solve"));
+  }
+  std::sort(o.solutions.begin(), o.solutions.end(), [](const auto& a, const auto& b) {
+    return a.second < b.second || (a.second == b.second && a.first < b.first);
+  });
+  std::vector<std::pair<std::vector<int>, double>> all;
+  for (const json& I : r.at(doc, "intervals", "report")) {
+    std::vector<int> stages;
+    if (I.contains("stages")) {
+      stages = r.get<std::vector<int>>(I, "stages", "intervals");
+    } else {
+      for (int t = r.get<int>(I, "start", "intervals"); t <= r.get<int>(I, "end", "intervals"); ++t)
+        stages.push_back(t);
+    }
+    all.emplace_back(stages, r.get<double>(I, "p", "intervals"));
+  }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  for (size_t k = 0; k < all.size() && static_cast<int>(k) < kLeadingIntervals && all[k].second > 0;
+       ++k)
+    o.leading.push_back(all[k]);
+  return o;
+}
+
+std::string stages_text(const std::vector<int>& s) {
+  std::string t = "{";
+  for (size_t k = 0; k < s.size(); ++k) t += (k ? "," : "") + std::to_string(s[k]);
+  return t + "}";
+}
+
+}  // namespace
+
+int run_regress(const std::vector<std::string>& args) {
+  po::options_description d("coordkit regress options");
+  d.add_options()("report", po::value<std::string>()->required(),
+                  "report.json of a fresh analysis")(
+      "expected", po::value<std::string>()->required(),
+      "the expected outcome (e.g. data/paper/dynamic_T6.expected.json)")(
+      "update", "write the expected outcome from the report (and print what changed)");
+  po::positional_options_description pos;
+  pos.add("report", 1).add("expected", 1);
+  po::variables_map vm;
+  if (!parse_command_line(
+          args, d, pos,
+          "usage: coordkit regress REPORT.json EXPECTED.json [--update]\n"
+          "Compares the distinct solutions (class and cost), p* on the leading intervals,\n"
+          "the worst natural residual and the most iterations with the expected outcome.\n"
+          "Exit code 3 on any difference beyond the stored tolerances.",
+          vm))
+    return kOk;
+  const ReportReader report(vm["report"].as<std::string>());
+  const Outcome now = outcome_of(report);
+  const std::string expected_path = vm["expected"].as<std::string>();
+  std::vector<std::string> problems;
+
+  std::ifstream in(expected_path);
+  json expected;
+  if (in) {
+    try {
+      expected = json::parse(in);
+    } catch (const json::parse_error& e) {
+      throw problems::InputError(expected_path, 0, 0, "",
+                                 std::string("not valid JSON: ") + e.what());
+    }
+  }
+  const bool have_expected = expected.is_object();
+  if (!have_expected) expected = json::object();
+  const double cost_tol = expected.value("cost_tolerance", 1e-6),
+               p_tol = expected.value("p_tolerance", 1e-6);
+  if (have_expected) {
+    const auto sols = expected.value("solutions", json::array());
+    if (sols.size() != now.solutions.size())
+      problems.push_back(std::to_string(now.solutions.size()) + " distinct solutions, expected " +
+                         std::to_string(sols.size()));
+    for (size_t k = 0; k < std::min(sols.size(), now.solutions.size()); ++k) {
+      const std::string cls = sols[k].value("class", "");
+      const double cost = sols[k].value("team_cost", 0.0);
+      if (cls != now.solutions[k].first ||
+          std::abs(cost - now.solutions[k].second) > cost_tol * std::max(1.0, std::abs(cost))) {
+        char b[200];
+        std::snprintf(b, sizeof b, "solution %zu (by cost): %s %.9f, expected %s %.9f", k,
+                      now.solutions[k].first.c_str(), now.solutions[k].second, cls.c_str(), cost);
+        problems.push_back(b);
+      }
+    }
+    const auto lead = expected.value("leading_intervals", json::array());
+    for (size_t k = 0; k < lead.size(); ++k) {
+      const auto stages = lead[k].value("stages", std::vector<int>{});
+      const double p = lead[k].value("p", 0.0);
+      const auto it = std::find_if(now.leading.begin(), now.leading.end(),
+                                   [&](const auto& x) { return x.first == stages; });
+      if (it == now.leading.end() || std::abs(it->second - p) > p_tol) {
+        char b[200];
+        std::snprintf(
+            b, sizeof b, "p*%s = %.6f expected among the leading intervals, found %s",
+            stages_text(stages).c_str(), p,
+            it == now.leading.end() ? "not among them" : std::to_string(it->second).c_str());
+        problems.push_back(b);
+      }
+    }
+    if (now.worst_residual > expected.value("residual_bound", 1e-9))
+      problems.push_back("natural residual " + std::to_string(now.worst_residual) +
+                         " above the bound");
+    if (now.most_iterations > expected.value("iteration_ceiling", 1 << 30))
+      problems.push_back(std::to_string(now.most_iterations) + " iterations, above the ceiling " +
+                         std::to_string(expected.value("iteration_ceiling", 0)));
+  }
+
+  if (vm.count("update")) {
+    ojson e;
+    e["schema"] = "coordkit.expected";
+    e["schema_version"] = 1;
+    e["problem"] = report.get<std::string>(report.at(report.document(), "problem", "report"),
+                                           "file", "problem");
+    e["cost_tolerance"] = cost_tol;
+    e["p_tolerance"] = p_tol;
+    e["residual_bound"] = 1e-9;
+    e["iteration_ceiling"] = std::max(20, 2 * now.most_iterations);
+    ojson sols = ojson::array();
+    for (const auto& [cls, cost] : now.solutions)
+      sols.push_back({{"class", cls}, {"team_cost", cost}});
+    e["solutions"] = sols;
+    ojson lead = ojson::array();
+    for (const auto& [stages, p] : now.leading) lead.push_back({{"stages", stages}, {"p", p}});
+    e["leading_intervals"] = lead;
+    write_output(expected_path, e.dump(2) + "\n");
+    if (!have_expected) {
+      std::cout << expected_path << ": written\n";
+    } else if (problems.empty()) {
+      std::cout << expected_path << ": unchanged within tolerances\n";
+    } else {
+      std::cout << expected_path << ": updated; what changed:\n";
+      for (const auto& p : problems) std::cout << "  " << p << '\n';
+    }
+    return kOk;
+  }
+  if (!have_expected)
+    throw problems::InputError(expected_path, 0, 0, "",
+                               "cannot read the expected outcome (create it with --update)");
+  if (expected.value("schema", "") != "coordkit.expected" ||
+      expected.value("schema_version", 0) != 1)
+    throw problems::InputError(expected_path, 0, 0, "",
+                               "not a coordkit.expected file of schema version 1");
+  if (problems.empty()) {
+    std::cout << expected_path << ": as expected (" << now.solutions.size() << " solutions, "
+              << now.leading.size() << " leading intervals)\n";
+    return kOk;
+  }
+  std::cout << expected_path << ": " << problems.size() << " differences\n";
+  for (const auto& p : problems) std::cout << "  " << p << '\n';
+  return kFailure;
+}
+
+}  // namespace coordkit::app

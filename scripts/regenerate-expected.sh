@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Regenerates, on purpose, the expected outcome stored beside every problem file in data/
+# (FILE.yaml -> FILE.expected.json) from fresh analyses, and prints what changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh >/dev/null
+BUILD_DIR=${COORDKIT_BUILD_DIR:-build}
+for f in data/paper/*.yaml data/robots/*.yaml; do
+  out="out/regression/$(basename "$f" .yaml)"
+  "$BUILD_DIR/app/coordkit" analyze "$f" --quiet --out "$out"
+  "$BUILD_DIR/app/coordkit" regress "$out/report.json" "${f%.yaml}.expected.json" --update
+done
