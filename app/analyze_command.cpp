@@ -27,6 +27,7 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
                               ? solvers::StartDistribution::Kind::Uniform
                               : solvers::StartDistribution::Kind::Normal;
   if (a.start_scale) m.distribution.scale = *a.start_scale;
+  if (a.multiplier_scale) m.distribution.multiplier_scale = *a.multiplier_scale;
   for (const auto& [name, v] : a.scale_overrides) m.distribution.overrides[name] = v;
   if (a.tolerance) m.newton.tolerance = *a.tolerance;
   if (a.max_iterations) m.newton.max_iterations = *a.max_iterations;

@@ -24,6 +24,7 @@ json settings_json(const interval::AnalysisSettings& s) {
                      {"distribution", to_string(m.distribution.kind)},
                      {"scale", m.distribution.scale},
                      {"scale_overrides", overrides},
+                     {"multiplier_scale", m.distribution.multiplier_scale},
                      {"duplicate_tolerance", m.duplicate_tolerance}};
   j["newton"] = {{"tolerance", n.tolerance},
                  {"max_iterations", n.max_iterations},
@@ -118,7 +119,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
   r["starts"] = {{"total", a.settings.multistart.starts}, {"converged", a.multistart.converged},
                  {"failed_by_status", failures},          {"threads", a.multistart.threads_used},
                  {"seconds", a.multistart.seconds},       {"interchangeable_agents", pairs}};
-  r["classification"] = {{"second_order_on_critical_cone", a.classified_second_order},
+  r["classification"] = {{"exact_on_critical_cone", a.classified_second_order},
                          {"note", a.classification_note}};
 
   auto ws = game.make_workspace();
@@ -169,30 +170,39 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
         hessian.push_back(row);
       }
     }
-    sols.push_back({{"id", id},
-                    {"class", classify::to_string(c.verdict.solution_class)},
-                    {"team_cost", s.team_cost},
-                    {"agent_costs", agent_costs},
-                    {"hits", s.hits},
-                    {"first_start", s.first_start},
-                    {"mirrors", s.mirrors},
-                    {"variables", variables},
-                    {"states", states},
-                    {"multipliers", multipliers},
-                    {"solve",
-                     {{"status", to_string(s.solve.status)},
-                      {"natural_residual", s.solve.natural_residual},
-                      {"residuals", residuals},
-                      {"iterations", s.solve.iterations},
-                      {"newton_steps", s.solve.newton_steps},
-                      {"gradient_steps", s.solve.gradient_steps},
-                      {"linear_solver", to_string(s.solve.linear_solver)}}},
-                    {"evidence",
-                     {{"threshold", c.verdict.threshold},
-                      {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
-                      {"agent_min_eigenvalues", agent_eigs}}},
-                    {"maximal_coordinated_sets", maximal},
-                    {"hessian", hessian}});
+    sols.push_back(
+        {{"id", id},
+         {"class", classify::to_string(c.verdict.solution_class)},
+         {"team_cost", s.team_cost},
+         {"agent_costs", agent_costs},
+         {"hits", s.hits},
+         {"first_start", s.first_start},
+         {"mirrors", s.mirrors},
+         {"variables", variables},
+         {"states", states},
+         {"multipliers", multipliers},
+         {"solve",
+          {{"status", to_string(s.solve.status)},
+           {"natural_residual", s.solve.natural_residual},
+           {"residuals", residuals},
+           {"iterations", s.solve.iterations},
+           {"newton_steps", s.solve.newton_steps},
+           {"gradient_steps", s.solve.gradient_steps},
+           {"linear_solver", to_string(s.solve.linear_solver)}}},
+         {"evidence",
+          {{"threshold", c.verdict.threshold},
+           {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
+           {"agent_min_eigenvalues", agent_eigs},
+           {"tested_on", c.on_subspace ? "null space of the active constraints" : "all directions"},
+           {"active_set",
+            {{"equalities", c.active.equalities.size()},
+             {"strongly_active", c.active.strongly_active.size()},
+             {"weakly_active", c.active.weakly_active.size()},
+             {"bounds_strongly_active", c.active.bounds_strong.size()},
+             {"bounds_weakly_active", c.active.bounds_weak.size()},
+             {"degenerate", c.active.degenerate()}}}}},
+         {"maximal_coordinated_sets", maximal},
+         {"hessian", hessian}});
     if (checks) {
       const auto& c = checks->solutions[id];
       json br = json::object();

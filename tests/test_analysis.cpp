@@ -9,6 +9,7 @@
 
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "coordkit/problems/parse.hpp"
 #include "test_support.hpp"
 
 namespace cp = coordkit::problems;
@@ -312,4 +313,78 @@ TEST(Classification, SlidingWindowSweepMatchesBruteForceOnRandomMatrices) {
   }
   EXPECT_GT(positive, 100);  // both outcomes occur, so the comparison means something
   EXPECT_GT(negative, 100);
+}
+
+TEST(Formulations, SubstitutedAndConstrainedGiveTheSameSolutionsVerdictsAndP) {
+  const cp::Game game = cp::load_game(coordkit::test::data_path("paper/dynamic_T6.yaml"));
+  cp::CompileOptions constrained;
+  constrained.formulation = cp::Formulation::Constrained;
+  const auto gs = cp::compile(game), gc = cp::compile(game, constrained);
+  const auto as = analyse(gs, 1000), ac = analyse(gc, 1000);
+  ASSERT_EQ(as.multistart.solutions.size(), ac.multistart.solutions.size());
+  // Match by the controls (the constrained form also has the states as variables).
+  std::vector<int> controls;
+  for (size_t v = 0; v < gc.num_variables(); ++v)
+    if (gc.variables()[v].kind == cp::VariableInfo::Kind::Control)
+      controls.push_back(static_cast<int>(v));
+  ASSERT_EQ(controls.size(), gs.num_variables());
+  for (size_t i = 0; i < as.multistart.solutions.size(); ++i) {
+    const Eigen::VectorXd& u = as.multistart.solutions[i].z;
+    int match = -1;
+    for (size_t k = 0; k < ac.multistart.solutions.size(); ++k) {
+      double d = 0;
+      for (size_t c = 0; c < controls.size(); ++c)
+        d = std::max(d,
+                     std::abs(ac.multistart.solutions[k].z(controls[c]) - u(static_cast<long>(c))));
+      if (d < 1e-7) match = static_cast<int>(k);
+    }
+    ASSERT_GE(match, 0) << "solution " << i << " (cost " << as.multistart.solutions[i].team_cost
+                        << ")";
+    const auto& a = as.classified[i];
+    const auto& b = ac.classified[static_cast<size_t>(match)];
+    EXPECT_NEAR(as.multistart.solutions[i].team_cost,
+                ac.multistart.solutions[static_cast<size_t>(match)].team_cost, 1e-10);
+    EXPECT_EQ(a.verdict.solution_class, b.verdict.solution_class) << "solution " << i;
+    EXPECT_EQ(a.maximal_sets, b.maximal_sets) << "solution " << i;
+    EXPECT_TRUE(b.on_subspace);
+    EXPECT_EQ(b.active.equalities.size(), gc.num_constraints());
+  }
+  for (size_t k = 0; k < as.intervals.size(); ++k)
+    EXPECT_NEAR(as.intervals[k].p, ac.intervals[k].p, 1e-10);
+}
+
+TEST(CriticalCone, SaddleOfTheObjectiveIsAMinimumOnceAConstraintIsActive) {
+  // f = a.x^2 - b.y^2 + b.y with b.y >= 0: unconstrained the Hessian is indefinite; at (0, 0) the
+  // constraint is strongly active (multiplier 1) and the critical cone {d_y = 0} sees only +2.
+  cp::Game g;
+  g.add_agent("a").add_control("x");
+  g.add_agent("b").add_control("y");
+  g.add_team_term(cp::parse_expression("a.x^2 - b.y^2 + b.y"));
+  g.add_constraint("floor", cp::parse_comparison("b.y >= 0"));
+  const auto cg = cp::compile(g);
+  ci::AnalysisSettings s;
+  const Eigen::Vector3d z(0, 0, 1);  // x, y and the multiplier of `floor`
+  const auto c = ci::classify_solution(cg, z, s);
+  EXPECT_EQ(c.active.strongly_active.size(), 1u);
+  EXPECT_FALSE(c.active.degenerate());
+  EXPECT_EQ(c.verdict.solution_class, cc::SolutionClass::Coordinated);
+  EXPECT_NEAR(c.verdict.full.min_eigenvalue, 2.0, 1e-12);
+  // Without the constraint the same point is a saddle: rejected (b's block is -2).
+  cp::Game free = g;
+  free.constraints.clear();
+  const auto c2 = ci::classify_solution(cp::compile(free), Eigen::Vector2d(0, 0), s);
+  EXPECT_EQ(c2.verdict.solution_class, cc::SolutionClass::Rejected);
+  // And the MCP finds that point with its multiplier from a random start.
+  const auto a = ci::run_analysis(cg, [] {
+    ci::AnalysisSettings t;
+    t.multistart.starts = 20;
+    t.multistart.distribution.multiplier_scale =
+        1.0;  // from multipliers 0 every start ends at y = 0.5
+    return t;
+  }());
+  ASSERT_GE(a.multistart.solutions.size(), 1u);
+  bool found = false;
+  for (const auto& sol : a.multistart.solutions)
+    found |= sol.z.norm() > 0 && std::abs(sol.z(2) - 1.0) < 1e-9 && sol.z.head(2).norm() < 1e-9;
+  EXPECT_TRUE(found);
 }

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "coordkit/classify/definiteness.hpp"
+#include "coordkit/solvers/kkt_residuals.hpp"
 
 namespace coordkit::interval {
 
@@ -59,18 +61,189 @@ classify::StageVariables stage_variables(const problems::CompiledGame& game) {
   return s;
 }
 
+namespace {
+
+// Directions on which a solution is tested: the null space of the active constraints, optionally
+// with the variables in `fixed` held at zero. Orthonormal columns.
+Eigen::MatrixXd directions(const Eigen::MatrixXd& A, const std::vector<int>& fixed,
+                           Eigen::Index n) {
+  Eigen::MatrixXd B(A.rows() + static_cast<Eigen::Index>(fixed.size()), n);
+  B.topRows(A.rows()) = A;
+  B.bottomRows(static_cast<Eigen::Index>(fixed.size())).setZero();
+  for (size_t k = 0; k < fixed.size(); ++k)
+    B(A.rows() + static_cast<Eigen::Index>(k), fixed[k]) = 1.0;
+  return classify::null_space_basis(B);
+}
+
+bool pd_on(const Eigen::MatrixXd& H, const Eigen::MatrixXd& Z, double threshold,
+           double* min_eig = nullptr) {
+  if (Z.cols() == 0) {
+    if (min_eig) *min_eig = std::numeric_limits<double>::infinity();
+    return true;  // nothing can move: nothing to test
+  }
+  const Eigen::MatrixXd R = Z.transpose() * H * Z;
+  const double m = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (R + R.transpose()),
+                                                                  Eigen::EigenvaluesOnly)
+                       .eigenvalues()
+                       .minCoeff();
+  if (min_eig) *min_eig = m;
+  return m > threshold;
+}
+
+// The controls that a set of stages leaves fixed.
+std::vector<int> controls_outside(const problems::CompiledGame& g, const std::vector<int>& stages) {
+  std::vector<int> fixed;
+  for (size_t v = 0; v < g.num_variables(); ++v) {
+    const auto& info = g.variables()[v];
+    if (info.kind == problems::VariableInfo::Kind::Control &&
+        !std::binary_search(stages.begin(), stages.end(), info.stage))
+      fixed.push_back(static_cast<int>(v));
+  }
+  return fixed;
+}
+
+// Second-order tests on the null space of the active constraints: the joint problem on all of
+// it, each agent on the directions of its own variables (its constraints only), a set of stages
+// S on the directions that move the controls of S alone (states follow the linearised dynamics).
+void classify_on_subspace(const problems::CompiledGame& g, const std::vector<double>& x,
+                          const std::vector<double>& y, const Eigen::MatrixXd& H,
+                          const AnalysisSettings& settings, ClassifiedSolution& c) {
+  const auto n = static_cast<Eigen::Index>(g.num_variables());
+  const int T = g.horizon();
+  c.on_subspace = true;
+  const auto dL = solvers::lagrangian_gradient(g, x, y);
+  c.active = classify::active_set(g, x, y, dL);
+  const Eigen::MatrixXd A = classify::active_jacobian(g, x, c.active);
+  double scale = 1.0;
+  if (n > 0)
+    scale = std::max(1.0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H, Eigen::EigenvaluesOnly)
+                              .eigenvalues()
+                              .cwiseAbs()
+                              .maxCoeff());
+  auto& v = c.verdict;
+  v.threshold = settings.second_order.relative_tolerance * scale;
+  v.full.positive_definite = pd_on(H, directions(A, {}, n), v.threshold, &v.full.min_eigenvalue);
+  v.agents.clear();
+  auto ws = g.make_workspace();
+  std::vector<double> h(g.hessian_pattern().nnz());
+  bool agents_pd = true;
+  for (int i = 0; i < static_cast<int>(g.num_agents()); ++i) {
+    std::vector<int> own_constraints, others;
+    for (int j = 0; j < static_cast<int>(g.num_constraints()); ++j)
+      if (g.in_lagrangian(i, j)) own_constraints.push_back(j);
+    for (size_t k = 0; k < g.num_variables(); ++k)
+      if (g.variables()[k].agent != i) others.push_back(static_cast<int>(k));
+    g.lagrangian_hessian(i, x, y, h, ws);
+    const Eigen::MatrixXd Hi = problems::to_dense(g.hessian_pattern(), h, true);
+    classify::BlockEvidence b;
+    b.positive_definite =
+        pd_on(Hi, directions(classify::active_jacobian(g, x, c.active, own_constraints), others, n),
+              v.threshold, &b.min_eigenvalue);
+    agents_pd = agents_pd && b.positive_definite;
+    v.agents.push_back(b);
+  }
+  v.solution_class = !agents_pd                 ? classify::SolutionClass::Rejected
+                     : v.full.positive_definite ? classify::SolutionClass::Coordinated
+                                                : classify::SolutionClass::Uncoordinated;
+  auto pd_stages = [&](const std::vector<int>& stages) {
+    return pd_on(H, directions(A, controls_outside(g, stages), n), v.threshold);
+  };
+  if (settings.coordination.family == Family::Contiguous) {
+    c.contiguous_end.assign(static_cast<size_t>(T) + 1, 0);
+    int e = 0;
+    for (int s = 1; s <= T; ++s) {
+      e = std::max(e, s - 1);  // [s, e] is a sub-interval of [s - 1, e]: known to pass
+      std::vector<int> st;
+      for (int t = s; t <= e; ++t) st.push_back(t);
+      while (e < T) {
+        st.push_back(e + 1);
+        if (!pd_stages(st)) break;
+        ++e;
+      }
+      c.contiguous_end[static_cast<size_t>(s)] = e;
+    }
+  } else {
+    c.subsets.assign(std::size_t{1} << T, false);
+    c.subsets[0] = true;
+    for (std::uint32_t mask = 1; mask < c.subsets.size(); ++mask) {
+      bool candidate = true;
+      for (int t = 0; t < T && candidate; ++t)
+        if ((mask >> t) & 1u) candidate = c.subsets[mask & ~(1u << t)];
+      if (!candidate) continue;
+      std::vector<int> st;
+      for (int t = 0; t < T; ++t)
+        if ((mask >> t) & 1u) st.push_back(t + 1);
+      c.subsets[mask] = pd_stages(st);
+    }
+  }
+}
+
+void maximal_sets(const problems::CompiledGame& game, const AnalysisSettings& settings,
+                  ClassifiedSolution& c) {
+  const int T = game.horizon();
+  const bool agents_ok =
+      std::all_of(c.verdict.agents.begin(), c.verdict.agents.end(),
+                  [](const classify::BlockEvidence& b) { return b.positive_definite; });
+  if (!agents_ok) return;
+  if (settings.coordination.family == Family::Contiguous) {
+    for (int s = 1; s <= T; ++s) {
+      const int e = c.contiguous_end[static_cast<size_t>(s)];
+      if (e < s || (s > 1 && c.contiguous_end[static_cast<size_t>(s) - 1] >= e)) continue;
+      std::vector<int> set;
+      for (int t = s; t <= e; ++t) set.push_back(t);
+      c.maximal_sets.push_back(set);
+    }
+  } else {
+    for (std::uint32_t mask = 1; mask < c.subsets.size(); ++mask) {
+      if (!c.subsets[mask]) continue;
+      bool maximal = true;
+      for (int t = 0; t < T && maximal; ++t)
+        if (!((mask >> t) & 1u) && c.subsets[mask | (1u << t)]) maximal = false;
+      if (!maximal) continue;
+      std::vector<int> set;
+      for (int t = 0; t < T; ++t)
+        if ((mask >> t) & 1u) set.push_back(t + 1);
+      c.maximal_sets.push_back(set);
+    }
+  }
+}
+
+}  // namespace
+
 ClassifiedSolution classify_solution(const problems::CompiledGame& game, const Eigen::VectorXd& z,
                                      const AnalysisSettings& settings) {
-  const int n = static_cast<int>(game.num_variables()), T = game.horizon();
+  const int n = static_cast<int>(game.num_variables());
   auto ws = game.make_workspace();
   std::vector<double> x(z.data(), z.data() + n), y(z.data() + n, z.data() + z.size());
   std::vector<double> h(game.hessian_pattern().nnz());
   game.weighted_hessian(x, std::vector<double>(game.num_objectives(), 1.0), y, h, ws);
   const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
+  ClassifiedSolution c;
+  bool any_bound_active = false;
+  for (int v = 0; v < n; ++v) {
+    const auto& b = game.variables()[static_cast<size_t>(v)].bounds;
+    any_bound_active |=
+        x[static_cast<size_t>(v)] - b.lower <= 1e-8 || b.upper - x[static_cast<size_t>(v)] <= 1e-8;
+  }
+  const auto stages = stage_variables(game);
+  if (game.num_constraints() > 0 || any_bound_active) {
+    classify_on_subspace(game, x, y, H, settings, c);
+    maximal_sets(game, settings, c);
+    for (const auto& set : c.maximal_sets) {
+      double m = 0;
+      pd_on(
+          H,
+          directions(classify::active_jacobian(game, x, c.active), controls_outside(game, set), n),
+          0.0, &m);
+      c.maximal_min_eigenvalues.push_back(m);
+    }
+    return c;
+  }
+  // Unconstrained: the tests are principal sub-blocks of H (the paper's eqs. set_Hessian and
+  // ind_hessian), swept with one sliding Cholesky factorisation.
   std::vector<std::vector<int>> agents;
   for (size_t i = 0; i < game.num_agents(); ++i)
     agents.push_back(game.agent_variables(static_cast<int>(i)));
-  ClassifiedSolution c;
   c.verdict = classify::classify_joint(H, agents, settings.second_order);
   // In a general-sum game each agent's block comes from its own objective.
   if (!game.is_team_game()) {
@@ -82,37 +255,12 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
           c.verdict.agents[i].min_eigenvalue > c.verdict.threshold;
     }
   }
-  const bool agents_ok =
-      std::all_of(c.verdict.agents.begin(), c.verdict.agents.end(),
-                  [](const classify::BlockEvidence& b) { return b.positive_definite; });
-  const auto stages = stage_variables(game);
   if (settings.coordination.family == Family::Contiguous) {
     c.contiguous_end = classify::contiguous_coordination(H, stages, c.verdict.threshold);
-    if (agents_ok) {
-      for (int s = 1; s <= T; ++s) {
-        const int e = c.contiguous_end[static_cast<size_t>(s)];
-        if (e < s || (s > 1 && c.contiguous_end[static_cast<size_t>(s) - 1] >= e)) continue;
-        std::vector<int> set;
-        for (int t = s; t <= e; ++t) set.push_back(t);
-        c.maximal_sets.push_back(set);
-      }
-    }
   } else {
     c.subsets = classify::subset_coordination(H, stages, c.verdict.threshold);
-    if (agents_ok) {
-      for (std::uint32_t mask = 1; mask < c.subsets.size(); ++mask) {
-        if (!c.subsets[mask]) continue;
-        bool maximal = true;
-        for (int t = 0; t < T && maximal; ++t)
-          if (!((mask >> t) & 1u) && c.subsets[mask | (1u << t)]) maximal = false;
-        if (!maximal) continue;
-        std::vector<int> set;
-        for (int t = 0; t < T; ++t)
-          if ((mask >> t) & 1u) set.push_back(t + 1);
-        c.maximal_sets.push_back(set);
-      }
-    }
   }
+  maximal_sets(game, settings, c);
   for (const auto& set : c.maximal_sets)
     c.maximal_min_eigenvalues.push_back(classify::min_eigenvalue_on_stages(H, stages, set));
   return c;
@@ -126,13 +274,19 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   a.settings = settings;
   a.multistart = solvers::run_multistart(game, settings.multistart, progress);
   const int T = game.horizon();
-  a.classified_second_order = game.num_constraints() == 0;
-  if (!a.classified_second_order)
-    a.classification_note =
-        "the game has constraints: classification on the critical cone is not available yet, so "
-        "the Hessian of the Lagrangian is tested on all directions (a sufficient test only)";
-  for (const auto& sol : a.multistart.solutions)
+  int degenerate = 0;
+  for (const auto& sol : a.multistart.solutions) {
     a.classified.push_back(classify_solution(game, sol.z, settings));
+    degenerate += a.classified.back().active.degenerate() ? 1 : 0;
+  }
+  a.classified_second_order = degenerate == 0;
+  if (degenerate)
+    a.classification_note = std::to_string(degenerate) +
+                            " solutions have weakly active constraints or bounds (active with a "
+                            "zero multiplier): their tests use "
+                            "the null space of the strongly active constraints, which contains the "
+                            "critical cone, so a positive "
+                            "verdict is sufficient but a negative one may be too strict";
 
   // The family, its members and the coordination problem over the intervals with members.
   const auto& cs = settings.coordination;

@@ -494,7 +494,7 @@ class Loader {
     expect_map(n, "a mapping of analysis settings");
     check_keys(n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
                    "duplicate_tolerance", "family", "coordination_cost", "cost_scale",
-                   "weight_by_hits", "scale_overrides"});
+                   "weight_by_hits", "scale_overrides", "multiplier_scale"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -521,6 +521,7 @@ class Loader {
     positive("tolerance", a.tolerance);
     positive("duplicate_tolerance", a.duplicate_tolerance);
     positive("cost_scale", a.cost_scale);
+    positive("multiplier_scale", a.multiplier_scale);
     auto one_of = [&](const char* key, std::initializer_list<const char*> allowed,
                       std::optional<std::string>& out) {
       if (!n[key]) return;

@@ -12,15 +12,12 @@ double KktResiduals::max() const {
   return m;
 }
 
-KktResiduals kkt_residuals(const problems::CompiledGame& g, std::span<const double> x,
-                           std::span<const double> y) {
+std::vector<double> lagrangian_gradient(const problems::CompiledGame& g, std::span<const double> x,
+                                        std::span<const double> y) {
   auto ws = g.make_workspace();
-  std::vector<double> f(g.num_objectives()), c(g.num_constraints()),
-      grad(g.gradient_pattern().nnz()), jac(g.jacobian_pattern().nnz());
-  g.evaluate(x, f, c, ws);
+  std::vector<double> grad(g.gradient_pattern().nnz()), jac(g.jacobian_pattern().nnz());
   g.first_derivatives(x, grad, jac, ws);
   const auto& vars = g.variables();
-  // d L_i / d x_v for the agent i that owns v.
   std::vector<double> dL(vars.size(), 0.0);
   const auto& gp = g.gradient_pattern();
   for (int k = 0; k < gp.rows; ++k)
@@ -38,6 +35,16 @@ KktResiduals kkt_residuals(const problems::CompiledGame& g, std::span<const doub
       if (g.in_lagrangian(vars[static_cast<size_t>(v)].agent, j))
         dL[static_cast<size_t>(v)] -= y[static_cast<size_t>(j)] * jac[static_cast<size_t>(e)];
     }
+  return dL;
+}
+
+KktResiduals kkt_residuals(const problems::CompiledGame& g, std::span<const double> x,
+                           std::span<const double> y) {
+  auto ws = g.make_workspace();
+  std::vector<double> f(g.num_objectives()), c(g.num_constraints());
+  g.evaluate(x, f, c, ws);
+  const auto& vars = g.variables();
+  const std::vector<double> dL = lagrangian_gradient(g, x, y);
   KktResiduals r;
   r.stationarity.assign(g.num_agents(), 0.0);
   for (size_t v = 0; v < vars.size(); ++v) {

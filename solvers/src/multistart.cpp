@@ -23,6 +23,7 @@ std::string MultistartSettings::validate() const {
   for (const auto& [name, v] : distribution.overrides)
     if (!(v >= 0)) return "scale of " + name + " = " + std::to_string(v) + " must be >= 0";
   if (!(duplicate_tolerance > 0)) return "duplicate_tolerance must be > 0";
+  if (!(distribution.multiplier_scale >= 0)) return "multiplier_scale must be >= 0";
   return newton.validate();
 }
 
@@ -89,6 +90,12 @@ Eigen::VectorXd start_point(const problems::CompiledGame& g, const MultistartSet
     const auto& b = g.variables()[static_cast<size_t>(v)].bounds;
     z(v) = std::clamp(sc[static_cast<size_t>(v)] * r, b.lower, b.upper);
   }
+  if (s.distribution.multiplier_scale > 0)
+    for (size_t j = 0; j < g.num_constraints(); ++j) {
+      const double r = s.distribution.multiplier_scale * normal(rng);
+      z(n + static_cast<long>(j)) =
+          g.constraints()[j].kind == problems::ConstraintKind::Inequality ? std::abs(r) : r;
+    }
   return z;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "coordkit/classify/critical_cone.hpp"
 #include "coordkit/classify/second_order.hpp"
 #include "coordkit/interval/coordination.hpp"
 #include "coordkit/interval/interval.hpp"
@@ -38,6 +39,9 @@ struct AnalysisSettings {
 
 struct ClassifiedSolution {
   classify::JointVerdict verdict;
+  // Constrained games: the tests are on the null space of the active constraints (below).
+  bool on_subspace = false;
+  classify::ActiveSet active;
   std::vector<int> contiguous_end;  // Family::Contiguous: per start s, the last e with [s, e] PD
   std::vector<bool> subsets;        // Family::AllSubsets: per mask
   std::vector<std::vector<int>> maximal_sets;   // non-dominated coordinated stage sets
@@ -56,7 +60,7 @@ struct Analysis {
   AnalysisSettings settings;
   solvers::MultistartResult multistart;
   std::vector<ClassifiedSolution> classified;  // per distinct solution
-  bool classified_second_order = true;         // false for games with constraints (see note)
+  bool classified_second_order = true;         // false when some solution is degenerate (see note)
   std::string classification_note;
   std::vector<IntervalResult> intervals;
   double coordination_objective = 0.0;

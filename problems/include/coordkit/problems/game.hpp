@@ -100,6 +100,7 @@ struct AnalysisSettings {
   std::optional<unsigned long long> seed;
   std::optional<std::string> start_distribution;  // "normal" or "uniform"
   std::optional<double> start_scale;
+  std::optional<double> multiplier_scale;
   std::vector<std::pair<std::string, double>> scale_overrides;  // "a.u" or "a.u[3]" -> scale
   std::optional<double> tolerance;
   std::optional<int> max_iterations;

@@ -21,6 +21,10 @@ struct KktResiduals {
   double max() const;
 };
 
+// d L_i / d x_v for every variable v, with i the agent that owns v.
+std::vector<double> lagrangian_gradient(const problems::CompiledGame& game,
+                                        std::span<const double> x, std::span<const double> y);
+
 KktResiduals kkt_residuals(const problems::CompiledGame& game, std::span<const double> x,
                            std::span<const double> y);
 

@@ -21,6 +21,9 @@ struct StartDistribution {
   double scale = 1.0;  // standard deviation (normal) or half-width (uniform), around 0
   // Per-variable scales: "a.u" (every stage of a.u) or "a.u[3]" (one stage).
   std::map<std::string, double> overrides;
+  // Multipliers start at 0 by default; with a positive scale at |N(0, s)| for inequalities and
+  // N(0, s) for equalities, which reaches solutions with active constraints more often.
+  double multiplier_scale = 0.0;
 };
 const char* to_string(StartDistribution::Kind k);
 

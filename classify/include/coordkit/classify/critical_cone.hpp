@@ -1,0 +1,40 @@
+#pragma once
+// Active constraints at a solution (x, y) of a constrained game and the linear subspace that the
+// second-order tests use: the null space of the Jacobian of the equalities and of the strongly
+// active inequalities and bounds (multiplier > 0). Under strict complementarity this subspace is
+// the critical cone; with weakly active constraints (active, multiplier = 0) the cone is smaller
+// than the subspace, so positive definiteness on the subspace is sufficient, not necessary — the
+// active set says `degenerate` then.
+#include <Eigen/Dense>
+#include <span>
+#include <vector>
+
+#include "coordkit/problems/compiled_game.hpp"
+
+namespace coordkit::classify {
+
+struct ActiveSetSettings {
+  double activity_tolerance = 1e-8;    // |g_j| (or distance to a bound) below this: active
+  double multiplier_tolerance = 1e-8;  // multiplier (or |dL/dx| at a bound) above this: strongly active
+};
+
+struct ActiveSet {
+  std::vector<int> equalities;         // constraint indices
+  std::vector<int> strongly_active;    // inequality constraint indices
+  std::vector<int> weakly_active;      // inequality constraint indices
+  std::vector<int> bounds_strong;      // variable indices at a bound with nonzero reduced gradient
+  std::vector<int> bounds_weak;        // variable indices at a bound with zero reduced gradient
+  bool degenerate() const { return !weakly_active.empty() || !bounds_weak.empty(); }
+};
+
+// `dL` is the gradient of the owner's Lagrangian per variable (as in the MCP's F for x).
+ActiveSet active_set(const problems::CompiledGame& game, std::span<const double> x,
+                     std::span<const double> y, std::span<const double> dL,
+                     const ActiveSetSettings& s = {});
+
+// Rows: the gradients of the equalities and strongly active inequalities, and unit rows for the
+// strongly active bounds; `constraints_of` limits the constraint rows (empty: all).
+Eigen::MatrixXd active_jacobian(const problems::CompiledGame& game, std::span<const double> x,
+                                const ActiveSet& active, const std::vector<int>& constraints_of = {});
+
+}  // namespace coordkit::classify
