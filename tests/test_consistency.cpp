@@ -1,0 +1,79 @@
+// One problem, several methods, the same answer: generated over the problem files in data/.
+#include <gtest/gtest.h>
+
+#include "coordkit/interval/checks.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
+#include "test_support.hpp"
+
+namespace cp = coordkit::problems;
+namespace ci = coordkit::interval;
+namespace cs = coordkit::solvers;
+
+namespace {
+
+class Consistency : public ::testing::TestWithParam<const char*> {
+ protected:
+  cp::CompiledGame game() const { return cp::compile(cp::load_game(coordkit::test::data_path(GetParam()))); }
+  static ci::Analysis analyse(const cp::CompiledGame& g, cs::LinearSolverChoice linear, int starts) {
+    ci::AnalysisSettings s;
+    s.multistart.starts = starts;
+    s.multistart.newton.linear_solver = linear;
+    return ci::run_analysis(g, s);
+  }
+};
+
+}  // namespace
+
+// Iterates of a nonconvex multistart may part ways on rounding, so per-start outcomes are not
+// compared; instead every solution one linear solver finds is a root for the other (it stays put
+// when polished from there) with the same classification.
+TEST_P(Consistency, DenseAndSparseLinearAlgebraAgreeOnEverySolution) {
+  const auto g = game();
+  const int starts = g.num_variables() > 100 ? 10 : 60;
+  for (const auto& [found_by, polished_by] : {std::pair{cs::LinearSolverChoice::DenseLu, cs::LinearSolverChoice::Klu},
+                                             std::pair{cs::LinearSolverChoice::Klu, cs::LinearSolverChoice::DenseLu}}) {
+    const auto a = analyse(g, found_by, starts);
+    ASSERT_GE(a.multistart.solutions.size(), 1u);
+    cs::GameMcp mcp(g);
+    cs::SemismoothNewtonSettings polish;
+    polish.linear_solver = polished_by;
+    for (size_t k = 0; k < a.multistart.solutions.size(); ++k) {
+      const auto& sol = a.multistart.solutions[k];
+      const auto r = cs::solve_semismooth_newton(mcp, sol.z, polish);
+      ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
+      EXPECT_LE(r.iterations, 3);
+      EXPECT_LT((r.z - sol.z).lpNorm<Eigen::Infinity>(), 1e-8);
+      EXPECT_EQ(r.linear_solver, polished_by == cs::LinearSolverChoice::Klu ? cs::LinearSolverKind::Klu : cs::LinearSolverKind::DenseLu);
+      ci::AnalysisSettings settings;
+      EXPECT_EQ(ci::classify_solution(g, r.z, settings).verdict.solution_class, a.classified[k].verdict.solution_class);
+    }
+  }
+}
+
+TEST_P(Consistency, IpoptRecoversEveryCoordinatedSolution) {
+  if (std::string(GetParam()) == "paper/remark_quadratic.yaml")
+    GTEST_SKIP() << "no coordinated solution: the origin is a saddle of a quadratic unbounded below";
+  const auto g = game();
+  const auto a = analyse(g, cs::LinearSolverChoice::Automatic, 100);
+  const int n = static_cast<int>(g.num_variables());
+  int coordinated = 0;
+  for (size_t k = 0; k < a.multistart.solutions.size(); ++k) {
+    if (a.classified[k].verdict.solution_class != coordkit::classify::SolutionClass::Coordinated) continue;
+    ++coordinated;
+    const auto& sol = a.multistart.solutions[k];
+    const auto r = cs::solve_joint_ipopt(g, sol.z.head(n));
+    ASSERT_TRUE(r.converged) << r.status;
+    EXPECT_LT((r.x - sol.z.head(n)).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()));
+    EXPECT_NEAR(r.cost, sol.team_cost, 1e-9 * std::max(1.0, std::abs(sol.team_cost)));
+    // The multipliers agree too (one per constraint, shared ones shared).
+    if (g.num_constraints() > 0) {
+      EXPECT_LT((r.multipliers - sol.z.tail(static_cast<long>(g.num_constraints()))).lpNorm<Eigen::Infinity>(), 1e-5);
+    }
+  }
+  EXPECT_GE(coordinated, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Data, Consistency,
+                         ::testing::Values("paper/static.yaml", "paper/dynamic_T6.yaml", "paper/dynamic_T10.yaml",
+                                           "paper/remark_quadratic.yaml", "robots/swap_2d.yaml"));
