@@ -132,14 +132,8 @@ int run_analyze(const std::vector<std::string>& args) {
               << checks->starts.local_minima << " local minima, " << checks->starts.missed.size()
               << " missed by the multistart\n";
   if (vm.count("plots")) {
-    try {
-      const auto files = plot_report((dir / "report.json").string(), dir.string());
-      if (!quiet) std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
-    } catch (const std::runtime_error& e) {
-      if (dynamic_cast<const problems::InputError*>(&e)) throw;
-      std::cerr << "coordkit analyze: " << e.what() << '\n';
-      return kFailure;
-    }
+    const auto files = plot_report((dir / "report.json").string(), dir.string());
+    if (!quiet) std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
   }
   return kOk;
 }

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "command_failure.hpp"
 #include "coordkit/problems/input_error.hpp"
 #include "report_reader.hpp"
 
@@ -516,7 +517,7 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
   const Report r = Reader(report_path).read();
   const std::string gnuplot = find_on_path(o.gnuplot);
   if (gnuplot.empty())
-    throw std::runtime_error(
+    throw CommandFailure(
         "gnuplot not found on PATH: install the Debian package gnuplot-nox (apt-get install "
         "gnuplot-nox)");
   const auto sols = drawn(r, o);
@@ -567,11 +568,11 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
       gp.close();
       const int rc = run_gnuplot(gnuplot, tmp / (f.name + ".gp"), tmp);
       if (rc != 0)
-        throw std::runtime_error("gnuplot failed on " + f.name + ".gp (exit code " +
-                                 std::to_string(rc) + ")");
+        throw CommandFailure("gnuplot failed on " + f.name + ".gp (exit code " +
+                             std::to_string(rc) + ")");
       for (const char* ext : {".png", ".svg"})
         if (!fs::exists(tmp / (f.name + ext)) || fs::file_size(tmp / (f.name + ext)) == 0)
-          throw std::runtime_error("gnuplot wrote no " + f.name + ext);
+          throw CommandFailure("gnuplot wrote no " + f.name + ext);
     }
     for (const Figure& f : figures)
       for (const char* ext : {".png", ".svg", ".gp"}) {

@@ -14,7 +14,7 @@ struct PlotOptions {
 
 // Validates the whole report first (a malformed one is an InputError and nothing is written),
 // renders into a temporary directory and moves the figures into `dir` only when every one
-// rendered. Returns the files written. Throws std::runtime_error when gnuplot is missing or fails.
+// rendered. Returns the files written. Throws CommandFailure when gnuplot is missing or fails.
 std::vector<std::string> plot_report(const std::string& report_path, const std::string& dir,
                                      const PlotOptions& options = {});
 

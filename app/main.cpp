@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "command_failure.hpp"
 #include "coordkit/problems/input_error.hpp"
 
 namespace {
@@ -46,6 +47,9 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "coordkit " << command << ": " << e.what() << '\n';
     return kUsage;
+  } catch (const CommandFailure& e) {
+    std::cerr << "coordkit " << command << ": " << e.what() << '\n';
+    return kFailure;
   } catch (const coordkit::problems::InputError& e) {
     std::cerr << e.what() << '\n';
     return kBadInput;

@@ -31,13 +31,7 @@ int run_plot(const std::vector<std::string>& args) {
   PlotOptions o;
   o.mirrors = vm.count("mirrors") > 0;
   o.rejected = vm.count("rejected") > 0;
-  try {
-    for (const auto& f : plot_report(report, dir.empty() ? "." : dir, o)) std::cout << f << '\n';
-  } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const problems::InputError*>(&e)) throw;
-    std::cerr << "coordkit plot: " << e.what() << '\n';
-    return kFailure;
-  }
+  for (const auto& f : plot_report(report, dir.empty() ? "." : dir, o)) std::cout << f << '\n';
   return kOk;
 }
 

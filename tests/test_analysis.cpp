@@ -18,10 +18,6 @@ namespace cc = coordkit::classify;
 
 namespace {
 
-cp::CompiledGame paper(const char* file) {
-  return cp::compile(cp::load_game(coordkit::test::data_path(file)));
-}
-
 ci::Analysis analyse(const cp::CompiledGame& g, int starts, std::uint64_t seed = 1, int threads = 0,
                      ci::Family family = ci::Family::Contiguous) {
   ci::AnalysisSettings s;
@@ -60,7 +56,7 @@ int swaps(const cp::CompiledGame& g, const Eigen::VectorXd& z) {
 }  // namespace
 
 TEST(PaperStaticGame, ThreeSolutionsTwoCoordinatedOneNash) {
-  const auto g = paper("paper/static.yaml");
+  const auto g = coordkit::test::compile_data("paper/static.yaml");
   const auto a = analyse(g, 200);
   const double c = std::sqrt(1.5 * 1.5 / 4 * std::log(2 / (0.5 * 1.5 * 1.5)));
   int coordinated = 0, uncoordinated = 0;
@@ -88,7 +84,7 @@ TEST(PaperStaticGame, ThreeSolutionsTwoCoordinatedOneNash) {
 }
 
 TEST(PaperRemark, OriginIsCoordinatedOnEveryPairButNotOnAllThree) {
-  const auto g = paper("paper/remark_quadratic.yaml");
+  const auto g = coordkit::test::compile_data("paper/remark_quadratic.yaml");
   const auto a = analyse(g, 20, 1, 0, ci::Family::AllSubsets);
   ASSERT_EQ(a.multistart.solutions.size(), 1u);  // a quadratic with a nonsingular Hessian
   EXPECT_LT(a.multistart.solutions[0].z.norm(), 1e-12);
@@ -105,7 +101,7 @@ TEST(PaperRemark, OriginIsCoordinatedOnEveryPairButNotOnAllThree) {
 class PaperT6 : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    game_ = new cp::CompiledGame(paper("paper/dynamic_T6.yaml"));
+    game_ = new cp::CompiledGame(coordkit::test::compile_data("paper/dynamic_T6.yaml"));
     analysis_ = new ci::Analysis(analyse(*game_, 1000));
   }
   static void TearDownTestSuite() {
@@ -184,7 +180,7 @@ TEST_F(PaperT6, CoordinationPutsMostMassOnShortIntervalsContaining4And5) {
 }
 
 TEST(Multistart, ReportDoesNotDependOnTheThreadCount) {
-  const auto g = paper("paper/dynamic_T6.yaml");
+  const auto g = coordkit::test::compile_data("paper/dynamic_T6.yaml");
   const auto one = analyse(g, 300, 7, 1), many = analyse(g, 300, 7, 4);
   ASSERT_EQ(one.multistart.solutions.size(), many.multistart.solutions.size());
   EXPECT_EQ(one.multistart.solution_of_start, many.multistart.solution_of_start);
@@ -197,7 +193,7 @@ TEST(Multistart, ReportDoesNotDependOnTheThreadCount) {
 }
 
 TEST(Multistart, EnoughStartsFindTheSameSolutionsForDifferentSeeds) {
-  const auto g = paper("paper/dynamic_T6.yaml");
+  const auto g = coordkit::test::compile_data("paper/dynamic_T6.yaml");
   const auto a = analyse(g, 1500, 1), b = analyse(g, 1500, 2);
   ASSERT_EQ(a.multistart.solutions.size(), b.multistart.solutions.size());
   for (const auto& s : a.multistart.solutions) {
@@ -209,7 +205,7 @@ TEST(Multistart, EnoughStartsFindTheSameSolutionsForDifferentSeeds) {
 }
 
 TEST(Multistart, FailedStartsAreCountedNotDropped) {
-  const auto g = paper("paper/dynamic_T10.yaml");
+  const auto g = coordkit::test::compile_data("paper/dynamic_T10.yaml");
   ci::AnalysisSettings s;
   s.multistart.starts = 100;
   s.multistart.newton.max_iterations = 3;  // most starts cannot converge in 3 iterations
@@ -222,7 +218,7 @@ TEST(Multistart, FailedStartsAreCountedNotDropped) {
 }
 
 TEST(Classification, IntervalSweepAgreesWithEigenvaluesOfEverySubBlock) {
-  const auto g = paper("paper/dynamic_T10.yaml");
+  const auto g = coordkit::test::compile_data("paper/dynamic_T10.yaml");
   const auto a = analyse(g, 200);
   const auto stages = ci::stage_variables(g);
   auto ws = g.make_workspace();
@@ -244,7 +240,7 @@ TEST(Classification, IntervalSweepAgreesWithEigenvaluesOfEverySubBlock) {
 }
 
 TEST(Multistart, StartsFollowTheDistributionAndItsOverrides) {
-  const auto g = paper("paper/dynamic_T6.yaml");
+  const auto g = coordkit::test::compile_data("paper/dynamic_T6.yaml");
   coordkit::solvers::MultistartSettings s;
   s.distribution.kind = coordkit::solvers::StartDistribution::Kind::Uniform;
   s.distribution.scale = 0.25;

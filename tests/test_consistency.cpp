@@ -14,8 +14,11 @@ namespace {
 
 class Consistency : public ::testing::TestWithParam<const char*> {
  protected:
-  cp::CompiledGame game() const { return cp::compile(cp::load_game(coordkit::test::data_path(GetParam()))); }
-  static ci::Analysis analyse(const cp::CompiledGame& g, cs::LinearSolverChoice linear, int starts) {
+  cp::CompiledGame game() const {
+    return cp::compile(cp::load_game(coordkit::test::data_path(GetParam())));
+  }
+  static ci::Analysis analyse(const cp::CompiledGame& g, cs::LinearSolverChoice linear,
+                              int starts) {
     ci::AnalysisSettings s;
     s.multistart.starts = starts;
     s.multistart.newton.linear_solver = linear;
@@ -31,8 +34,9 @@ class Consistency : public ::testing::TestWithParam<const char*> {
 TEST_P(Consistency, DenseAndSparseLinearAlgebraAgreeOnEverySolution) {
   const auto g = game();
   const int starts = g.num_variables() > 100 ? 10 : 60;
-  for (const auto& [found_by, polished_by] : {std::pair{cs::LinearSolverChoice::DenseLu, cs::LinearSolverChoice::Klu},
-                                             std::pair{cs::LinearSolverChoice::Klu, cs::LinearSolverChoice::DenseLu}}) {
+  for (const auto& [found_by, polished_by] :
+       {std::pair{cs::LinearSolverChoice::DenseLu, cs::LinearSolverChoice::Klu},
+        std::pair{cs::LinearSolverChoice::Klu, cs::LinearSolverChoice::DenseLu}}) {
     const auto a = analyse(g, found_by, starts);
     ASSERT_GE(a.multistart.solutions.size(), 1u);
     cs::GameMcp mcp(g);
@@ -44,36 +48,45 @@ TEST_P(Consistency, DenseAndSparseLinearAlgebraAgreeOnEverySolution) {
       ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
       EXPECT_LE(r.iterations, 3);
       EXPECT_LT((r.z - sol.z).lpNorm<Eigen::Infinity>(), 1e-8);
-      EXPECT_EQ(r.linear_solver, polished_by == cs::LinearSolverChoice::Klu ? cs::LinearSolverKind::Klu : cs::LinearSolverKind::DenseLu);
+      EXPECT_EQ(r.linear_solver, polished_by == cs::LinearSolverChoice::Klu
+                                     ? cs::LinearSolverKind::Klu
+                                     : cs::LinearSolverKind::DenseLu);
       ci::AnalysisSettings settings;
-      EXPECT_EQ(ci::classify_solution(g, r.z, settings).verdict.solution_class, a.classified[k].verdict.solution_class);
+      EXPECT_EQ(ci::classify_solution(g, r.z, settings).verdict.solution_class,
+                a.classified[k].verdict.solution_class);
     }
   }
 }
 
 TEST_P(Consistency, IpoptRecoversEveryCoordinatedSolution) {
   if (std::string(GetParam()) == "paper/remark_quadratic.yaml")
-    GTEST_SKIP() << "no coordinated solution: the origin is a saddle of a quadratic unbounded below";
+    GTEST_SKIP()
+        << "no coordinated solution: the origin is a saddle of a quadratic unbounded below";
   const auto g = game();
   const auto a = analyse(g, cs::LinearSolverChoice::Automatic, 100);
   const int n = static_cast<int>(g.num_variables());
   int coordinated = 0;
   for (size_t k = 0; k < a.multistart.solutions.size(); ++k) {
-    if (a.classified[k].verdict.solution_class != coordkit::classify::SolutionClass::Coordinated) continue;
+    if (a.classified[k].verdict.solution_class != coordkit::classify::SolutionClass::Coordinated)
+      continue;
     ++coordinated;
     const auto& sol = a.multistart.solutions[k];
     const auto r = cs::solve_joint_ipopt(g, sol.z.head(n));
     ASSERT_TRUE(r.converged) << r.status;
-    EXPECT_LT((r.x - sol.z.head(n)).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()));
+    EXPECT_LT((r.x - sol.z.head(n)).lpNorm<Eigen::Infinity>(),
+              1e-6 * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()));
     EXPECT_NEAR(r.cost, sol.team_cost, 1e-9 * std::max(1.0, std::abs(sol.team_cost)));
     // The multipliers agree too (one per constraint, shared ones shared).
     if (g.num_constraints() > 0) {
-      EXPECT_LT((r.multipliers - sol.z.tail(static_cast<long>(g.num_constraints()))).lpNorm<Eigen::Infinity>(), 1e-5);
+      EXPECT_LT((r.multipliers - sol.z.tail(static_cast<long>(g.num_constraints())))
+                    .lpNorm<Eigen::Infinity>(),
+                1e-5);
     }
   }
   EXPECT_GE(coordinated, 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Data, Consistency,
-                         ::testing::Values("paper/static.yaml", "paper/dynamic_T6.yaml", "paper/dynamic_T10.yaml",
-                                           "paper/remark_quadratic.yaml", "robots/swap_2d.yaml"));
+                         ::testing::Values("paper/static.yaml", "paper/dynamic_T6.yaml",
+                                           "paper/dynamic_T10.yaml", "paper/remark_quadratic.yaml",
+                                           "robots/swap_2d.yaml"));

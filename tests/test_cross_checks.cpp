@@ -11,14 +11,8 @@ namespace cp = coordkit::problems;
 namespace ci = coordkit::interval;
 namespace cs = coordkit::solvers;
 
-namespace {
-cp::CompiledGame paper(const char* file) {
-  return cp::compile(cp::load_game(coordkit::test::data_path(file)));
-}
-}  // namespace
-
 TEST(Ipopt, LeavesTheUncoordinatedOriginForTheCoordinatedCost) {
-  const auto g = paper("paper/static.yaml");
+  const auto g = coordkit::test::compile_data("paper/static.yaml");
   const auto r = cs::solve_joint_ipopt(g, Eigen::Vector2d(1e-3, -2e-3));
   ASSERT_TRUE(r.converged) << r.status;
   EXPECT_NEAR(r.cost, 0.886142, 1e-6);
@@ -26,7 +20,7 @@ TEST(Ipopt, LeavesTheUncoordinatedOriginForTheCoordinatedCost) {
 }
 
 TEST(Ipopt, JointProblemWithConstraintsIsFeasible) {
-  const auto g = paper("robots/swap_2d.yaml");
+  const auto g = coordkit::test::compile_data("robots/swap_2d.yaml");
   const auto x0 = coordkit::test::random_point(g.num_variables(), 3, 0.1);
   const auto r = cs::solve_joint_ipopt(
       g, Eigen::Map<const Eigen::VectorXd>(x0.data(), static_cast<long>(x0.size())));
@@ -46,7 +40,7 @@ TEST(Ipopt, JointProblemWithConstraintsIsFeasible) {
 }
 
 TEST(NloptBestResponse, NoAgentImprovesAtANashPointButOneDoesAtASaddle) {
-  const auto g = paper("paper/static.yaml");
+  const auto g = coordkit::test::compile_data("paper/static.yaml");
   // (0, 0): each agent's own problem is locally convex there: no improvement.
   const Eigen::Vector2d origin(0, 0);
   for (int i = 0; i < 2; ++i) {
@@ -55,7 +49,7 @@ TEST(NloptBestResponse, NoAgentImprovesAtANashPointButOneDoesAtASaddle) {
     EXPECT_NEAR(br.best_cost, br.cost_at_solution, 1e-10);
   }
   // T = 6 at the origin: a first-order point whose agent blocks are indefinite.
-  const auto t6 = paper("paper/dynamic_T6.yaml");
+  const auto t6 = coordkit::test::compile_data("paper/dynamic_T6.yaml");
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(12);
   Eigen::VectorXd start = zero;
   start(2) = 1e-2;
@@ -65,7 +59,7 @@ TEST(NloptBestResponse, NoAgentImprovesAtANashPointButOneDoesAtASaddle) {
 }
 
 TEST(CrossChecks, StaticGameAllPassAndAreNotVacuous) {
-  const auto g = paper("paper/static.yaml");
+  const auto g = coordkit::test::compile_data("paper/static.yaml");
   ci::AnalysisSettings s;
   s.multistart.starts = 100;
   const auto a = ci::run_analysis(g, s);
@@ -92,7 +86,7 @@ TEST(CrossChecks, StaticGameAllPassAndAreNotVacuous) {
 TEST(CrossChecks, AMissedSolutionIsReported) {
   // With one start the multistart finds one solution of the static game; Ipopt from the first 40
   // starts of the same stream finds the coordinated ones and reports those the multistart missed.
-  const auto g = paper("paper/static.yaml");
+  const auto g = coordkit::test::compile_data("paper/static.yaml");
   ci::AnalysisSettings s;
   s.multistart.starts = 1;
   const auto a = ci::run_analysis(g, s);

@@ -6,6 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/problems/loader.hpp"
+
 #ifndef COORDKIT_DATA_DIR
 #error "COORDKIT_DATA_DIR must be defined by the build"
 #endif
@@ -14,6 +17,11 @@ namespace coordkit::test {
 
 inline std::string data_path(const std::string& relative) {
   return std::string(COORDKIT_DATA_DIR) + "/" + relative;
+}
+
+// A problem file of data/, loaded and compiled with its own settings.
+inline problems::CompiledGame compile_data(const std::string& relative) {
+  return problems::compile(problems::load_game(data_path(relative)));
 }
 
 inline std::vector<double> random_point(size_t n, unsigned seed, double scale = 1.0) {

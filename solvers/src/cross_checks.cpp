@@ -111,16 +111,7 @@ class JointTnlp final : public Ipopt::TNLP {
   bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index,
                   Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* v) override {
     return guarded([&] {
-      const auto& p = g_.jacobian_pattern();
-      if (!v) {
-        for (int r = 0; r < p.rows; ++r)
-          for (int e = p.row_start[static_cast<size_t>(r)];
-               e < p.row_start[static_cast<size_t>(r) + 1]; ++e) {
-            rows[e] = r;
-            cols[e] = p.col[static_cast<size_t>(e)];
-          }
-        return;
-      }
+      if (!v) return triplets(g_.jacobian_pattern(), rows, cols);
       first(x);
       std::copy(jac_.begin(), jac_.end(), v);
     });
@@ -129,16 +120,7 @@ class JointTnlp final : public Ipopt::TNLP {
               const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows,
               Ipopt::Index* cols, Ipopt::Number* v) override {
     return guarded([&] {
-      const auto& p = g_.hessian_pattern();
-      if (!v) {
-        for (int r = 0; r < p.rows; ++r)
-          for (int e = p.row_start[static_cast<size_t>(r)];
-               e < p.row_start[static_cast<size_t>(r) + 1]; ++e) {
-            rows[e] = r;
-            cols[e] = p.col[static_cast<size_t>(e)];
-          }
-        return;
-      }
+      if (!v) return triplets(g_.hessian_pattern(), rows, cols);
       // Ipopt's Lagrangian is sigma f + lambda'c; ours is w f - y'c, so y = -lambda.
       std::copy(x, x + x_.size(), x_.begin());
       std::fill(w_.begin(), w_.end(), sigma);
@@ -159,6 +141,15 @@ class JointTnlp final : public Ipopt::TNLP {
   }
 
  private:
+  // Row and column of every entry of a compressed-row pattern, in its order.
+  static void triplets(const problems::SparsePattern& p, Ipopt::Index* rows, Ipopt::Index* cols) {
+    for (int r = 0; r < p.rows; ++r)
+      for (int e = p.row_start[static_cast<size_t>(r)]; e < p.row_start[static_cast<size_t>(r) + 1];
+           ++e) {
+        rows[e] = r;
+        cols[e] = p.col[static_cast<size_t>(e)];
+      }
+  }
   template <class F>
   bool guarded(F&& f) {
     try {
