@@ -43,6 +43,21 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
   if (a.cost_scale) s.coordination.cost_scale = *a.cost_scale;
   if (a.weight_by_hits) s.coordination.weight_by_hits = *a.weight_by_hits;
 
+  auto search_from = [](const std::string& v) {
+    if (v == "deflation") return interval::Search::Deflation;
+    if (v == "both") return interval::Search::Both;
+    if (v != "multistart") throw UsageError("--search must be 'multistart', 'deflation' or 'both'");
+    return interval::Search::Multistart;
+  };
+  if (a.search) s.search = search_from(*a.search);
+  if (a.deflation_starts) s.deflation.starts = *a.deflation_starts;
+  if (a.symmetry_completion) m.symmetry_completion = *a.symmetry_completion;
+  if (a.until_stable) m.until_stable = *a.until_stable;
+  if (vm.count("search")) s.search = search_from(vm["search"].as<std::string>());
+  if (vm.count("deflation-starts")) s.deflation.starts = vm["deflation-starts"].as<int>();
+  if (vm.count("no-symmetry")) m.symmetry_completion = false;
+  if (vm.count("until-stable")) m.until_stable = true;
+  if (vm.count("max-starts")) m.max_starts = vm["max-starts"].as<int>();
   if (vm.count("starts")) m.starts = vm["starts"].as<int>();
   if (vm.count("seed")) m.seed = vm["seed"].as<unsigned long long>();
   if (vm.count("threads")) m.threads = vm["threads"].as<int>();
@@ -85,7 +100,12 @@ int run_analyze(const std::vector<std::string>& args) {
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
       "quiet,q", "no progress bar and no summary")(
       "plots", "also draw the figures into DIR (coordkit plot)")(
-      "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README");
+      "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README")(
+      "search", po::value<std::string>(), "multistart (default), deflation or both")(
+      "deflation-starts", po::value<int>(), "starts of the deflated search (default 20)")(
+      "no-symmetry", "do not add the mirror images of the solutions found")(
+      "until-stable", "add rounds of --starts starts until a round finds nothing new")(
+      "max-starts", po::value<int>(), "cap of --until-stable (default 20000)");
   add_compile_options(d);
   po::positional_options_description pos;
   pos.add("file", 1);

@@ -25,7 +25,17 @@ json settings_json(const interval::AnalysisSettings& s) {
                      {"scale", m.distribution.scale},
                      {"scale_overrides", overrides},
                      {"multiplier_scale", m.distribution.multiplier_scale},
-                     {"duplicate_tolerance", m.duplicate_tolerance}};
+                     {"duplicate_tolerance", m.duplicate_tolerance},
+                     {"symmetry_completion", m.symmetry_completion},
+                     {"until_stable", m.until_stable},
+                     {"max_starts", m.max_starts}};
+  j["search"] = interval::to_string(s.search);
+  j["deflation"] = {
+      {"starts", s.deflation.starts},
+      {"power", s.deflation.power},
+      {"shift", s.deflation.shift},
+      {"max_deflations", s.deflation.max_deflations},
+      {"norm", s.deflation.all_variables ? "all MCP variables" : "decision variables"}};
   j["newton"] = {{"tolerance", n.tolerance},
                  {"max_iterations", n.max_iterations},
                  {"max_seconds", n.max_seconds},
@@ -119,6 +129,22 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
   r["starts"] = {{"total", a.settings.multistart.starts}, {"converged", a.multistart.converged},
                  {"failed_by_status", failures},          {"threads", a.multistart.threads_used},
                  {"seconds", a.multistart.seconds},       {"interchangeable_agents", pairs}};
+  json curve = json::array();
+  for (const auto& [starts, distinct] : a.multistart.discovery) curve.push_back({starts, distinct});
+  const double gt = a.multistart.good_turing;
+  r["completeness"] = {{"good_turing", std::isfinite(gt) ? json(gt) : json(nullptr)},
+                       {"warning", std::isfinite(gt) && gt > solvers::kGoodTuringWarning},
+                       {"warning_threshold", solvers::kGoodTuringWarning},
+                       {"discovery_curve", curve},
+                       {"extra_rounds", a.multistart.rounds},
+                       {"mirror_solutions_added", a.multistart.mirror_solutions_added},
+                       {"newton_solves", static_cast<int>(a.multistart.solution_of_start.size()) +
+                                             a.deflation.solves + a.multistart.symmetry_solves},
+                       {"deflation",
+                        {{"starts", a.deflation.starts},
+                         {"newton_solves", a.deflation.solves},
+                         {"found", a.deflation.found},
+                         {"polish_failed", a.deflation.polish_failed}}}};
   r["classification"] = {{"exact_on_critical_cone", a.classified_second_order},
                          {"note", a.classification_note}};
 
@@ -280,7 +306,22 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
      << " starts converged";
   for (const auto& [k, v] : ms.failures_by_status) os << ", " << v << ' ' << k;
   std::snprintf(line, sizeof line, " (%.2f s, %d threads)\n", ms.seconds, ms.threads_used);
-  os << line << ms.solutions.size() << " distinct solutions\n";
+  os << line << ms.solutions.size() << " distinct solutions";
+  if (ms.mirror_solutions_added)
+    os << " (" << ms.mirror_solutions_added << " added as mirror images)";
+  if (std::isfinite(ms.good_turing)) {
+    std::snprintf(line, sizeof line, "; Good-Turing estimate of a new solution per start: %.4f%s",
+                  ms.good_turing,
+                  ms.good_turing > solvers::kGoodTuringWarning
+                      ? "  WARNING: the search is probably incomplete"
+                      : "");
+    os << line;
+  }
+  os << '\n';
+  if (a.deflation.starts > 0)
+    os << "deflation: " << a.deflation.found << " new solutions from " << a.deflation.starts
+       << " starts in " << a.deflation.solves << " Newton solves (" << a.deflation.polish_failed
+       << " roots not confirmed by the polish)\n";
   os << "  id   team cost   hits  class           mirrors  maximal coordinated sets\n";
   std::vector<size_t> order(ms.solutions.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;

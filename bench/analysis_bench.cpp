@@ -46,5 +46,34 @@ int main() {
         file, starts, t1, 1e6 * t1 / starts, hw, tk, 1e6 * tk / starts, t1 / tk, n1,
         n1 == nk ? "same" : "DIFFERENT");
   }
+  // Finding every solution of the T = 10 game: multistart alone, deflation, and both.
+  const auto g = coordkit::problems::compile(
+      coordkit::problems::load_game(std::string(COORDKIT_DATA_DIR) + "/paper/dynamic_T10.yaml"));
+  std::printf("\nT = 10, distinct solutions and Newton solves by search:\n");
+  struct Config {
+    const char* name;
+    coordkit::interval::Search search;
+    int starts, deflation_starts;
+    bool symmetry;
+  };
+  for (const Config& c :
+       {Config{"multistart 2000", coordkit::interval::Search::Multistart, 2000, 0, false},
+        Config{"multistart 1000 + symmetry", coordkit::interval::Search::Multistart, 1000, 0, true},
+        Config{"deflation 60 starts", coordkit::interval::Search::Deflation, 0, 60, false},
+        Config{"deflation 60 + symmetry", coordkit::interval::Search::Deflation, 0, 60, true},
+        Config{"both 400 + 60 + symmetry", coordkit::interval::Search::Both, 400, 60, true}}) {
+    coordkit::interval::AnalysisSettings s;
+    s.search = c.search;
+    s.multistart.starts = std::max(1, c.starts);
+    s.multistart.symmetry_completion = c.symmetry;
+    s.deflation.starts = c.deflation_starts;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto a = coordkit::interval::run_analysis(g, s);
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int solves = (c.search == coordkit::interval::Search::Deflation ? 0 : c.starts) +
+                       a.deflation.solves + a.multistart.symmetry_solves;
+    std::printf("  %-28s %3zu solutions, %5d Newton solves, %.3f s\n", c.name,
+                a.multistart.solutions.size(), solves, t);
+  }
   return 0;
 }

@@ -89,6 +89,7 @@ TEST(CrossChecks, AMissedSolutionIsReported) {
   const auto g = coordkit::test::compile_data("paper/static.yaml");
   ci::AnalysisSettings s;
   s.multistart.starts = 1;
+  s.multistart.symmetry_completion = false;  // the mirror image would be the missed solution
   const auto a = ci::run_analysis(g, s);
   ASSERT_EQ(a.multistart.solutions.size(), 1u);
   ci::CheckSettings cs;

@@ -10,6 +10,10 @@
 
 namespace coordkit::interval {
 
+const char* to_string(Search s) {
+  return s == Search::Multistart ? "multistart" : s == Search::Deflation ? "deflation" : "both";
+}
+
 const char* to_string(Family f) { return f == Family::Contiguous ? "contiguous" : "all-subsets"; }
 
 const char* to_string(CoordinationCost c) {
@@ -47,6 +51,7 @@ std::string CoordinationSettings::validate(int horizon) const {
 
 std::string AnalysisSettings::validate(int horizon) const {
   if (auto e = multistart.validate(); !e.empty()) return e;
+  if (auto e = deflation.validate(); !e.empty()) return e;
   if (auto e = second_order.validate(); !e.empty()) return e;
   return coordination.validate(horizon);
 }
@@ -272,7 +277,19 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     throw std::invalid_argument("analysis settings: " + e);
   Analysis a;
   a.settings = settings;
-  a.multistart = solvers::run_multistart(game, settings.multistart, progress);
+  if (settings.search != Search::Deflation) {
+    a.multistart = solvers::run_multistart(game, settings.multistart, progress);
+  } else {
+    a.multistart.good_turing = std::numeric_limits<double>::quiet_NaN();  // no random hits to count
+  }
+  if (settings.search != Search::Multistart) {
+    a.deflation =
+        solvers::run_deflation(game, settings.multistart, settings.deflation, a.multistart);
+    if (settings.multistart.symmetry_completion)
+      a.multistart.mirror_solutions_added +=
+          solvers::complete_symmetry(game, settings.multistart, a.multistart);
+    solvers::link_mirrors(game, settings.multistart, a.multistart);
+  }
   const int T = game.horizon();
   int degenerate = 0;
   for (const auto& sol : a.multistart.solutions) {

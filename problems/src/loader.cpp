@@ -494,7 +494,8 @@ class Loader {
     expect_map(n, "a mapping of analysis settings");
     check_keys(n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
                    "duplicate_tolerance", "family", "coordination_cost", "cost_scale",
-                   "weight_by_hits", "scale_overrides", "multiplier_scale"});
+                   "weight_by_hits", "scale_overrides", "multiplier_scale", "search",
+                   "deflation_starts", "symmetry_completion", "until_stable"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -537,6 +538,20 @@ class Loader {
     };
     one_of("family", {"contiguous", "all-subsets"}, a.family);
     one_of("coordination_cost", {"length", "constant", "squared-length"}, a.coordination_cost);
+    one_of("search", {"multistart", "deflation", "both"}, a.search);
+    if (n["deflation_starts"]) {
+      a.deflation_starts = static_cast<int>(
+          integer(n["deflation_starts"], "a number of deflation starts (an integer >= 0)"));
+      if (*a.deflation_starts < 0)
+        throw error_at(n["deflation_starts"], "expected at least 0 deflation starts");
+    }
+    for (const char* key : {"symmetry_completion", "until_stable"}) {
+      if (!n[key]) continue;
+      const std::string v = scalar(n[key], "true or false");
+      if (v != "true" && v != "false")
+        throw error_at(n[key], "expected true or false, got '" + v + "'");
+      (std::string(key) == "until_stable" ? a.until_stable : a.symmetry_completion) = v == "true";
+    }
     if (n["weight_by_hits"]) {
       const std::string v = scalar(n["weight_by_hits"], "true or false");
       if (v != "true" && v != "false")

@@ -137,70 +137,121 @@ std::vector<std::pair<int, int>> interchangeable_agents(const problems::Compiled
   return pairs;
 }
 
-MultistartResult run_multistart(const problems::CompiledGame& g, const MultistartSettings& s,
-                                const std::function<void(int, int)>& progress) {
-  const auto start_time = std::chrono::steady_clock::now();
-  MultistartResult out;
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  out.threads_used = std::min(s.threads > 0 ? s.threads : hw, s.starts);
-  std::vector<SemismoothNewtonResult> results(static_cast<size_t>(s.starts));
-  std::atomic<int> next{0};
-  int done = 0;
+namespace {
+
+std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g,
+                                                 const MultistartSettings& s, int begin, int end,
+                                                 int threads,
+                                                 const std::function<void(int, int)>& progress,
+                                                 int total) {
+  std::vector<SemismoothNewtonResult> results(static_cast<size_t>(end - begin));
+  std::atomic<int> next{begin};
+  int done = begin;
   std::mutex progress_mutex;
   auto worker = [&] {
     GameMcp mcp(g);  // one per thread: it owns the evaluation workspace
-    for (int i; (i = next.fetch_add(1)) < s.starts;) {
-      results[static_cast<size_t>(i)] =
+    for (int i; (i = next.fetch_add(1)) < end;) {
+      results[static_cast<size_t>(i - begin)] =
           solve_semismooth_newton(mcp, start_point(g, s, i), s.newton);
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(++done, s.starts);
+        progress(++done, total);
       }
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < out.threads_used; ++t) pool.emplace_back(worker);
+  for (int t = 1; t < std::min(threads, end - begin); ++t) pool.emplace_back(worker);
   worker();
   for (auto& th : pool) th.join();
+  return results;
+}
 
-  // Merge in start order: deterministic whatever the scheduling was.
+}  // namespace
+
+int add_solution(const problems::CompiledGame& g, const MultistartSettings& s,
+                 MultistartResult& out, SemismoothNewtonResult&& r, const std::string& origin,
+                 int start) {
   const int n = static_cast<int>(g.num_variables());
+  for (size_t k = 0; k < out.solutions.size(); ++k) {
+    const auto& sol = out.solutions[k];
+    if (distance(r.z, sol.z, n) <=
+        s.duplicate_tolerance * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()))
+      return static_cast<int>(k);
+  }
+  DistinctSolution sol;
+  sol.z = r.z;
+  sol.first_start = start;
+  sol.origin = origin;
   auto ws = g.make_workspace();
-  out.solution_of_start.assign(static_cast<size_t>(s.starts), -1);
-  for (int i = 0; i < s.starts; ++i) {
-    SemismoothNewtonResult& r = results[static_cast<size_t>(i)];
+  std::vector<double> x(r.z.data(), r.z.data() + n), f(g.num_objectives()), c(g.num_constraints());
+  g.evaluate(x, f, c, ws);
+  for (size_t a = 0; a < g.num_agents(); ++a)
+    sol.agent_costs.push_back(f[static_cast<size_t>(g.objective_of(static_cast<int>(a)))]);
+  for (double v : f) sol.team_cost += v;
+  sol.solve = std::move(r);
+  out.solutions.push_back(std::move(sol));
+  return static_cast<int>(out.solutions.size()) - 1;
+}
+
+void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, int end,
+                MultistartResult& out, const std::function<void(int, int)>& progress, int total) {
+  const int begin = static_cast<int>(out.solution_of_start.size());
+  if (end <= begin) return;
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  out.threads_used =
+      std::max(out.threads_used, std::min(s.threads > 0 ? s.threads : hw, end - begin));
+  auto results = solve_starts(g, s, begin, end, out.threads_used, progress, total);
+  // Merge in start order: deterministic whatever the scheduling was.
+  for (int i = begin; i < end; ++i) {
+    SemismoothNewtonResult& r = results[static_cast<size_t>(i - begin)];
     if (r.status != SolveStatus::Solved) {
       ++out.failures_by_status[to_string(r.status)];
+      out.solution_of_start.push_back(-1);
       continue;
     }
     ++out.converged;
-    int id = -1;
-    for (size_t k = 0; k < out.solutions.size() && id < 0; ++k) {
-      const auto& sol = out.solutions[k];
-      if (distance(r.z, sol.z, n) <=
-          s.duplicate_tolerance * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()))
-        id = static_cast<int>(k);
-    }
-    if (id < 0) {
-      DistinctSolution sol;
-      sol.z = r.z;
-      sol.first_start = i;
-      std::vector<double> x(r.z.data(), r.z.data() + n), f(g.num_objectives()),
-          c(g.num_constraints());
-      g.evaluate(x, f, c, ws);
-      for (size_t a = 0; a < g.num_agents(); ++a)
-        sol.agent_costs.push_back(f[static_cast<size_t>(g.objective_of(static_cast<int>(a)))]);
-      sol.team_cost = 0.0;
-      for (double v : f) sol.team_cost += v;
-      sol.solve = std::move(r);
-      id = static_cast<int>(out.solutions.size());
-      out.solutions.push_back(std::move(sol));
-    }
+    const size_t before = out.solutions.size();
+    const int id = add_solution(g, s, out, std::move(r), "multistart", i);
     ++out.solutions[static_cast<size_t>(id)].hits;
-    out.solution_of_start[static_cast<size_t>(i)] = id;
+    out.solution_of_start.push_back(id);
+    if (out.solutions.size() != before)
+      out.discovery.emplace_back(i + 1, static_cast<int>(out.solutions.size()));
   }
+}
 
+namespace {
+
+// Constraint permutation that goes with a variable permutation: c(P x) is c(x) reordered; matched
+// by value at a random point (generic values are distinct). Empty when no match exists.
+std::vector<int> constraint_permutation(const problems::CompiledGame& g,
+                                        const std::vector<int>& p) {
+  const size_t m = g.num_constraints();
+  std::vector<int> q(m, -1);
+  if (m == 0) return q;
+  auto ws = g.make_workspace();
+  std::mt19937_64 rng(4242);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::vector<double> x(g.num_variables());
+  for (auto& v : x) v = nd(rng);
+  const auto y = permuted(x, p);
+  std::vector<double> f(g.num_objectives()), cx(m), cy(m);
+  g.evaluate(x, f, cx, ws);
+  g.evaluate(y, f, cy, ws);
+  // Constraint j at P x equals constraint q[j] at x.
+  for (size_t j = 0; j < m; ++j)
+    for (size_t k = 0; k < m && q[j] < 0; ++k)
+      if (std::abs(cy[j] - cx[k]) <= 1e-10 * std::max(1.0, std::abs(cx[k])))
+        q[j] = static_cast<int>(k);
+  return std::find(q.begin(), q.end(), -1) == q.end() ? q : std::vector<int>{};
+}
+
+}  // namespace
+
+void link_mirrors(const problems::CompiledGame& g, const MultistartSettings& s,
+                  MultistartResult& out) {
+  const int n = static_cast<int>(g.num_variables());
   out.interchangeable_agents = interchangeable_agents(g);
+  for (auto& sol : out.solutions) sol.mirrors.clear();
   for (const auto& [a, b] : out.interchangeable_agents) {
     const auto p = swap_permutation(g, a, b);
     for (auto& sol : out.solutions) {
@@ -217,9 +268,126 @@ MultistartResult run_multistart(const problems::CompiledGame& g, const Multistar
       }
     }
   }
+}
+
+int complete_symmetry(const problems::CompiledGame& g, const MultistartSettings& s,
+                      MultistartResult& out) {
+  const int n = static_cast<int>(g.num_variables());
+  int added = 0;
+  GameMcp mcp(g);
+  for (const auto& [a, b] : interchangeable_agents(g)) {
+    const auto p = swap_permutation(g, a, b);
+    const auto q = constraint_permutation(g, p);
+    if (g.num_constraints() > 0 && q.empty()) continue;
+    const size_t known = out.solutions.size();
+    for (size_t k = 0; k < known; ++k) {
+      const Eigen::VectorXd& z = out.solutions[k].z;
+      Eigen::VectorXd w(z.size());
+      for (int v = 0; v < n; ++v) w(p[static_cast<size_t>(v)]) = z(v);
+      for (size_t j = 0; j < q.size(); ++j) w(n + q[j]) = z(n + static_cast<long>(j));
+      auto r = solve_semismooth_newton(mcp, w, s.newton);  // a polish: w is a root up to rounding
+      ++out.symmetry_solves;
+      if (r.status != SolveStatus::Solved) continue;
+      const size_t before = out.solutions.size();
+      add_solution(g, s, out, std::move(r), "mirror", -1);
+      added += out.solutions.size() != before ? 1 : 0;
+    }
+  }
+  return added;
+}
+
+MultistartResult run_multistart(const problems::CompiledGame& g, const MultistartSettings& s,
+                                const std::function<void(int, int)>& progress) {
+  const auto start_time = std::chrono::steady_clock::now();
+  MultistartResult out;
+  out.discovery.emplace_back(0, 0);
+  const int cap = s.until_stable ? std::max(s.starts, s.max_starts) : s.starts;
+  add_starts(g, s, s.starts, out, progress, cap);
+  // --until-stable: further rounds of the same size until one finds nothing new.
+  while (s.until_stable && static_cast<int>(out.solution_of_start.size()) < cap) {
+    const size_t before = out.solutions.size();
+    add_starts(g, s, std::min(cap, static_cast<int>(out.solution_of_start.size()) + s.starts), out,
+               progress, cap);
+    ++out.rounds;
+    if (out.solutions.size() == before) break;
+  }
+  if (s.symmetry_completion) out.mirror_solutions_added = complete_symmetry(g, s, out);
+  link_mirrors(g, s, out);
+  std::vector<int> hits;
+  for (const auto& sol : out.solutions) hits.push_back(sol.hits);
+  out.good_turing = good_turing(hits, out.converged);
+  out.discovery.emplace_back(static_cast<int>(out.solution_of_start.size()),
+                             static_cast<int>(out.solutions.size()));
   out.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return out;
+}
+
+double good_turing(const std::vector<int>& hits, int converged) {
+  if (converged <= 0) return 1.0;
+  const auto singletons = std::count(hits.begin(), hits.end(), 1);
+  return static_cast<double>(singletons) / converged;
+}
+
+std::string DeflationSettings::validate() const {
+  if (starts < 0) return "deflation starts must be >= 0";
+  if (!(power > 0)) return "deflation power must be > 0";
+  if (!(shift >= 0)) return "deflation shift must be >= 0";
+  if (max_deflations < 1) return "max_deflations must be >= 1";
+  return {};
+}
+
+DeflationStats run_deflation(const problems::CompiledGame& g, const MultistartSettings& s,
+                             const DeflationSettings& d, MultistartResult& out) {
+  std::vector<Eigen::VectorXd> starts;
+  for (int i = 0; i < d.starts; ++i) starts.push_back(start_point(g, s, i));
+  return run_deflation_from(g, s, d, starts, out);
+}
+
+DeflationStats run_deflation_from(const problems::CompiledGame& g, const MultistartSettings& s,
+                                  const DeflationSettings& d,
+                                  const std::vector<Eigen::VectorXd>& starts,
+                                  MultistartResult& out) {
+  DeflationStats st;
+  GameMcp mcp(g);
+  Deflation deflation;
+  deflation.power = d.power;
+  deflation.shift = d.shift;
+  deflation.dimensions = d.all_variables ? -1 : static_cast<int>(g.num_variables());
+  for (const Eigen::VectorXd& z0 : starts) {
+    ++st.starts;
+    for (int k = 0; k < d.max_deflations; ++k) {
+      deflation.roots.clear();
+      for (const auto& sol : out.solutions) deflation.roots.push_back(sol.z);
+      auto r = solve_semismooth_newton(mcp, z0, s.newton, &deflation);
+      ++st.solves;
+      if (r.status != SolveStatus::Solved && d.fallback && out.solutions.size() <= 1) {
+        // A second try with a milder deflation (p = 1) and the monotone line search while only
+        // one root is known: Kojima-Shindo needs it from its standard start; later on it costs
+        // more solves than it finds roots (measured on the closed-form 27-root system).
+        Deflation mild = deflation;
+        mild.power = 1.0;
+        SemismoothNewtonSettings monotone = s.newton;
+        monotone.nonmonotone_memory = 1;
+        r = solve_semismooth_newton(mcp, z0, monotone, &mild);
+        ++st.solves;
+      }
+      if (r.status != SolveStatus::Solved) break;
+      // Confirm with the undeflated solver from the deflated root.
+      auto polished = solve_semismooth_newton(mcp, r.z, s.newton);
+      ++st.solves;
+      if (polished.status != SolveStatus::Solved) {
+        ++st.polish_failed;
+        break;
+      }
+      const size_t before = out.solutions.size();
+      add_solution(g, s, out, std::move(polished), "deflation", -1);
+      if (out.solutions.size() == before) break;  // back at a known root: this start is done
+      ++st.found;
+      st.discovery.emplace_back(st.solves, static_cast<int>(out.solutions.size()));
+    }
+  }
+  return st;
 }
 
 }  // namespace coordkit::solvers

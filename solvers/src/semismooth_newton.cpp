@@ -130,7 +130,7 @@ class Solver {
     ++res.function_evaluations;
     if (!F_.allFinite())
       return finish(SolveStatus::NumericalFailure, "F is not finite at the start");
-    merit_ = phi_values(z_, F_, Phi_);
+    merit_ = phi_values(z_, F_, Phi_) * deflation_square(z_);
     std::deque<double> history{merit_};
     Eigen::VectorXd d, grad, z_trial, F_trial, Phi_trial;
     // Watchdog: when the nonmonotone search has not improved on the best point for M iterations,
@@ -158,6 +158,17 @@ class Solver {
       newton_matrix();
       grad = H_.transpose() * Phi_;
       bool newton = solve_newton(d, res);
+      if (deflation_) {
+        // Merit m^2 |Phi|^2 / 2: gradient m^2 (H' Phi + |Phi|^2 grad log m); step d / (1 - g'd).
+        Eigen::VectorXd glog;
+        const double m2 = deflation_square(z_, &glog);
+        grad = m2 * (grad + Phi_.squaredNorm() * glog);
+        if (newton) {
+          const double tau = 1.0 / (1.0 - glog.dot(d));
+          newton = std::isfinite(tau) && tau > 0;
+          if (newton) d *= tau;
+        }
+      }
       if (newton) {
         const double slope = grad.dot(d);
         newton =
@@ -174,7 +185,7 @@ class Solver {
           p_.evaluate(z_trial, F_trial);
           ++res.function_evaluations;
           if (!F_trial.allFinite()) continue;
-          const double m = phi_values(z_trial, F_trial, Phi_trial);
+          const double m = phi_values(z_trial, F_trial, Phi_trial) * deflation_square(z_trial);
           if (m <= reference + s_.armijo_sigma * t * slope) {
             accepted = true;
             merit_ = m;
@@ -216,7 +227,27 @@ class Solver {
     }
   }
 
+ public:
+  void set_deflation(const Deflation* d) { deflation_ = d && !d->roots.empty() ? d : nullptr; }
+
  private:
+  // M(z)^2 (1 without deflation) and, when asked, grad log M(z).
+  double deflation_square(const Eigen::VectorXd& z, Eigen::VectorXd* glog = nullptr) const {
+    if (glog) glog->setZero(z.size());
+    if (!deflation_) return 1.0;
+    const Eigen::Index k = deflation_->dimensions < 0 ? z.size() : deflation_->dimensions;
+    const double p = deflation_->power, shift = deflation_->shift;
+    double log_m = 0.0;
+    for (const Eigen::VectorXd& r : deflation_->roots) {
+      const Eigen::VectorXd diff = z.head(k) - r.head(k);
+      const double dist = std::max(diff.norm(), 1e-300);
+      const double inv = std::pow(dist, -p);
+      log_m += std::log(inv + shift);
+      if (glog) glog->head(k) += (-p * inv / (dist * dist) / (inv + shift)) * diff;
+    }
+    return std::exp(2.0 * std::min(log_m, 300.0));
+  }
+
   // Phi(z) for given F; returns 1/2 ||Phi||^2. Fills D_a, D_b when `derivatives`.
   double phi_values(const Eigen::VectorXd& z, const Eigen::VectorXd& F, Eigen::VectorXd& out,
                     bool derivatives = false) {
@@ -330,13 +361,22 @@ class Solver {
   Eigen::SparseMatrix<double> J_, H_;
   std::vector<int> j_to_h_, diag_;
   std::unique_ptr<LinearSolver> linear_;
+  const Deflation* deflation_ = nullptr;
 };
 
 }  // namespace
 
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
+                                               const SemismoothNewtonSettings& settings,
+                                               const Deflation* deflation) {
+  Solver solver(problem, settings);
+  solver.set_deflation(deflation);
+  return solver.run(z0);
+}
+
+SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
                                                const SemismoothNewtonSettings& settings) {
-  return Solver(problem, settings).run(z0);
+  return solve_semismooth_newton(problem, z0, settings, nullptr);
 }
 
 }  // namespace coordkit::solvers

@@ -14,16 +14,17 @@
 namespace coordkit::classify {
 
 struct ActiveSetSettings {
-  double activity_tolerance = 1e-8;    // |g_j| (or distance to a bound) below this: active
-  double multiplier_tolerance = 1e-8;  // multiplier (or |dL/dx| at a bound) above this: strongly active
+  double activity_tolerance = 1e-8;  // |g_j| (or distance to a bound) below this: active
+  double multiplier_tolerance =
+      1e-8;  // multiplier (or |dL/dx| at a bound) above this: strongly active
 };
 
 struct ActiveSet {
-  std::vector<int> equalities;         // constraint indices
-  std::vector<int> strongly_active;    // inequality constraint indices
-  std::vector<int> weakly_active;      // inequality constraint indices
-  std::vector<int> bounds_strong;      // variable indices at a bound with nonzero reduced gradient
-  std::vector<int> bounds_weak;        // variable indices at a bound with zero reduced gradient
+  std::vector<int> equalities;       // constraint indices
+  std::vector<int> strongly_active;  // inequality constraint indices
+  std::vector<int> weakly_active;    // inequality constraint indices
+  std::vector<int> bounds_strong;    // variable indices at a bound with nonzero reduced gradient
+  std::vector<int> bounds_weak;      // variable indices at a bound with zero reduced gradient
   bool degenerate() const { return !weakly_active.empty() || !bounds_weak.empty(); }
 };
 
@@ -35,6 +36,7 @@ ActiveSet active_set(const problems::CompiledGame& game, std::span<const double>
 // Rows: the gradients of the equalities and strongly active inequalities, and unit rows for the
 // strongly active bounds; `constraints_of` limits the constraint rows (empty: all).
 Eigen::MatrixXd active_jacobian(const problems::CompiledGame& game, std::span<const double> x,
-                                const ActiveSet& active, const std::vector<int>& constraints_of = {});
+                                const ActiveSet& active,
+                                const std::vector<int>& constraints_of = {});
 
 }  // namespace coordkit::classify

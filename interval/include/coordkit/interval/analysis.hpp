@@ -30,8 +30,13 @@ struct CoordinationSettings {
   std::string validate(int horizon) const;
 };
 
+enum class Search { Multistart, Deflation, Both };
+const char* to_string(Search s);
+
 struct AnalysisSettings {
+  Search search = Search::Multistart;
   solvers::MultistartSettings multistart;
+  solvers::DeflationSettings deflation;
   classify::SecondOrderSettings second_order;
   CoordinationSettings coordination;
   std::string validate(int horizon) const;
@@ -58,7 +63,8 @@ struct IntervalResult {
 
 struct Analysis {
   AnalysisSettings settings;
-  solvers::MultistartResult multistart;
+  solvers::MultistartResult multistart;  // every distinct solution, whatever found it
+  solvers::DeflationStats deflation;
   std::vector<ClassifiedSolution> classified;  // per distinct solution
   bool classified_second_order = true;         // false when some solution is degenerate (see note)
   std::string classification_note;

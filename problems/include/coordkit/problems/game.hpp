@@ -109,6 +109,10 @@ struct AnalysisSettings {
   std::optional<std::string> coordination_cost;  // "length", "constant" or "squared-length"
   std::optional<double> cost_scale;
   std::optional<bool> weight_by_hits;
+  std::optional<std::string> search;  // "multistart", "deflation" or "both"
+  std::optional<int> deflation_starts;
+  std::optional<bool> symmetry_completion;
+  std::optional<bool> until_stable;
 };
 
 class Game {

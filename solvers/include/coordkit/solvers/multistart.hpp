@@ -35,6 +35,12 @@ struct MultistartSettings {
   // Two converged points are one solution when their decision variables differ by at most
   // duplicate_tolerance * max(1, |x|_inf) in the infinity norm.
   double duplicate_tolerance = 1e-6;
+  // Add the mirror image of every solution (swapping interchangeable agents), polished by Newton,
+  // instead of waiting for a random start to hit it. Reported with origin "mirror" and 0 hits.
+  bool symmetry_completion = true;
+  // Keep adding rounds of `starts` starts until a round finds no new solution (at most max_starts).
+  bool until_stable = false;
+  int max_starts = 20000;
   SemismoothNewtonSettings newton;
   std::string validate() const;
 };
@@ -47,6 +53,7 @@ struct DistinctSolution {
   double team_cost = 0.0;        // the team objective (sum of the agents' costs if general-sum)
   std::vector<double> agent_costs;
   std::vector<int> mirrors;  // ids of solutions obtained by swapping interchangeable agents
+  std::string origin = "multistart";  // "multistart", "deflation" or "mirror"
 };
 
 struct MultistartResult {
@@ -57,7 +64,22 @@ struct MultistartResult {
   int threads_used = 1;
   double seconds = 0.0;
   std::vector<std::pair<int, int>> interchangeable_agents;  // agent pairs the mirror test used
+  // Completeness: (starts done, distinct solutions) at every new discovery and at the end, and
+  // the Good-Turing estimate of the probability that one more start finds a new solution
+  // (solutions seen exactly once / converged starts).
+  std::vector<std::pair<int, int>> discovery;
+  double good_turing = 1.0;
+  int rounds = 0;  // extra rounds run by until_stable
+  int mirror_solutions_added = 0;
+  int symmetry_solves = 0;  // Newton polishes spent on mirror images
 };
+
+// A Good-Turing estimate above this is reported as a warning: the search is probably incomplete.
+inline constexpr double kGoodTuringWarning = 0.01;
+
+// Good-Turing: the probability that one more start finds a new solution, estimated as the
+// number of solutions hit exactly once over the number of converged starts.
+double good_turing(const std::vector<int>& hits, int converged);
 
 // The start of index i (x drawn from the distribution and clamped to the bounds, multipliers 0).
 Eigen::VectorXd start_point(const problems::CompiledGame& game, const MultistartSettings& s, int i);
@@ -66,6 +88,55 @@ Eigen::VectorXd start_point(const problems::CompiledGame& game, const Multistart
 // leaves the objectives (f_i <-> f_j for general-sum games) and the constraint values unchanged,
 // checked at seeded random points.
 std::vector<std::pair<int, int>> interchangeable_agents(const problems::CompiledGame& game);
+
+// Adds `r` (a converged solve) as a new distinct solution unless it duplicates one; returns its id.
+int add_solution(const problems::CompiledGame& game, const MultistartSettings& s,
+                 MultistartResult& out, SemismoothNewtonResult&& r, const std::string& origin,
+                 int start);
+// Solves starts size(solution_of_start) .. end - 1 in parallel and merges them in start order.
+void add_starts(const problems::CompiledGame& game, const MultistartSettings& s, int end,
+                MultistartResult& out, const std::function<void(int, int)>& progress, int total);
+// Adds the polished mirror image of every known solution; returns how many were new.
+int complete_symmetry(const problems::CompiledGame& game, const MultistartSettings& s,
+                      MultistartResult& out);
+// Recomputes every solution's `mirrors`.
+void link_mirrors(const problems::CompiledGame& game, const MultistartSettings& s,
+                  MultistartResult& out);
+
+struct DeflationSettings {
+  int starts = 20;          // deflated searches start from the first `starts` starts of the stream
+  double power = 3.0;       // p in |z - r|^-p
+  double shift = 1.0;       // sigma
+  int max_deflations = 50;  // new roots sought from one start before moving to the next
+  bool all_variables = false;  // the norm over all MCP variables (true) or the decision variables
+  // When a deflated solve fails while only one root is known, try once more with p = 1 and the
+  // monotone line search.
+  // (Measured: on the T = 10 game from 20 starts p = 3 finds 14 new solutions in 69 solves,
+  // p = 2 13 in 67, p = 1 11 in 42; on the 27-root closed-form system from 10 starts p = 3 finds
+  // all 27 in 64 solves, p = 2 22, p = 1 24. Kojima-Shindo needs the milder form from its
+  // standard starts.)
+  bool fallback = true;
+  std::string validate() const;
+};
+
+struct DeflationStats {
+  int starts = 0;
+  int solves = 0;         // Newton solves: deflated searches and undeflated polishes
+  int found = 0;          // new distinct solutions
+  int polish_failed = 0;  // deflated roots the undeflated solver could not confirm
+  std::vector<std::pair<int, int>> discovery;  // (solves so far, distinct solutions) at each find
+};
+
+// Deflated semismooth Newton from the first `d.starts` starts of the stream: after each root is
+// found (and polished by the undeflated solver to the same tolerance) it is deflated and the
+// search restarts from the same start, until no new root appears or max_deflations is reached.
+DeflationStats run_deflation(const problems::CompiledGame& game, const MultistartSettings& s,
+                             const DeflationSettings& d, MultistartResult& out);
+// The same from given starting points (full MCP vectors), e.g. a problem's standard start.
+DeflationStats run_deflation_from(const problems::CompiledGame& game, const MultistartSettings& s,
+                                  const DeflationSettings& d,
+                                  const std::vector<Eigen::VectorXd>& starts,
+                                  MultistartResult& out);
 
 // Runs every start; `progress(done, total)` is called (serialised) after each one.
 MultistartResult run_multistart(const problems::CompiledGame& game, const MultistartSettings& s,

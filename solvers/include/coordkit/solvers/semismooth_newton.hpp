@@ -74,6 +74,19 @@ struct SemismoothNewtonResult {
   std::string message;  // why it stopped, in words
 };
 
+// Deflation (Farrell, Birkisson, Funke 2015; Farrell, Croci, Surowiec 2020): Newton runs on
+// M(z) Phi(z) with M(z) = prod_i (|z - r_i|^-p + shift), which repels the iterates from the known
+// roots r_i. The deflated step is the undeflated one scaled by 1 / (1 - grad(log M)' d).
+struct Deflation {
+  std::vector<Eigen::VectorXd> roots;
+  double power = 2.0;
+  double shift = 1.0;
+  int dimensions = -1;  // the norm uses the first `dimensions` components (-1: all)
+};
+
+SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
+                                               const SemismoothNewtonSettings& settings,
+                                               const Deflation* deflation);
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
                                                const SemismoothNewtonSettings& settings = {});
 
