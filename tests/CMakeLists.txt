@@ -35,7 +35,8 @@ set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
 
 # Regression over data/: a fresh analysis of every problem file, re-verified from the report
 # (coordkit verify) and compared with the expected outcome stored beside the file.
-foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d)
+foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d
+                mcp/kojima_shindo)
   string(REPLACE "/" "." name ${problem})
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
   add_test(NAME regression.${name}.analyze
