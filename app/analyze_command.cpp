@@ -51,6 +51,12 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
   };
   if (a.search) s.search = search_from(*a.search);
   if (a.deflation_starts) s.deflation.starts = *a.deflation_starts;
+  if (a.deflation_power) s.deflation.power = *a.deflation_power;
+  if (a.deflation_shift) s.deflation.shift = *a.deflation_shift;
+  if (a.max_deflations) s.deflation.max_deflations = *a.max_deflations;
+  if (a.deflation_norm) s.deflation.all_variables = *a.deflation_norm == "all";
+  if (vm.count("deflation-power")) s.deflation.power = vm["deflation-power"].as<double>();
+  if (vm.count("deflation-shift")) s.deflation.shift = vm["deflation-shift"].as<double>();
   if (a.symmetry_completion) m.symmetry_completion = *a.symmetry_completion;
   if (a.until_stable) m.until_stable = *a.until_stable;
   if (vm.count("search")) s.search = search_from(vm["search"].as<std::string>());
@@ -103,6 +109,8 @@ int run_analyze(const std::vector<std::string>& args) {
       "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README")(
       "search", po::value<std::string>(), "multistart (default), deflation or both")(
       "deflation-starts", po::value<int>(), "starts of the deflated search (default 20)")(
+      "deflation-power", po::value<double>(), "p of the deflation |z - r|^-p + shift (default 3)")(
+      "deflation-shift", po::value<double>(), "shift of the deflation (default 1)")(
       "no-symmetry", "do not add the mirror images of the solutions found")(
       "until-stable", "add rounds of --starts starts until a round finds nothing new")(
       "max-starts", po::value<int>(), "cap of --until-stable (default 20000)");

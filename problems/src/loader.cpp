@@ -492,10 +492,27 @@ class Loader {
 
   void load_analysis(const YAML::Node& n, AnalysisSettings& a) const {
     expect_map(n, "a mapping of analysis settings");
-    check_keys(n, {"starts", "seed", "distribution", "scale", "tolerance", "max_iterations",
-                   "duplicate_tolerance", "family", "coordination_cost", "cost_scale",
-                   "weight_by_hits", "scale_overrides", "multiplier_scale", "search",
-                   "deflation_starts", "symmetry_completion", "until_stable"});
+    check_keys(n, {"starts",
+                   "seed",
+                   "distribution",
+                   "scale",
+                   "tolerance",
+                   "max_iterations",
+                   "duplicate_tolerance",
+                   "family",
+                   "coordination_cost",
+                   "cost_scale",
+                   "weight_by_hits",
+                   "scale_overrides",
+                   "multiplier_scale",
+                   "search",
+                   "deflation_starts",
+                   "symmetry_completion",
+                   "until_stable",
+                   "deflation_power",
+                   "deflation_shift",
+                   "max_deflations",
+                   "deflation_norm"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -545,6 +562,18 @@ class Loader {
       if (*a.deflation_starts < 0)
         throw error_at(n["deflation_starts"], "expected at least 0 deflation starts");
     }
+    positive("deflation_power", a.deflation_power);
+    if (n["deflation_shift"]) {
+      a.deflation_shift = constant(n["deflation_shift"], "a shift >= 0");
+      if (!(*a.deflation_shift >= 0)) throw error_at(n["deflation_shift"], "expected a shift >= 0");
+    }
+    if (n["max_deflations"]) {
+      a.max_deflations = static_cast<int>(
+          integer(n["max_deflations"], "a number of deflations (an integer >= 1)"));
+      if (*a.max_deflations < 1)
+        throw error_at(n["max_deflations"], "expected at least one deflation");
+    }
+    one_of("deflation_norm", {"decision", "all"}, a.deflation_norm);
     for (const char* key : {"symmetry_completion", "until_stable"}) {
       if (!n[key]) continue;
       const std::string v = scalar(n[key], "true or false");

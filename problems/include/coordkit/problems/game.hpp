@@ -111,6 +111,9 @@ struct AnalysisSettings {
   std::optional<bool> weight_by_hits;
   std::optional<std::string> search;  // "multistart", "deflation" or "both"
   std::optional<int> deflation_starts;
+  std::optional<double> deflation_power, deflation_shift;
+  std::optional<int> max_deflations;
+  std::optional<std::string> deflation_norm;  // "decision" or "all"
   std::optional<bool> symmetry_completion;
   std::optional<bool> until_stable;
 };
