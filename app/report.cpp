@@ -302,8 +302,12 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
   std::ostringstream os;
   char line[256];
   const auto& ms = a.multistart;
-  os << game.name() << ": " << ms.converged << " of " << a.settings.multistart.starts
-     << " starts converged";
+  if (a.settings.search == interval::Search::Deflation) {
+    os << game.name() << ": deflated search only (no random multistart)";
+  } else {
+    os << game.name() << ": " << ms.converged << " of " << a.settings.multistart.starts
+       << " starts converged";
+  }
   for (const auto& [k, v] : ms.failures_by_status) os << ", " << v << ' ' << k;
   std::snprintf(line, sizeof line, " (%.2f s, %d threads)\n", ms.seconds, ms.threads_used);
   os << line << ms.solutions.size() << " distinct solutions";
