@@ -202,6 +202,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
          {"team_cost", s.team_cost},
          {"agent_costs", agent_costs},
          {"hits", s.hits},
+         {"origin", s.origin},
          {"first_start", s.first_start},
          {"mirrors", s.mirrors},
          {"variables", variables},

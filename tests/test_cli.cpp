@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <tuple>
 
 #include "test_support.hpp"
@@ -337,4 +338,30 @@ TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
   const CliRun update = run("regress " + report.string() + " " + expected + " --update");
   EXPECT_NE(update.out.find("what changed"), std::string::npos) << update.out;
   EXPECT_EQ(run("regress " + report.string() + " " + expected).exit_code, 0);
+}
+
+TEST(CliAnalyze, DeflatedSearchFromTheProblemFile) {
+  const std::string f = temp_file(
+      "deflation.yaml",
+      "agents:\n  - {name: a, controls: [x]}\nobjective: [{expr: \"a.x^4/4 - a.x^2/2\"}]\n"
+      "analysis: {search: deflation, deflation_starts: 1, deflation_power: 2, "
+      "deflation_norm: all, max_deflations: 5}\n");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_deflation";
+  std::filesystem::remove_all(dir);
+  const CliRun r = run("analyze " + f + " --quiet --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  EXPECT_EQ(j["settings"]["search"], "deflation");
+  EXPECT_EQ(j["settings"]["deflation"]["power"].get<double>(), 2.0);
+  EXPECT_EQ(j["settings"]["deflation"]["norm"], "all MCP variables");
+  EXPECT_EQ(j["completeness"]["deflation"]["found"].get<int>(), 3);  // x = -1, 0, 1
+  EXPECT_TRUE(j["completeness"]["good_turing"].is_null());
+  std::set<long> roots;
+  for (const auto& s : j["solutions"]) {
+    EXPECT_EQ(s["origin"], "deflation");
+    roots.insert(std::lround(s["variables"]["a"]["x"][0].get<double>()));
+  }
+  EXPECT_EQ(roots, (std::set<long>{-1, 0, 1}));
+  const CliRun bad = run("analyze " + f + " --search everything --quiet --out " + dir.string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
 }
