@@ -4,7 +4,7 @@ add_executable(coordkit_tests
   test_parse.cpp test_graph.cpp test_loader.cpp test_derivatives.cpp test_closed_forms.cpp
   test_threads.cpp test_builder.cpp test_modules.cpp test_cli.cpp test_mcp.cpp test_analysis.cpp
   test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
-  test_deflation.cpp)
+  test_deflation.cpp test_standard_problems.cpp)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)
 target_compile_definitions(coordkit_tests PRIVATE
@@ -36,7 +36,7 @@ set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
 # Regression over data/: a fresh analysis of every problem file, re-verified from the report
 # (coordkit verify) and compared with the expected outcome stored beside the file.
 foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d
-                mcp/kojima_shindo)
+                mcp/kojima_shindo mcp/josephy mcp/box_lcp gnep/harker robots/three_robots)
   string(REPLACE "/" "." name ${problem})
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
   add_test(NAME regression.${name}.analyze
