@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "coordkit/solvers/kkt_residuals.hpp"
+
 namespace coordkit::app {
 
 namespace {
@@ -183,6 +185,19 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     for (size_t k = 0; k < c.maximal_sets.size(); ++k)
       maximal.push_back({{"set", set_json(c.maximal_sets[k], a.settings.coordination.family)},
                          {"min_eigenvalue", c.maximal_min_eigenvalues[k]}});
+    // KKT residuals per condition, recomputed from the game (not from the solver).
+    const std::vector<double> yv(s.z.data() + n, s.z.data() + s.z.size());
+    const auto kkt = solvers::kkt_residuals(game, x, yv);
+    json stationarity = json::object();
+    for (size_t i = 0; i < game.num_agents(); ++i)
+      stationarity[game.agents()[i]] = kkt.stationarity[i];
+    const json kkt_json = {{"max", kkt.max()},
+                           {"stationarity", stationarity},
+                           {"bound_violation", kkt.bound_violation},
+                           {"inequality_violation", kkt.inequality_violation},
+                           {"equality_violation", kkt.equality_violation},
+                           {"complementarity", kkt.complementarity},
+                           {"multiplier_sign", kkt.multiplier_sign}};
     json hessian = nullptr;
     if (n <= kMaxReportedHessian) {
       std::vector<double> y(s.z.data() + n, s.z.data() + s.z.size()),
@@ -208,6 +223,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
          {"variables", variables},
          {"states", states},
          {"multipliers", multipliers},
+         {"kkt", kkt_json},
          {"solve",
           {{"status", to_string(s.solve.status)},
            {"natural_residual", s.solve.natural_residual},
