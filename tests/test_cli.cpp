@@ -149,10 +149,11 @@ TEST(Cli, AnalyzeWritesTheSameReportForAnyThreadCount) {
   double total = 0;
   for (const auto& I : a["intervals"]) total += I["p"].get<double>();
   EXPECT_NEAR(total, 1.0, 1e-12);
-  for (const auto& s : a["solutions"])
+  for (const auto& s : a["solutions"]) {
     EXPECT_LE(s["solve"]["natural_residual"].get<double>(), 1e-10);
     EXPECT_LE(s["kkt"]["max"].get<double>(), 1e-9);  // recomputed from the game
     EXPECT_TRUE(s["kkt"]["stationarity"].contains("b"));
+  }
 }
 
 TEST(Cli, AnalyzeRejectsBadSettings) {
