@@ -2,6 +2,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "cli.hpp"
@@ -100,6 +101,28 @@ int run_check(const std::vector<std::string>& args) {
   const auto options = compile_options(vm);
   const auto files = vm["file"].as<std::vector<std::string>>();
   for (size_t i = 0; i < files.size(); ++i) {
+    if (problems::problem_kind(files[i]) == "mcp") {
+      const problems::McpModel model = problems::load_mcp(files[i]);
+      const problems::CompiledMcpModel m = problems::compile(model);
+      size_t bounded = 0;
+      std::set<std::string> nonsmooth;
+      for (const auto& v : model.variables) {
+        bounded += std::isfinite(v.bounds.lower) || std::isfinite(v.bounds.upper) ? 1 : 0;
+        problems::for_each_node(v.function, [&](const problems::ExprNode& e) {
+          if (e.kind == problems::ExprNode::Kind::Apply && problems::is_nonsmooth(e.op))
+            nonsmooth.insert(problems::to_string(e.op));
+        });
+      }
+      std::cout << (i ? "\n" : "") << "file: " << files[i]
+                << "\nproblem: " << (m.name().empty() ? "(unnamed)" : m.name())
+                << " (kind: mcp)\nvariables: " << m.dimension() << " (" << bounded
+                << " bounded)\nJacobian nonzeros: " << m.jacobian_pattern().nnz()
+                << "\nnon-smooth functions:";
+      if (nonsmooth.empty()) std::cout << " none";
+      for (const auto& f : nonsmooth) std::cout << ' ' << f;
+      std::cout << '\n';
+      continue;
+    }
     const problems::Game game = problems::load_game(files[i]);
     const problems::CompiledGame cg = problems::compile(game, options);
     std::cout << (i ? "\n" : "") << "file: " << files[i] << '\n' << describe(game, cg);

@@ -43,5 +43,6 @@ int run_analyze(const std::vector<std::string>& args);
 int run_plot(const std::vector<std::string>& args);
 int run_verify(const std::vector<std::string>& args);
 int run_regress(const std::vector<std::string>& args);
+int run_solve(const std::vector<std::string>& args);
 
 }  // namespace coordkit::app

@@ -20,6 +20,7 @@ const char* kMainUsage =
     "  plot REPORT.json         the paper's figures from a report (PNG and SVG, gnuplot)\n"
     "  verify REPORT.json       recompute every residual and verdict of a stored report\n"
     "  regress REPORT EXPECTED  compare an analysis with a stored expected outcome\n"
+    "  solve FILE               solve a kind: mcp problem from random starts (JSON)\n"
     "\n"
     "`coordkit <command> --help` describes a command's options.\n"
     "exit codes: 0 success, 1 bad input (problem, point or report file), 2 bad command line,\n"
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
     if (command == "plot") return run_plot(args);
     if (command == "verify") return run_verify(args);
     if (command == "regress") return run_regress(args);
+    if (command == "solve") return run_solve(args);
     std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
     return kUsage;
   } catch (const UsageError& e) {

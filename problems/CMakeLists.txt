@@ -9,7 +9,8 @@ add_library(coordkit_problems
   src/sparse_pattern.cpp
   src/compile.cpp
   src/compiled_game.cpp
-  src/loader.cpp)
+  src/loader.cpp
+  src/mcp_model.cpp)
 add_library(coordkit::problems ALIAS coordkit_problems)
 set_target_properties(coordkit_problems PROPERTIES EXPORT_NAME problems)
 target_include_directories(coordkit_problems PUBLIC

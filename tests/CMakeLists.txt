@@ -4,7 +4,7 @@ add_executable(coordkit_tests
   test_parse.cpp test_graph.cpp test_loader.cpp test_derivatives.cpp test_closed_forms.cpp
   test_threads.cpp test_builder.cpp test_modules.cpp test_cli.cpp test_mcp.cpp test_analysis.cpp
   test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
-  test_deflation.cpp test_standard_problems.cpp)
+  test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)
 target_compile_definitions(coordkit_tests PRIVATE
@@ -47,3 +47,8 @@ foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynam
            COMMAND coordkit_cli regress ${report_dir}/report.json ${PROJECT_SOURCE_DIR}/data/${problem}.expected.json)
   set_tests_properties(regression.${name}.verify regression.${name}.expected PROPERTIES FIXTURES_REQUIRED ${name})
 endforeach()
+
+# A kind: mcp problem file through `coordkit solve`.
+add_test(NAME cli.solve_kojima_shindo_mcp
+         COMMAND coordkit_cli solve ${PROJECT_SOURCE_DIR}/data/mcp/kojima_shindo_mcp.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/solve-ks)
+set_tests_properties(cli.solve_kojima_shindo_mcp PROPERTIES PASS_REGULAR_EXPRESSION "2 distinct solutions")

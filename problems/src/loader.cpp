@@ -35,8 +35,11 @@ class Loader {
     if (!root.IsDefined() || root.IsNull())
       throw error_at(root, "the file is empty: expected a mapping with 'agents' and an objective");
     expect_map(root, "the problem (a mapping)");
-    check_keys(root, {"name", "horizon", "formulation", "parameters", "types", "agents",
+    check_keys(root, {"kind", "name", "horizon", "formulation", "parameters", "types", "agents",
                       "objective", "objectives", "constraints", "analysis"});
+    if (root["kind"] && scalar(root["kind"], "a kind") != "game")
+      throw error_at(root["kind"],
+                     "expected 'game' here (an MCP file is read by the MCP commands)");
     Game g;
     g.source_file = file_;
     if (root["name"]) g.name = scalar(root["name"], "a name (string)");
@@ -70,7 +73,56 @@ class Loader {
     return g;
   }
 
+  McpModel load_mcp() {
+    YAML::Node root = parse();
+    expect_map(root, "the problem (a mapping)");
+    check_keys(root, {"kind", "name", "parameters", "variables", "analysis"});
+    if (!root["kind"] || scalar(root["kind"], "a kind") != "mcp")
+      throw error_at(root, "expected 'kind: mcp'");
+    McpModel m;
+    m.source_file = file_;
+    if (root["name"]) m.name = scalar(root["name"], "a name (string)");
+    if (root["parameters"]) {
+      Game g;
+      load_parameters(root["parameters"], g);
+      m.parameters = g.parameters;
+    }
+    if (!root["variables"])
+      throw error_at(root, "missing key 'variables' (a mapping of names to {lower, upper, F})");
+    expect_map(root["variables"], "a mapping of variable names to {lower, upper, F}");
+    for (const auto& kv : root["variables"]) {
+      McpVariable v;
+      v.name = scalar(kv.first, "a variable name");
+      expect_map(kv.second, "a variable (a mapping with F and optionally lower, upper)");
+      check_keys(kv.second, {"lower", "upper", "F"});
+      if (!kv.second["F"])
+        throw error_at(kv.second, "missing key 'F' (the function of " + v.name + ")");
+      v.bounds = bounds(kv.second, v.name);
+      v.function = expression(kv.second["F"], "F of " + v.name, v.where);
+      for (const auto& other : m.variables)
+        if (other.name == v.name) throw error_at(kv.first, "duplicate variable '" + v.name + "'");
+      m.variables.push_back(std::move(v));
+    }
+    if (root["analysis"]) load_analysis(root["analysis"], m.analysis);
+    return m;
+  }
+
+  std::string kind() {
+    YAML::Node root = parse();
+    if (root.IsMap() && root["kind"]) return scalar(root["kind"], "a kind");
+    return "game";
+  }
+
  private:
+  YAML::Node parse() const {
+    try {
+      return YAML::Load(text_);
+    } catch (const YAML::ParserException& e) {
+      throw InputError(file_, e.mark.line + 1, e.mark.column + 1, line_text(e.mark.line + 1),
+                       "YAML syntax: " + e.msg);
+    }
+  }
+
   std::string line_text(int line) const {
     return line >= 1 && static_cast<size_t>(line) <= lines_.size()
                ? lines_[static_cast<size_t>(line) - 1]
@@ -610,6 +662,22 @@ Game load_game_from_string(const std::string& text, const std::string& name) {
   Loader loader(text, name);
   return loader.load();
 }
+
+namespace {
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, "", "cannot open the problem file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+McpModel load_mcp_from_string(const std::string& text, const std::string& name) {
+  return Loader(text, name).load_mcp();
+}
+McpModel load_mcp(const std::string& path) { return load_mcp_from_string(read_file(path), path); }
+std::string problem_kind(const std::string& path) { return Loader(read_file(path), path).kind(); }
 
 Game load_game(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "coordkit/problems/game.hpp"
+#include "coordkit/problems/mcp_model.hpp"
 
 namespace coordkit::problems {
 
@@ -11,5 +12,11 @@ namespace coordkit::problems {
 Game load_game(const std::string& path);
 // Same, from text; `name` stands for the file name in messages.
 Game load_game_from_string(const std::string& text, const std::string& name = "<string>");
+
+// `kind: mcp` files: variables with bounds and a function F each (docs/problem-format.md).
+McpModel load_mcp(const std::string& path);
+McpModel load_mcp_from_string(const std::string& text, const std::string& name = "<string>");
+// "game" (the default) or "mcp", from the file's `kind` key; InputError if unreadable.
+std::string problem_kind(const std::string& path);
 
 }  // namespace coordkit::problems

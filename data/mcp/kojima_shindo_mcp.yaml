@@ -1,0 +1,10 @@
+# Kojima-Shindo (MCPLIB kojshin) as a plain complementarity problem: 0 <= z _|_ F(z) >= 0.
+# Solutions (1, 0, 3, 0) and (sqrt(6)/2, 0, 0, 1/2); the standard start is (1, 1, 1, 1).
+kind: mcp
+name: Kojima-Shindo
+variables:
+  z1: {lower: 0, F: "3*z1^2 + 2*z1*z2 + 2*z2^2 + z3 + 3*z4 - 6"}
+  z2: {lower: 0, F: "2*z1^2 + z1 + z2^2 + 10*z3 + 2*z4 - 2"}
+  z3: {lower: 0, F: "3*z1^2 + z1*z2 + 2*z2^2 + 2*z3 + 9*z4 - 9"}
+  z4: {lower: 0, F: "z1^2 + 3*z2^2 + 2*z3 + 3*z4 - 3"}
+analysis: {starts: 50, seed: 1, deflation_starts: 2}
