@@ -115,11 +115,9 @@ int run_analyze(const std::vector<std::string>& args) {
       "until-stable", "add rounds of --starts starts until a round finds nothing new")(
       "max-starts", po::value<int>(), "cap of --until-stable (default 20000)");
   add_compile_options(d);
-  po::positional_options_description pos;
-  pos.add("file", 1);
   po::variables_map vm;
   if (!parse_command_line(
-          args, d, pos,
+          args, d, "file",
           "usage: coordkit analyze FILE [--starts N] [--seed S] [--threads K] [--out DIR]\n"
           "Finds first-order solutions from random starts, classifies them by\n"
           "second-order conditions, finds the intervals on which each is coordinated\n"
@@ -141,11 +139,7 @@ int run_analyze(const std::vector<std::string>& args) {
   };
   const interval::Analysis analysis = interval::run_analysis(cg, settings, progress);
   const std::filesystem::path dir(vm["out"].as<std::string>());
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec)
-    throw problems::InputError(dir.string(), 0, 0, "",
-                               "cannot create the output directory: " + ec.message());
+  ensure_directory(dir.string());
   std::optional<interval::CrossChecks> checks;
   if (vm.count("checks")) checks = interval::run_cross_checks(cg, analysis);
   write_output((dir / "report.json").string(),

@@ -57,6 +57,21 @@ bool parse_command_line(const std::vector<std::string>& args, const po::options_
   return true;
 }
 
+bool parse_command_line(const std::vector<std::string>& args, const po::options_description& d,
+                        const char* positional, const std::string& usage, po::variables_map& vm) {
+  po::positional_options_description pos;
+  pos.add(positional, 1);
+  return parse_command_line(args, d, pos, usage, vm);
+}
+
+void ensure_directory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw problems::InputError(dir, 0, 0, "",
+                               "cannot create the output directory: " + ec.message());
+}
+
 void write_output(const std::string& path, const std::string& text) {
   if (path == "-") {
     std::cout << text;

@@ -33,6 +33,13 @@ bool parse_command_line(const std::vector<std::string>& args, const po::options_
                         const po::positional_options_description& pos, const std::string& usage,
                         po::variables_map& vm);
 
+// The same with one positional argument named `positional` (the file every command takes).
+bool parse_command_line(const std::vector<std::string>& args, const po::options_description& d,
+                        const char* positional, const std::string& usage, po::variables_map& vm);
+
+// Creates `dir` (and its parents) or throws an InputError naming it.
+void ensure_directory(const std::string& dir);
+
 // Writes `text` to `path` through a temporary file and a rename, so a failure never leaves a
 // half-written output; "-" writes to stdout.
 void write_output(const std::string& path, const std::string& text);

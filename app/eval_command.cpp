@@ -94,11 +94,9 @@ int run_eval(const std::vector<std::string>& args) {
       "POINT.json: {\"variables\": {\"a.u[1]\": 0.5, ...}, \"multipliers\": {...}}")(
       "out,o", po::value<std::string>()->default_value("-"), "output file (default: stdout)");
   add_compile_options(d);
-  po::positional_options_description pos;
-  pos.add("file", 1);
   po::variables_map vm;
   if (!parse_command_line(
-          args, d, pos,
+          args, d, "file",
           "usage: coordkit eval FILE --at POINT.json [--out FILE]\n"
           "Prints objectives with gradients, constraint values and Jacobian,\n"
           "each agent's Lagrangian Hessian (nonzero entries) and the states, as JSON.",

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "cli.hpp"
 #include "command_failure.hpp"
 #include "coordkit/problems/input_error.hpp"
 #include "report_reader.hpp"
@@ -546,11 +547,8 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
     if (!paths.empty()) figures.push_back(robots(r, paths));
   }
 
+  ensure_directory(dir);
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec)
-    throw problems::InputError(dir, 0, 0, "",
-                               "cannot create the output directory: " + ec.message());
   const fs::path tmp = fs::absolute(fs::path(dir) / (".coordkit-plot-" + std::to_string(getpid())));
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp);

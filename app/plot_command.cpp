@@ -14,11 +14,9 @@ int run_plot(const std::vector<std::string>& args) {
       "out,o", po::value<std::string>(), "output directory (default: the report's directory)")(
       "mirrors", "also draw the mirror image of each solution")("rejected",
                                                                 "also draw rejected solutions");
-  po::positional_options_description pos;
-  pos.add("report", 1);
   po::variables_map vm;
   if (!parse_command_line(
-          args, d, pos,
+          args, d, "report",
           "usage: coordkit plot REPORT.json [--out DIR] [--mirrors] [--rejected]\n"
           "Writes PNG and SVG figures (and the gnuplot scripts) with gnuplot:\n"
           "landscape, slice, hessians (two-variable games), trajectories, p_heatmap,\n"

@@ -21,11 +21,9 @@ int run_solve(const std::vector<std::string>& args) {
       "deflation-starts", po::value<int>(), "deflated searches from the first starts (default 0)")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
       "quiet,q", "no table");
-  po::positional_options_description pos;
-  pos.add("file", 1);
   po::variables_map vm;
   if (!parse_command_line(
-          args, d, pos,
+          args, d, "file",
           "usage: coordkit solve FILE [--starts N] [--seed S] [--deflation-starts K] [--out DIR]\n"
           "Solves a kind: mcp problem (docs/problem-format.md) from random starts with the\n"
           "semismooth Newton method and lists every distinct solution.",
@@ -95,11 +93,7 @@ int run_solve(const std::vector<std::string>& args) {
        {{"converged", r.converged}, {"failed_by_status", failures}, {"newton_solves", r.solves}}},
       {"solutions", sols}};
   const std::filesystem::path dir(vm["out"].as<std::string>());
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec)
-    throw problems::InputError(dir.string(), 0, 0, "",
-                               "cannot create the output directory: " + ec.message());
+  ensure_directory(dir.string());
   write_output((dir / "report.json").string(), report.dump(2) + "\n");
   if (!vm.count("quiet")) {
     std::printf("%s: %d of %d starts converged, %zu distinct solutions, %d Newton solves\n",

@@ -91,11 +91,9 @@ int run_verify(const std::vector<std::string>& args) {
       "largest accepted KKT residual (any condition)")("cost-tol",
                                                        po::value<double>()->default_value(1e-9),
                                                        "largest accepted relative cost difference");
-  po::positional_options_description pos;
-  pos.add("report", 1);
   po::variables_map vm;
   if (!parse_command_line(
-          args, d, pos,
+          args, d, "report",
           "usage: coordkit verify REPORT.json [--problem FILE] [--tol T] [--cost-tol C]\n"
           "Recomputes every solution's KKT residuals, cost and second-order verdicts\n"
           "from the problem and the stored variables and multipliers. Exit code 3 when\n"
