@@ -128,9 +128,13 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     pairs.push_back({game.agents()[static_cast<size_t>(i)], game.agents()[static_cast<size_t>(j)]});
   json failures = json::object();
   for (const auto& [k, v] : a.multistart.failures_by_status) failures[k] = v;
-  r["starts"] = {{"total", a.settings.multistart.starts}, {"converged", a.multistart.converged},
-                 {"failed_by_status", failures},          {"threads", a.multistart.threads_used},
-                 {"seconds", a.multistart.seconds},       {"interchangeable_agents", pairs}};
+  r["starts"] = {{"total", a.settings.multistart.starts},
+                 {"converged", a.multistart.converged},
+                 {"rescued_by_restart", a.multistart.rescued_by_restart},
+                 {"failed_by_status", failures},
+                 {"threads", a.multistart.threads_used},
+                 {"seconds", a.multistart.seconds},
+                 {"interchangeable_agents", pairs}};
   json curve = json::array();
   for (const auto& [starts, distinct] : a.multistart.discovery) curve.push_back({starts, distinct});
   const double gt = a.multistart.good_turing;

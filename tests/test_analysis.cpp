@@ -384,3 +384,18 @@ TEST(CriticalCone, SaddleOfTheObjectiveIsAMinimumOnceAConstraintIsActive) {
     found |= sol.z.norm() > 0 && std::abs(sol.z(2) - 1.0) < 1e-9 && sol.z.head(2).norm() < 1e-9;
   EXPECT_TRUE(found);
 }
+
+TEST(Multistart, FailedStartsAreRestartedWithOtherSettings) {
+  const auto g = coordkit::test::compile_data("robots/swap_2d.yaml");
+  coordkit::solvers::MultistartSettings s;
+  s.starts = 40;
+  s.seed = 7;
+  s.restart_on_failure = false;
+  const auto plain = coordkit::solvers::run_multistart(g, s);
+  s.restart_on_failure = true;
+  const auto restarted = coordkit::solvers::run_multistart(g, s);
+  EXPECT_EQ(plain.rescued_by_restart, 0);
+  EXPECT_GT(restarted.rescued_by_restart, 0);
+  EXPECT_EQ(restarted.converged, plain.converged + restarted.rescued_by_restart);
+  for (const auto& sol : restarted.solutions) EXPECT_LE(sol.solve.natural_residual, 1e-10);
+}

@@ -151,8 +151,22 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
   auto worker = [&] {
     GameMcp mcp(g);  // one per thread: it owns the evaluation workspace
     for (int i; (i = next.fetch_add(1)) < end;) {
-      results[static_cast<size_t>(i - begin)] =
-          solve_semismooth_newton(mcp, start_point(g, s, i), s.newton);
+      const Eigen::VectorXd z0 = start_point(g, s, i);
+      SemismoothNewtonResult r = solve_semismooth_newton(mcp, z0, s.newton);
+      if (r.status != SolveStatus::Solved && s.restart_on_failure) {
+        SemismoothNewtonSettings penalized = s.newton, monotone = s.newton;
+        penalized.penalized = true;
+        monotone.nonmonotone_memory = 1;
+        for (const auto* other : {&penalized, &monotone}) {
+          SemismoothNewtonResult again = solve_semismooth_newton(mcp, z0, *other);
+          if (again.status != SolveStatus::Solved) continue;
+          again.message += " (after a restart with other settings)";
+          r = std::move(again);
+          r.restarted = true;
+          break;
+        }
+      }
+      results[static_cast<size_t>(i - begin)] = std::move(r);
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         progress(++done, total);
@@ -210,6 +224,7 @@ void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, in
       continue;
     }
     ++out.converged;
+    if (r.restarted) ++out.rescued_by_restart;
     const size_t before = out.solutions.size();
     const int id = add_solution(g, s, out, std::move(r), "multistart", i);
     ++out.solutions[static_cast<size_t>(id)].hits;

@@ -41,6 +41,11 @@ struct MultistartSettings {
   // Keep adding rounds of `starts` starts until a round finds no new solution (at most max_starts).
   bool until_stable = false;
   int max_starts = 20000;
+  // A start that fails is solved again from the same point with the penalised FB function, then
+  // with the monotone line search. Measured: on the two-robot swap 91 of 197 failed starts
+  // converge with the penalised function, 47 with the monotone search; on the T = 10 game 15 of
+  // 88 with the monotone search.
+  bool restart_on_failure = true;
   SemismoothNewtonSettings newton;
   std::string validate() const;
 };
@@ -69,7 +74,8 @@ struct MultistartResult {
   // (solutions seen exactly once / converged starts).
   std::vector<std::pair<int, int>> discovery;
   double good_turing = 1.0;
-  int rounds = 0;  // extra rounds run by until_stable
+  int rounds = 0;              // extra rounds run by until_stable
+  int rescued_by_restart = 0;  // failed starts that converged when solved again with other settings
   int mirror_solutions_added = 0;
   int symmetry_solves = 0;  // Newton polishes spent on mirror images
 };

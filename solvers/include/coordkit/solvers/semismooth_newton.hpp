@@ -71,7 +71,8 @@ struct SemismoothNewtonResult {
   int function_evaluations = 0, jacobian_evaluations = 0;
   LinearSolverKind linear_solver = LinearSolverKind::DenseLu;
   double seconds = 0.0;
-  std::string message;  // why it stopped, in words
+  std::string message;     // why it stopped, in words
+  bool restarted = false;  // set by the multistart when this is a second solve with other settings
 };
 
 // Deflation (Farrell, Birkisson, Funke 2015; Farrell, Croci, Surowiec 2020): Newton runs on
