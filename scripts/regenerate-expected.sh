@@ -6,6 +6,7 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh >/dev/null
 BUILD_DIR=${COORDKIT_BUILD_DIR:-build}
 for f in data/paper/*.yaml data/robots/*.yaml data/mcp/*.yaml data/gnep/*.yaml; do
+  if grep -q '^kind: mcp' "$f"; then continue; fi  # plain MCPs go through coordkit solve
   out="out/regression/$(basename "$f" .yaml)"
   "$BUILD_DIR/app/coordkit" analyze "$f" --quiet --out "$out"
   "$BUILD_DIR/app/coordkit" regress "$out/report.json" "${f%.yaml}.expected.json" --update

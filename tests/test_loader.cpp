@@ -191,3 +191,13 @@ TEST(LoaderErrors, MissingFileIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
   }
 }
+
+TEST(LoaderErrors, AnMcpFileIsNotAGame) {
+  try {
+    cp::load_game_from_string("kind: mcp\nvariables:\n  x: {F: \"x\"}\n", "m.yaml");
+    FAIL() << "no error";
+  } catch (const cp::InputError& e) {
+    EXPECT_EQ(e.line(), 1);
+    EXPECT_NE(e.message().find("coordkit solve"), std::string::npos) << e.what();
+  }
+}

@@ -35,11 +35,11 @@ class Loader {
     if (!root.IsDefined() || root.IsNull())
       throw error_at(root, "the file is empty: expected a mapping with 'agents' and an objective");
     expect_map(root, "the problem (a mapping)");
+    if (root["kind"] && scalar(root["kind"], "a kind") != "game")
+      throw error_at(root["kind"], "this is not a game (kind: " + root["kind"].Scalar() +
+                                       "): a kind: mcp file is solved with `coordkit solve`");
     check_keys(root, {"kind", "name", "horizon", "formulation", "parameters", "types", "agents",
                       "objective", "objectives", "constraints", "analysis"});
-    if (root["kind"] && scalar(root["kind"], "a kind") != "game")
-      throw error_at(root["kind"],
-                     "expected 'game' here (an MCP file is read by the MCP commands)");
     Game g;
     g.source_file = file_;
     if (root["name"]) g.name = scalar(root["name"], "a name (string)");
