@@ -110,9 +110,10 @@ std::vector<int> controls_outside(const problems::CompiledGame& g, const std::ve
 // Second-order tests on the null space of the active constraints: the joint problem on all of
 // it, each agent on the directions of its own variables (its constraints only), a set of stages
 // S on the directions that move the controls of S alone (states follow the linearised dynamics).
-void classify_on_subspace(const problems::CompiledGame& g, const std::vector<double>& x,
-                          const std::vector<double>& y, const Eigen::MatrixXd& H,
-                          const AnalysisSettings& settings, ClassifiedSolution& c) {
+// Returns the Jacobian of the active constraints, which the evidence for the maximal sets reuses.
+Eigen::MatrixXd classify_on_subspace(const problems::CompiledGame& g, const std::vector<double>& x,
+                                     const std::vector<double>& y, const Eigen::MatrixXd& H,
+                                     const AnalysisSettings& settings, ClassifiedSolution& c) {
   const auto n = static_cast<Eigen::Index>(g.num_variables());
   const int T = g.horizon();
   c.on_subspace = true;
@@ -181,6 +182,7 @@ void classify_on_subspace(const problems::CompiledGame& g, const std::vector<dou
       c.subsets[mask] = pd_stages(st);
     }
   }
+  return A;
 }
 
 void maximal_sets(const problems::CompiledGame& game, const AnalysisSettings& settings,
@@ -232,14 +234,11 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
   }
   const auto stages = stage_variables(game);
   if (game.num_constraints() > 0 || any_bound_active) {
-    classify_on_subspace(game, x, y, H, settings, c);
+    const Eigen::MatrixXd A = classify_on_subspace(game, x, y, H, settings, c);
     maximal_sets(game, settings, c);
     for (const auto& set : c.maximal_sets) {
       double m = 0;
-      pd_on(
-          H,
-          directions(classify::active_jacobian(game, x, c.active), controls_outside(game, set), n),
-          0.0, &m);
+      pd_on(H, directions(A, controls_outside(game, set), n), 0.0, &m);
       c.maximal_min_eigenvalues.push_back(m);
     }
     return c;
