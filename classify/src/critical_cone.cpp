@@ -31,28 +31,44 @@ ActiveSet active_set(const problems::CompiledGame& g, std::span<const double> x,
   return a;
 }
 
-Eigen::MatrixXd active_jacobian(const problems::CompiledGame& g, std::span<const double> x,
-                                const ActiveSet& a, const std::vector<int>& constraints_of) {
+ActiveRows active_rows(const problems::CompiledGame& g, std::span<const double> x,
+                       const ActiveSet& a, const std::vector<int>& constraints_of) {
   auto ws = g.make_workspace();
   std::vector<double> grad(g.gradient_pattern().nnz()), jac(g.jacobian_pattern().nnz());
   g.first_derivatives(x, grad, jac, ws);
-  std::vector<int> rows;
-  for (const auto* list : {&a.equalities, &a.strongly_active})
-    for (int j : *list)
-      if (constraints_of.empty() ||
-          std::binary_search(constraints_of.begin(), constraints_of.end(), j))
-        rows.push_back(j);
-  const auto n = static_cast<Eigen::Index>(g.num_variables());
-  Eigen::MatrixXd A =
-      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size() + a.bounds_strong.size()), n);
   const auto& p = g.jacobian_pattern();
-  for (size_t r = 0; r < rows.size(); ++r)
-    for (int e = p.row_start[static_cast<size_t>(rows[r])];
-         e < p.row_start[static_cast<size_t>(rows[r]) + 1]; ++e)
-      A(static_cast<Eigen::Index>(r), p.col[static_cast<size_t>(e)]) = jac[static_cast<size_t>(e)];
-  for (size_t k = 0; k < a.bounds_strong.size(); ++k)
-    A(static_cast<Eigen::Index>(rows.size() + k), a.bounds_strong[k]) = 1.0;
-  return A;
+  const auto n = static_cast<Eigen::Index>(g.num_variables());
+  auto wanted = [&](int j) {
+    return constraints_of.empty() ||
+           std::binary_search(constraints_of.begin(), constraints_of.end(), j);
+  };
+  // Constraint rows first, then one unit row per bound.
+  auto build = [&](std::initializer_list<const std::vector<int>*> lists,
+                   const std::vector<int>& bounds, bool signed_bounds) {
+    std::vector<Eigen::Triplet<double>> t;
+    int r = 0;
+    for (const auto* list : lists)
+      for (int j : *list) {
+        if (!wanted(j)) continue;
+        const auto jj = static_cast<size_t>(j);
+        for (int e = p.row_start[jj]; e < p.row_start[jj + 1]; ++e)
+          t.emplace_back(r, p.col[static_cast<size_t>(e)], jac[static_cast<size_t>(e)]);
+        ++r;
+      }
+    for (int v : bounds) {
+      const auto& b = g.variables()[static_cast<size_t>(v)].bounds;
+      const bool at_lower = std::abs(x[static_cast<size_t>(v)] - b.lower) <=
+                            std::abs(b.upper - x[static_cast<size_t>(v)]);
+      t.emplace_back(r++, v, signed_bounds && !at_lower ? -1.0 : 1.0);
+    }
+    Eigen::SparseMatrix<double> M(r, n);
+    M.setFromTriplets(t.begin(), t.end());
+    return M;
+  };
+  ActiveRows rows;
+  rows.A = build({&a.equalities, &a.strongly_active}, a.bounds_strong, false);
+  rows.B = build({&a.weakly_active}, a.bounds_weak, true);
+  return rows;
 }
 
 }  // namespace coordkit::classify

@@ -53,6 +53,7 @@ std::string AnalysisSettings::validate(int horizon) const {
   if (auto e = multistart.validate(); !e.empty()) return e;
   if (auto e = deflation.validate(); !e.empty()) return e;
   if (auto e = second_order.validate(); !e.empty()) return e;
+  if (auto e = cone.validate(); !e.empty()) return e;
   return coordination.validate(horizon);
 }
 
@@ -68,93 +69,116 @@ classify::StageVariables stage_variables(const problems::CompiledGame& game) {
 
 namespace {
 
-// Directions on which a solution is tested: the null space of the active constraints, optionally
-// with the variables in `fixed` held at zero. Orthonormal columns.
-Eigen::MatrixXd directions(const Eigen::MatrixXd& A, const std::vector<int>& fixed,
-                           Eigen::Index n) {
-  Eigen::MatrixXd B(A.rows() + static_cast<Eigen::Index>(fixed.size()), n);
-  B.topRows(A.rows()) = A;
-  B.bottomRows(static_cast<Eigen::Index>(fixed.size())).setZero();
-  for (size_t k = 0; k < fixed.size(); ++k)
-    B(A.rows() + static_cast<Eigen::Index>(k), fixed[k]) = 1.0;
-  return classify::null_space_basis(B);
+// The team Hessian at (x, y) as a sparse matrix with both triangles.
+classify::SparseMatrix sparse_hessian(const problems::CompiledGame& g, std::span<const double> h) {
+  const auto& p = g.hessian_pattern();
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(2 * p.nnz());
+  for (int r = 0; r < p.rows; ++r)
+    for (int e = p.row_start[static_cast<size_t>(r)]; e < p.row_start[static_cast<size_t>(r) + 1];
+         ++e) {
+      const int c = p.col[static_cast<size_t>(e)];
+      t.emplace_back(r, c, h[static_cast<size_t>(e)]);
+      if (c != r) t.emplace_back(c, r, h[static_cast<size_t>(e)]);
+    }
+  classify::SparseMatrix H(p.rows, p.cols);
+  H.setFromTriplets(t.begin(), t.end());
+  return H;
 }
 
-bool pd_on(const Eigen::MatrixXd& H, const Eigen::MatrixXd& Z, double threshold,
-           double* min_eig = nullptr) {
-  if (Z.cols() == 0) {
-    if (min_eig) *min_eig = std::numeric_limits<double>::infinity();
-    return true;  // nothing can move: nothing to test
-  }
-  const Eigen::MatrixXd R = Z.transpose() * H * Z;
-  const double m = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (R + R.transpose()),
-                                                                  Eigen::EigenvaluesOnly)
-                       .eigenvalues()
-                       .minCoeff();
-  if (min_eig) *min_eig = m;
-  return m > threshold;
-}
-
-// The controls that a set of stages leaves fixed.
-std::vector<int> controls_outside(const problems::CompiledGame& g, const std::vector<int>& stages) {
-  std::vector<int> fixed;
+// The variables that move when only the controls of `stages` (sorted) do: those controls and
+// every state variable (the states follow the linearised dynamics, which are constraints).
+std::vector<int> moving_with(const problems::CompiledGame& g, const std::vector<int>& stages) {
+  std::vector<int> keep;
   for (size_t v = 0; v < g.num_variables(); ++v) {
     const auto& info = g.variables()[v];
-    if (info.kind == problems::VariableInfo::Kind::Control &&
-        !std::binary_search(stages.begin(), stages.end(), info.stage))
-      fixed.push_back(static_cast<int>(v));
+    if (info.kind != problems::VariableInfo::Kind::Control ||
+        std::binary_search(stages.begin(), stages.end(), info.stage))
+      keep.push_back(static_cast<int>(v));
   }
-  return fixed;
+  return keep;
 }
 
-// Second-order tests on the null space of the active constraints: the joint problem on all of
-// it, each agent on the directions of its own variables (its constraints only), a set of stages
-// S on the directions that move the controls of S alone (states follow the linearised dynamics).
-// Returns the Jacobian of the active constraints, which the evidence for the maximal sets reuses.
-Eigen::MatrixXd classify_on_subspace(const problems::CompiledGame& g, const std::vector<double>& x,
-                                     const std::vector<double>& y, const Eigen::MatrixXd& H,
-                                     const AnalysisSettings& settings, ClassifiedSolution& c) {
-  const auto n = static_cast<Eigen::Index>(g.num_variables());
-  const int T = g.horizon();
-  c.on_subspace = true;
-  const auto dL = solvers::lagrangian_gradient(g, x, y);
-  c.active = classify::active_set(g, x, y, dL);
-  const Eigen::MatrixXd A = classify::active_jacobian(g, x, c.active);
-  double scale = 1.0;
-  if (n > 0)
-    scale = std::max(1.0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H, Eigen::EigenvaluesOnly)
-                              .eigenvalues()
-                              .cwiseAbs()
-                              .maxCoeff());
-  auto& v = c.verdict;
-  v.threshold = settings.second_order.relative_tolerance * scale;
-  v.full.positive_definite = pd_on(H, directions(A, {}, n), v.threshold, &v.full.min_eigenvalue);
-  v.agents.clear();
-  auto ws = g.make_workspace();
-  std::vector<double> h(g.hessian_pattern().nnz());
-  bool agents_pd = true;
-  for (int i = 0; i < static_cast<int>(g.num_agents()); ++i) {
-    std::vector<int> own_constraints, others;
-    for (int j = 0; j < static_cast<int>(g.num_constraints()); ++j)
-      if (g.in_lagrangian(i, j)) own_constraints.push_back(j);
-    for (size_t k = 0; k < g.num_variables(); ++k)
-      if (g.variables()[k].agent != i) others.push_back(static_cast<int>(k));
-    g.lagrangian_hessian(i, x, y, h, ws);
-    const Eigen::MatrixXd Hi = problems::to_dense(g.hessian_pattern(), h, true);
-    classify::BlockEvidence b;
-    b.positive_definite =
-        pd_on(Hi, directions(classify::active_jacobian(g, x, c.active, own_constraints), others, n),
-              v.threshold, &b.min_eigenvalue);
-    agents_pd = agents_pd && b.positive_definite;
-    v.agents.push_back(b);
+// Second-order tests on the critical cone at (x, y) (classify/cone.hpp): the joint problem on all
+// of it, each agent on the directions of its own variables (its own Lagrangian and constraints),
+// a set of stages S on the directions that move the controls of S alone.
+class ConeClassifier {
+ public:
+  ConeClassifier(const problems::CompiledGame& g, const std::vector<double>& x,
+                 const std::vector<double>& y, const AnalysisSettings& settings,
+                 ClassifiedSolution& c)
+      : g_(g), x_(x), y_(y), settings_(settings), c_(c) {
+    c.on_subspace = true;
+    c.active = classify::active_set(g, x, y, solvers::lagrangian_gradient(g, x, y));
+    auto ws = g.make_workspace();
+    std::vector<double> h(g.hessian_pattern().nnz());
+    g.weighted_hessian(x, std::vector<double>(g.num_objectives(), 1.0), y, h, ws);
+    const auto rows = classify::active_rows(g, x, c.active);
+    team_ = {sparse_hessian(g, h), rows.A, rows.B};
+    const double scale =
+        std::max(1.0, classify::spectral_radius(team_.H, settings.cone.dense_limit));
+    c.verdict.threshold = settings.second_order.relative_tolerance * scale;
   }
-  v.solution_class = !agents_pd                 ? classify::SolutionClass::Rejected
-                     : v.full.positive_definite ? classify::SolutionClass::Coordinated
-                                                : classify::SolutionClass::Uncoordinated;
-  auto pd_stages = [&](const std::vector<int>& stages) {
-    return pd_on(H, directions(A, controls_outside(g, stages), n), v.threshold);
-  };
-  if (settings.coordination.family == Family::Contiguous) {
+
+  void classify() {
+    auto& v = c_.verdict;
+    const auto joint = decide(team_);
+    v.full = evidence(joint);
+    v.agents.clear();
+    auto ws = g_.make_workspace();
+    std::vector<double> h(g_.hessian_pattern().nnz());
+    bool agents_pd = true;
+    for (int i = 0; i < static_cast<int>(g_.num_agents()); ++i) {
+      std::vector<int> own_constraints;
+      for (int j = 0; j < static_cast<int>(g_.num_constraints()); ++j)
+        if (g_.in_lagrangian(i, j)) own_constraints.push_back(j);
+      g_.lagrangian_hessian(i, x_, y_, h, ws);
+      const auto rows = classify::active_rows(g_, x_, c_.active, own_constraints);
+      std::vector<int> own = g_.agent_variables(i);
+      std::sort(own.begin(), own.end());
+      const auto b =
+          evidence(decide(classify::restrict_to({sparse_hessian(g_, h), rows.A, rows.B}, own)));
+      agents_pd = agents_pd && b.positive_definite;
+      v.agents.push_back(b);
+    }
+    v.solution_class = !agents_pd                 ? classify::SolutionClass::Rejected
+                       : v.full.positive_definite ? classify::SolutionClass::Coordinated
+                                                  : classify::SolutionClass::Uncoordinated;
+  }
+
+  // The test for the stages S (sorted).
+  classify::ConeDecision on_stages(const std::vector<int>& stages) {
+    return decide(classify::restrict_to(team_, moving_with(g_, stages)));
+  }
+
+ private:
+  classify::ConeDecision decide(const classify::Cone& cone) {
+    auto d = classify::decide_on_cone(cone, c_.verdict.threshold, settings_.cone);
+    c_.route = d.route;
+    if (d.answer == classify::ConeAnswer::Inconclusive) {
+      c_.exact = false;
+      if (c_.inconclusive_reason.empty()) c_.inconclusive_reason = d.reason;
+    }
+    return d;
+  }
+  static classify::BlockEvidence evidence(const classify::ConeDecision& d) {
+    return {d.sufficient.min_eigenvalue, d.positive_definite()};
+  }
+
+  const problems::CompiledGame& g_;
+  const std::vector<double>& x_;
+  const std::vector<double>& y_;
+  const AnalysisSettings& settings_;
+  ClassifiedSolution& c_;
+  classify::Cone team_;
+};
+
+// Membership of the family's sets for a classifier with `pd(stages)`: contiguous intervals by a
+// two-pointer sweep (positive definiteness on [s, e] implies it on [s + 1, e]), all subsets with
+// pruning (a set is tested only when every one-smaller subset passed).
+template <class Test>
+void sweep_family(int T, Family family, ClassifiedSolution& c, Test pd) {
+  if (family == Family::Contiguous) {
     c.contiguous_end.assign(static_cast<size_t>(T) + 1, 0);
     int e = 0;
     for (int s = 1; s <= T; ++s) {
@@ -163,26 +187,25 @@ Eigen::MatrixXd classify_on_subspace(const problems::CompiledGame& g, const std:
       for (int t = s; t <= e; ++t) st.push_back(t);
       while (e < T) {
         st.push_back(e + 1);
-        if (!pd_stages(st)) break;
+        if (!pd(st)) break;
         ++e;
       }
       c.contiguous_end[static_cast<size_t>(s)] = e;
     }
-  } else {
-    c.subsets.assign(std::size_t{1} << T, false);
-    c.subsets[0] = true;
-    for (std::uint32_t mask = 1; mask < c.subsets.size(); ++mask) {
-      bool candidate = true;
-      for (int t = 0; t < T && candidate; ++t)
-        if ((mask >> t) & 1u) candidate = c.subsets[mask & ~(1u << t)];
-      if (!candidate) continue;
-      std::vector<int> st;
-      for (int t = 0; t < T; ++t)
-        if ((mask >> t) & 1u) st.push_back(t + 1);
-      c.subsets[mask] = pd_stages(st);
-    }
+    return;
   }
-  return A;
+  c.subsets.assign(std::size_t{1} << T, false);
+  c.subsets[0] = true;
+  for (std::uint32_t mask = 1; mask < c.subsets.size(); ++mask) {
+    bool candidate = true;
+    for (int t = 0; t < T && candidate; ++t)
+      if ((mask >> t) & 1u) candidate = c.subsets[mask & ~(1u << t)];
+    if (!candidate) continue;
+    std::vector<int> st;
+    for (int t = 0; t < T; ++t)
+      if ((mask >> t) & 1u) st.push_back(t + 1);
+    c.subsets[mask] = pd(st);
+  }
 }
 
 void maximal_sets(const problems::CompiledGame& game, const AnalysisSettings& settings,
@@ -220,11 +243,7 @@ void maximal_sets(const problems::CompiledGame& game, const AnalysisSettings& se
 ClassifiedSolution classify_solution(const problems::CompiledGame& game, const Eigen::VectorXd& z,
                                      const AnalysisSettings& settings) {
   const int n = static_cast<int>(game.num_variables());
-  auto ws = game.make_workspace();
   std::vector<double> x(z.data(), z.data() + n), y(z.data() + n, z.data() + z.size());
-  std::vector<double> h(game.hessian_pattern().nnz());
-  game.weighted_hessian(x, std::vector<double>(game.num_objectives(), 1.0), y, h, ws);
-  const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
   ClassifiedSolution c;
   bool any_bound_active = false;
   for (int v = 0; v < n; ++v) {
@@ -232,17 +251,31 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
     any_bound_active |=
         x[static_cast<size_t>(v)] - b.lower <= 1e-8 || b.upper - x[static_cast<size_t>(v)] <= 1e-8;
   }
-  const auto stages = stage_variables(game);
   if (game.num_constraints() > 0 || any_bound_active) {
-    const Eigen::MatrixXd A = classify_on_subspace(game, x, y, H, settings, c);
-    maximal_sets(game, settings, c);
-    for (const auto& set : c.maximal_sets) {
-      double m = 0;
-      pd_on(H, directions(A, controls_outside(game, set), n), 0.0, &m);
-      c.maximal_min_eigenvalues.push_back(m);
+    ConeClassifier cone(game, x, y, settings, c);
+    cone.classify();
+    if (std::any_of(c.verdict.agents.begin(), c.verdict.agents.end(),
+                    [](const classify::BlockEvidence& b) { return !b.positive_definite; })) {
+      // Rejected: no set of stages is coordinated.
+      if (settings.coordination.family == Family::Contiguous)
+        c.contiguous_end.assign(static_cast<size_t>(game.horizon()) + 1, 0);
+      else
+        c.subsets.assign(std::size_t{1} << game.horizon(), false);
+      return c;
     }
+    sweep_family(game.horizon(), settings.coordination.family, c, [&](const std::vector<int>& st) {
+      return cone.on_stages(st).positive_definite();
+    });
+    maximal_sets(game, settings, c);
+    for (const auto& set : c.maximal_sets)
+      c.maximal_min_eigenvalues.push_back(cone.on_stages(set).sufficient.min_eigenvalue);
     return c;
   }
+  auto ws = game.make_workspace();
+  std::vector<double> h(game.hessian_pattern().nnz());
+  game.weighted_hessian(x, std::vector<double>(game.num_objectives(), 1.0), y, h, ws);
+  const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
+  const auto stages = stage_variables(game);
   // Unconstrained: the tests are principal sub-blocks of H (the paper's eqs. set_Hessian and
   // ind_hessian), swept with one sliding Cholesky factorisation.
   std::vector<std::vector<int>> agents;
@@ -290,19 +323,27 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     solvers::link_mirrors(game, settings.multistart, a.multistart);
   }
   const int T = game.horizon();
-  int degenerate = 0;
+  int inexact = 0, degenerate = 0;
+  std::string reason;
   for (const auto& sol : a.multistart.solutions) {
     a.classified.push_back(classify_solution(game, sol.z, settings));
-    degenerate += a.classified.back().active.degenerate() ? 1 : 0;
+    const auto& c = a.classified.back();
+    degenerate += c.active.degenerate() ? 1 : 0;
+    if (!c.exact) {
+      ++inexact;
+      if (reason.empty()) reason = c.inconclusive_reason;
+    }
   }
-  a.classified_second_order = degenerate == 0;
-  if (degenerate)
+  a.classified_second_order = inexact == 0;
+  if (inexact)
+    a.classification_note =
+        std::to_string(inexact) +
+        " solutions have a test on the critical cone that could not be decided exactly (" + reason +
+        "); an undecided test counts as not positive definite";
+  else if (degenerate)
     a.classification_note = std::to_string(degenerate) +
-                            " solutions have weakly active constraints or bounds (active with a "
-                            "zero multiplier): their tests use "
-                            "the null space of the strongly active constraints, which contains the "
-                            "critical cone, so a positive "
-                            "verdict is sufficient but a negative one may be too strict";
+                            " solutions have weakly active constraints or bounds; their critical "
+                            "cones were decided exactly";
 
   // The family, its members and the coordination problem over the intervals with members.
   const auto& cs = settings.coordination;

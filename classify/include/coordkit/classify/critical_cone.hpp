@@ -6,6 +6,7 @@
 // than the subspace, so positive definiteness on the subspace is sufficient, not necessary — the
 // active set says `degenerate` then.
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
 #include <span>
 #include <vector>
 
@@ -33,10 +34,15 @@ ActiveSet active_set(const problems::CompiledGame& game, std::span<const double>
                      std::span<const double> y, std::span<const double> dL,
                      const ActiveSetSettings& s = {});
 
-// Rows: the gradients of the equalities and strongly active inequalities, and unit rows for the
-// strongly active bounds; `constraints_of` limits the constraint rows (empty: all).
-Eigen::MatrixXd active_jacobian(const problems::CompiledGame& game, std::span<const double> x,
-                                const ActiveSet& active,
-                                const std::vector<int>& constraints_of = {});
+// The cone of the second-order tests as constraint rows over all variables: `A` holds the
+// gradients of the equalities and strongly active inequalities and unit rows for the strongly
+// active bounds; `B` the weakly active ones, signed so that B d >= 0 keeps them satisfied (g >= 0:
+// grad g; a lower bound: +e_v; an upper bound: -e_v). `constraints_of` (sorted) limits the
+// constraint rows (empty: all).
+struct ActiveRows {
+  Eigen::SparseMatrix<double> A, B;
+};
+ActiveRows active_rows(const problems::CompiledGame& game, std::span<const double> x,
+                       const ActiveSet& active, const std::vector<int>& constraints_of = {});
 
 }  // namespace coordkit::classify

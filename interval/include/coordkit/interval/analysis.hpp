@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "coordkit/classify/cone.hpp"
 #include "coordkit/classify/critical_cone.hpp"
 #include "coordkit/classify/second_order.hpp"
 #include "coordkit/interval/coordination.hpp"
@@ -38,6 +39,7 @@ struct AnalysisSettings {
   solvers::MultistartSettings multistart;
   solvers::DeflationSettings deflation;
   classify::SecondOrderSettings second_order;
+  classify::ConeSettings cone;  // constrained games: the critical-cone tests
   CoordinationSettings coordination;
   std::string validate(int horizon) const;
 };
@@ -47,6 +49,9 @@ struct ClassifiedSolution {
   // Constrained games: the tests are on the null space of the active constraints (below).
   bool on_subspace = false;
   classify::ActiveSet active;
+  classify::ConeRoute route = classify::ConeRoute::Dense;  // of the cone tests
+  bool exact = true;                // every cone test decided (none inconclusive)
+  std::string inconclusive_reason;  // of the first undecided test
   std::vector<int> contiguous_end;  // Family::Contiguous: per start s, the last e with [s, e] PD
   std::vector<bool> subsets;        // Family::AllSubsets: per mask
   std::vector<std::vector<int>> maximal_sets;   // non-dominated coordinated stage sets
@@ -66,7 +71,7 @@ struct Analysis {
   solvers::MultistartResult multistart;  // every distinct solution, whatever found it
   solvers::DeflationStats deflation;
   std::vector<ClassifiedSolution> classified;  // per distinct solution
-  bool classified_second_order = true;         // false when some solution is degenerate (see note)
+  bool classified_second_order = true;  // false when some cone test was inconclusive (see note)
   std::string classification_note;
   std::vector<IntervalResult> intervals;
   double coordination_objective = 0.0;

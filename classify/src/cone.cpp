@@ -1,0 +1,303 @@
+#include "coordkit/classify/cone.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "coordkit/classify/definiteness.hpp"
+
+namespace coordkit::classify {
+
+const char* to_string(ConeRoute r) {
+  return r == ConeRoute::Auto ? "auto" : r == ConeRoute::Dense ? "dense" : "sparse";
+}
+
+const char* to_string(ConeAnswer a) {
+  switch (a) {
+    case ConeAnswer::PositiveDefinite:
+      return "positive definite";
+    case ConeAnswer::NotPositiveDefinite:
+      return "not positive definite";
+    case ConeAnswer::Inconclusive:
+      return "inconclusive";
+  }
+  return "?";
+}
+
+std::string ConeSettings::validate() const {
+  if (dense_limit < 0) return "dense_limit must be >= 0";
+  if (!(regularization > 0 && regularization < 1e-2))
+    return "regularization = " + std::to_string(regularization) + " must be in (0, 0.01)";
+  if (max_weak < 0 || max_weak > 20) return "max_weak must be in [0, 20]";
+  return {};
+}
+
+namespace {
+
+SparseMatrix select(const SparseMatrix& M, const std::vector<int>& col_map, int new_cols,
+                    const std::vector<int>* row_map, int new_rows, bool drop_empty_rows) {
+  std::vector<Eigen::Triplet<double>> t;
+  std::vector<int> row_of(static_cast<size_t>(M.rows()), -1);
+  if (row_map) row_of = *row_map;
+  const SparseMatrix Mr = M;  // column-major copy to scan by columns
+  std::vector<char> has(static_cast<size_t>(M.rows()), 0);
+  for (int k = 0; k < Mr.outerSize(); ++k) {
+    const int c = col_map[static_cast<size_t>(k)];
+    if (c < 0) continue;
+    for (SparseMatrix::InnerIterator it(Mr, k); it; ++it)
+      if (it.value() != 0.0) has[static_cast<size_t>(it.row())] = 1;
+  }
+  if (!row_map) {
+    int next = 0;
+    for (size_t r = 0; r < row_of.size(); ++r)
+      if (!drop_empty_rows || has[r]) row_of[r] = next++;
+    new_rows = next;
+  }
+  for (int k = 0; k < Mr.outerSize(); ++k) {
+    const int c = col_map[static_cast<size_t>(k)];
+    if (c < 0) continue;
+    for (SparseMatrix::InnerIterator it(Mr, k); it; ++it) {
+      const int r = row_of[static_cast<size_t>(it.row())];
+      if (r >= 0) t.emplace_back(r, c, it.value());
+    }
+  }
+  SparseMatrix out(new_rows, new_cols);
+  out.setFromTriplets(t.begin(), t.end());
+  return out;
+}
+
+SparseMatrix stack(const SparseMatrix& A, const SparseMatrix& B) {
+  SparseMatrix C(A.rows() + B.rows(), std::max(A.cols(), B.cols()));
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < A.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(A, k); it; ++it)
+      t.emplace_back(it.row(), it.col(), it.value());
+  for (int k = 0; k < B.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(B, k); it; ++it)
+      t.emplace_back(A.rows() + it.row(), it.col(), it.value());
+  C.setFromTriplets(t.begin(), t.end());
+  return C;
+}
+
+// The smallest eigenvalue of a small symmetric matrix (+inf when empty).
+double min_eigenvalue(const Eigen::MatrixXd& M) {
+  if (M.rows() == 0) return std::numeric_limits<double>::infinity();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (M + M.transpose()),
+                                                        Eigen::EigenvaluesOnly)
+      .eigenvalues()
+      .minCoeff();
+}
+
+// The dense route. Hs = H - tau I; Z spans null(A).
+class DenseRoute {
+ public:
+  DenseRoute(const Cone& c, double tau) : tau_(tau) {
+    const Eigen::MatrixXd H = Eigen::MatrixXd(c.H);
+    Z_ = null_space_basis(Eigen::MatrixXd(c.A));
+    Hr_ = Z_.transpose() * H * Z_;
+    Hr_ = 0.5 * (Hr_ + Hr_.transpose());
+    Hr_.diagonal().array() -= tau;
+    Br_ = Eigen::MatrixXd(c.B) * Z_;
+  }
+  SubspaceTest sufficient() const { return test(Hr_); }
+  SubspaceTest necessary() const {
+    const Eigen::MatrixXd W = null_space_basis(Br_);
+    return test(W.transpose() * Hr_ * W);
+  }
+  // Minimisers y_k of y'Hr y on {Br y = e_k}, mapped back: returns S = Y'Hr Y and the residual
+  // max |Br Y - I| that tells whether the constraints B are independent on null(A).
+  Eigen::MatrixXd copositivity_matrix(double* residual) const {
+    const Eigen::Index r = Hr_.rows(), w = Br_.rows();
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(r + w, r + w);
+    K.topLeftCorner(r, r) = Hr_;
+    K.topRightCorner(r, w) = Br_.transpose();
+    K.bottomLeftCorner(w, r) = Br_;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(r + w, w);
+    rhs.bottomRows(w).setIdentity();
+    const Eigen::MatrixXd Y = Eigen::FullPivLU<Eigen::MatrixXd>(K).solve(rhs).topRows(r);
+    *residual = (Br_ * Y - Eigen::MatrixXd::Identity(w, w)).cwiseAbs().maxCoeff();
+    return Y.transpose() * Hr_ * Y;
+  }
+
+ private:
+  SubspaceTest test(const Eigen::MatrixXd& M) const {
+    SubspaceTest t;
+    t.dimension = static_cast<int>(M.rows());
+    const double m = min_eigenvalue(M);
+    t.positive_definite = m > 0;
+    t.min_eigenvalue = m + tau_;
+    return t;
+  }
+  double tau_;
+  Eigen::MatrixXd Z_, Hr_, Br_;
+};
+
+// The sparse route: inertia of [H - tau I, C'; C, -delta I] by a simplicial LDL'.
+class SparseRoute {
+ public:
+  SparseRoute(const Cone& c, double tau, double delta) : c_(c), tau_(tau), delta_(delta) {}
+
+  // Positive definite on null(C); `zero_pivot` when the factorisation met an exact zero pivot.
+  bool on_null_space(const SparseMatrix& C, bool* zero_pivot) {
+    factor(C);
+    *zero_pivot = ldlt_.info() != Eigen::Success || (ldlt_.vectorD().array() == 0.0).any();
+    const auto negatives = (ldlt_.vectorD().array() < 0.0).count();
+    return !*zero_pivot && negatives == C.rows();
+  }
+  // After on_null_space([A; B]): S and max |B D - I| as in DenseRoute.
+  Eigen::MatrixXd copositivity_matrix(double* residual) {
+    const Eigen::Index n = c_.H.rows(), ma = c_.A.rows(), w = c_.B.rows();
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n + ma + w, w);
+    rhs.bottomRows(w).setIdentity();
+    const Eigen::MatrixXd D = Eigen::MatrixXd(ldlt_.solve(rhs)).topRows(n);
+    *residual = (c_.B * D - Eigen::MatrixXd::Identity(w, w)).cwiseAbs().maxCoeff();
+    const Eigen::MatrixXd HD = c_.H * D - tau_ * D;
+    const Eigen::MatrixXd S = D.transpose() * HD;
+    return 0.5 * (S + S.transpose());
+  }
+
+ private:
+  void factor(const SparseMatrix& C) {
+    const Eigen::Index n = c_.H.rows(), m = C.rows();
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<size_t>(c_.H.nonZeros() + C.nonZeros() + n + m));
+    for (int k = 0; k < c_.H.outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(c_.H, k); it; ++it)
+        if (it.row() >= it.col()) t.emplace_back(it.row(), it.col(), it.value());
+    for (Eigen::Index i = 0; i < n; ++i) t.emplace_back(i, i, -tau_);
+    for (int k = 0; k < C.outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(C, k); it; ++it)
+        t.emplace_back(n + it.row(), it.col(), it.value());
+    for (Eigen::Index r = 0; r < m; ++r) t.emplace_back(n + r, n + r, -delta_);
+    SparseMatrix K(n + m, n + m);
+    K.setFromTriplets(t.begin(), t.end());
+    ldlt_.compute(K);
+  }
+
+  const Cone& c_;
+  double tau_, delta_;
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+};
+
+}  // namespace
+
+Cone restrict_to(const Cone& c, const std::vector<int>& keep) {
+  const auto n = static_cast<size_t>(c.H.cols());
+  std::vector<int> map(n, -1);
+  for (size_t k = 0; k < keep.size(); ++k) map[static_cast<size_t>(keep[k])] = static_cast<int>(k);
+  const int m = static_cast<int>(keep.size());
+  Cone r;
+  r.H = select(c.H, map, m, &map, m, false);
+  r.A = select(c.A, map, m, nullptr, 0, true);
+  r.B = select(c.B, map, m, nullptr, 0, true);
+  return r;
+}
+
+bool strictly_copositive(const Eigen::MatrixXd& S, bool* ambiguous) {
+  const auto w = static_cast<int>(S.rows());
+  if (ambiguous) *ambiguous = false;
+  const double scale = std::max(1.0, S.cwiseAbs().maxCoeff());
+  for (std::uint32_t mask = 1; mask < (1u << w); ++mask) {
+    std::vector<int> idx;
+    for (int i = 0; i < w; ++i)
+      if ((mask >> i) & 1u) idx.push_back(i);
+    const auto k = static_cast<Eigen::Index>(idx.size());
+    Eigen::MatrixXd M(k, k);
+    for (Eigen::Index i = 0; i < k; ++i)
+      for (Eigen::Index j = 0; j < k; ++j)
+        M(i, j) = S(idx[static_cast<size_t>(i)], idx[static_cast<size_t>(j)]);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
+    const Eigen::VectorXd& ev = eig.eigenvalues();
+    for (Eigen::Index e = 0; e < k && ev(e) <= 0.0; ++e) {
+      const Eigen::VectorXd u = eig.eigenvectors().col(e);
+      if ((u.array() > 0).all() || (u.array() < 0).all()) return false;
+      if (ambiguous && e + 1 < k && ev(e + 1) - ev(e) <= 1e-12 * scale) *ambiguous = true;
+    }
+  }
+  return true;
+}
+
+double spectral_radius(const SparseMatrix& H, int dense_limit) {
+  if (H.rows() == 0) return 0.0;
+  if (H.rows() <= dense_limit)
+    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(H),
+                                                          Eigen::EigenvaluesOnly)
+        .eigenvalues()
+        .cwiseAbs()
+        .maxCoeff();
+  // A fixed, non-special start so that no eigenvector is missed by symmetry.
+  Eigen::VectorXd v(H.rows());
+  for (Eigen::Index i = 0; i < v.size(); ++i) v(i) = 1.0 + 0.5 * std::sin(1.0 + 3.7 * i);
+  v.normalize();
+  double estimate = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::VectorXd Hv = H * v;
+    estimate = Hv.norm();
+    if (estimate == 0.0) break;
+    v = Hv / estimate;
+  }
+  return estimate;
+}
+
+ConeDecision decide_on_cone(const Cone& c, double tau, const ConeSettings& s) {
+  ConeDecision d;
+  const auto n = static_cast<int>(c.H.rows());
+  const bool dense =
+      s.route == ConeRoute::Dense || (s.route == ConeRoute::Auto && n <= s.dense_limit);
+  d.route = dense ? ConeRoute::Dense : ConeRoute::Sparse;
+  const Eigen::Index w = c.B.rows();
+  std::optional<DenseRoute> dr;
+  std::optional<SparseRoute> sr;
+  bool zero_pivot = false;
+  if (dense) {
+    dr.emplace(c, tau);
+    d.necessary = dr->necessary();
+    d.sufficient = w == 0 ? d.necessary : dr->sufficient();
+  } else {
+    sr.emplace(c, tau, s.regularization);
+    if (w > 0) {
+      d.sufficient.positive_definite = sr->on_null_space(c.A, &zero_pivot);
+      if (zero_pivot) {
+        d.reason = "zero pivot in the LDL' factorisation of the KKT matrix";
+        return d;
+      }
+    }
+    // Factored last, so that the copositivity solves below reuse it.
+    d.necessary.positive_definite = sr->on_null_space(stack(c.A, c.B), &zero_pivot);
+    if (zero_pivot) {
+      d.reason = "zero pivot in the LDL' factorisation of the KKT matrix";
+      return d;
+    }
+    if (w == 0) d.sufficient = d.necessary;
+  }
+  if (!d.necessary.positive_definite) {
+    d.answer = ConeAnswer::NotPositiveDefinite;
+    return d;
+  }
+  if (d.sufficient.positive_definite) {
+    d.answer = ConeAnswer::PositiveDefinite;
+    return d;
+  }
+  if (w > s.max_weak) {
+    d.reason = std::to_string(w) + " weakly active constraints (exact decision up to " +
+               std::to_string(s.max_weak) + ")";
+    return d;
+  }
+  double residual = 0;
+  const Eigen::MatrixXd S =
+      dense ? dr->copositivity_matrix(&residual) : sr->copositivity_matrix(&residual);
+  if (!(residual <= 1e-6)) {
+    d.reason = "the weakly active constraints are linearly dependent on the strongly active ones";
+    return d;
+  }
+  bool ambiguous = false;
+  const bool copositive = strictly_copositive(S, &ambiguous);
+  if (copositive && ambiguous) {
+    d.reason = "a repeated nonpositive eigenvalue in the copositivity test";
+    return d;
+  }
+  d.answer = copositive ? ConeAnswer::PositiveDefinite : ConeAnswer::NotPositiveDefinite;
+  return d;
+}
+
+}  // namespace coordkit::classify
