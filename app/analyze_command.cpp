@@ -83,6 +83,16 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
         f == "all-subsets" ? interval::Family::AllSubsets : interval::Family::Contiguous;
   }
   if (vm.count("weight-by-hits")) s.coordination.weight_by_hits = true;
+  auto route_from = [](const std::string& v) {
+    if (v == "dense") return classify::ConeRoute::Dense;
+    if (v == "sparse") return classify::ConeRoute::Sparse;
+    if (v != "auto") throw UsageError("--cone-route must be 'auto', 'dense' or 'sparse'");
+    return classify::ConeRoute::Auto;
+  };
+  if (a.cone_route) s.cone.route = route_from(*a.cone_route);
+  if (a.dense_limit) s.cone.dense_limit = *a.dense_limit;
+  if (a.max_weak) s.cone.max_weak = *a.max_weak;
+  if (vm.count("cone-route")) s.cone.route = route_from(vm["cone-route"].as<std::string>());
   if (const std::string e = s.validate(game.horizon); !e.empty())
     throw UsageError("settings: " + e);
   return s;
@@ -113,7 +123,10 @@ int run_analyze(const std::vector<std::string>& args) {
       "deflation-shift", po::value<double>(), "shift of the deflation (default 1)")(
       "no-symmetry", "do not add the mirror images of the solutions found")(
       "until-stable", "add rounds of --starts starts until a round finds nothing new")(
-      "max-starts", po::value<int>(), "cap of --until-stable (default 20000)");
+      "max-starts", po::value<int>(), "cap of --until-stable (default 20000)")(
+      "cone-route", po::value<std::string>(),
+      "critical-cone tests: auto (default; dense up to analysis.dense_limit variables), dense "
+      "or sparse");
   add_compile_options(d);
   po::variables_map vm;
   if (!parse_command_line(

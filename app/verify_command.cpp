@@ -110,6 +110,16 @@ int run_verify(const std::vector<std::string>& args) {
   const json& st = r.at(doc, "settings", "report");
   settings.second_order.relative_tolerance = r.get<double>(
       r.at(st, "second_order", "settings"), "relative_tolerance", "settings.second_order");
+  // Reports before the cone settings existed were classified densely.
+  if (const json& so = r.at(st, "second_order", "settings"); so.contains("cone_route")) {
+    const auto route = r.get<std::string>(so, "cone_route", "settings.second_order");
+    settings.cone.route = route == "sparse"  ? classify::ConeRoute::Sparse
+                          : route == "dense" ? classify::ConeRoute::Dense
+                                             : classify::ConeRoute::Auto;
+    settings.cone.dense_limit = r.get<int>(so, "dense_limit", "settings.second_order");
+    settings.cone.regularization = r.get<double>(so, "regularization", "settings.second_order");
+    settings.cone.max_weak = r.get<int>(so, "max_weak", "settings.second_order");
+  }
   const bool contiguous = r.get<std::string>(r.at(st, "coordination", "settings"), "family",
                                              "settings.coordination") == "contiguous";
   settings.coordination.family =

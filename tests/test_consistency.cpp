@@ -86,6 +86,40 @@ TEST_P(Consistency, IpoptRecoversEveryCoordinatedSolution) {
   EXPECT_GE(coordinated, 1);
 }
 
+// The critical-cone tests of every solution of the constrained problems, through dense null-space
+// eigenvalues and through the inertia of sparse KKT matrices: the same classes, the same
+// coordinated intervals, the same maximal sets.
+class ConeRoutes : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ConeRoutes, DenseAndSparseRoutesClassifyEverySolutionAlike) {
+  const auto g = cp::compile(cp::load_game(coordkit::test::data_path(GetParam())));
+  ci::AnalysisSettings s;
+  s.multistart.starts = 30;
+  s.cone.route = coordkit::classify::ConeRoute::Dense;
+  const auto a = ci::run_analysis(g, s);
+  ASSERT_GE(a.multistart.solutions.size(), 1u);
+  ci::AnalysisSettings sparse = s;
+  sparse.cone.route = coordkit::classify::ConeRoute::Sparse;
+  for (size_t k = 0; k < a.multistart.solutions.size(); ++k) {
+    const auto& dense = a.classified[k];
+    const auto other = ci::classify_solution(g, a.multistart.solutions[k].z, sparse);
+    EXPECT_EQ(dense.route, coordkit::classify::ConeRoute::Dense);
+    EXPECT_EQ(other.route, coordkit::classify::ConeRoute::Sparse);
+    EXPECT_EQ(dense.verdict.solution_class, other.verdict.solution_class) << "solution " << k;
+    EXPECT_EQ(dense.contiguous_end, other.contiguous_end) << "solution " << k;
+    EXPECT_EQ(dense.maximal_sets, other.maximal_sets) << "solution " << k;
+    for (size_t i = 0; i < dense.verdict.agents.size(); ++i)
+      EXPECT_EQ(dense.verdict.agents[i].positive_definite,
+                other.verdict.agents[i].positive_definite)
+          << "solution " << k << " agent " << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Data, ConeRoutes,
+                         ::testing::Values("robots/swap_2d.yaml", "robots/intersection.yaml",
+                                           "robots/three_robots.yaml", "gnep/harker.yaml",
+                                           "gnep/river_basin.yaml"));
+
 INSTANTIATE_TEST_SUITE_P(Data, Consistency,
                          ::testing::Values("paper/static.yaml", "paper/dynamic_T6.yaml",
                                            "paper/dynamic_T10.yaml", "paper/remark_quadratic.yaml",

@@ -88,6 +88,51 @@ double min_eigenvalue(const Eigen::MatrixXd& M) {
       .minCoeff();
 }
 
+// The weakly active constraints seen through the quadratic's minimum: v = B d ranges over the
+// subspace R = B(null(A)) with orthonormal basis U (v = U u), and min { d'(H - tau I)d : A d = 0,
+// B d = U u } = u'Su. The cone's part that matters is { u : U u >= 0 }.
+struct Reduced {
+  Eigen::MatrixXd U, S;
+  double residual = 0.0;  // max |B d - U u| of the minimisers: ~0 unless the solves failed
+};
+
+// Extreme rays (columns, unit length) of the pointed cone { u : M u >= 0 } (M with full column
+// rank k): each lies on k - 1 independent facets. Stops after `cap` rays (returns cap + 1 then).
+Eigen::MatrixXd extreme_rays(const Eigen::MatrixXd& M, int cap) {
+  const auto w = static_cast<int>(M.rows()), k = static_cast<int>(M.cols());
+  std::vector<Eigen::VectorXd> rays;
+  auto add = [&](const Eigen::VectorXd& u) {
+    for (double sign : {1.0, -1.0}) {
+      const Eigen::VectorXd v = sign * u.normalized();
+      if ((M * v).minCoeff() < -1e-10) continue;
+      if (std::none_of(rays.begin(), rays.end(),
+                       [&](const Eigen::VectorXd& r) { return (r - v).norm() < 1e-8; }))
+        rays.push_back(v);
+    }
+  };
+  if (k == 1) {
+    add(Eigen::VectorXd::Ones(1));
+  } else {
+    std::vector<int> pick(static_cast<size_t>(k - 1));
+    for (int i = 0; i < k - 1; ++i) pick[static_cast<size_t>(i)] = i;
+    while (k - 1 <= w && static_cast<int>(rays.size()) <= cap) {
+      Eigen::MatrixXd F(k - 1, k);
+      for (int i = 0; i < k - 1; ++i) F.row(i) = M.row(pick[static_cast<size_t>(i)]);
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(F);
+      if (lu.rank() == k - 1) add(lu.kernel().col(0));
+      int i = k - 2;  // next combination of k - 1 rows out of w
+      while (i >= 0 && pick[static_cast<size_t>(i)] == w - (k - 1) + i) --i;
+      if (i < 0) break;
+      ++pick[static_cast<size_t>(i)];
+      for (int j = i + 1; j < k - 1; ++j)
+        pick[static_cast<size_t>(j)] = pick[static_cast<size_t>(j) - 1] + 1;
+    }
+  }
+  Eigen::MatrixXd R(k, static_cast<Eigen::Index>(rays.size()));
+  for (size_t j = 0; j < rays.size(); ++j) R.col(static_cast<Eigen::Index>(j)) = rays[j];
+  return R;
+}
+
 // The dense route. Hs = H - tau I; Z spans null(A).
 class DenseRoute {
  public:
@@ -104,19 +149,25 @@ class DenseRoute {
     const Eigen::MatrixXd W = null_space_basis(Br_);
     return test(W.transpose() * Hr_ * W);
   }
-  // Minimisers y_k of y'Hr y on {Br y = e_k}, mapped back: returns S = Y'Hr Y and the residual
-  // max |Br Y - I| that tells whether the constraints B are independent on null(A).
-  Eigen::MatrixXd copositivity_matrix(double* residual) const {
-    const Eigen::Index r = Hr_.rows(), w = Br_.rows();
-    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(r + w, r + w);
-    K.topLeftCorner(r, r) = Hr_;
-    K.topRightCorner(r, w) = Br_.transpose();
-    K.bottomLeftCorner(w, r) = Br_;
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(r + w, w);
-    rhs.bottomRows(w).setIdentity();
-    const Eigen::MatrixXd Y = Eigen::FullPivLU<Eigen::MatrixXd>(K).solve(rhs).topRows(r);
-    *residual = (Br_ * Y - Eigen::MatrixXd::Identity(w, w)).cwiseAbs().maxCoeff();
-    return Y.transpose() * Hr_ * Y;
+  // The weakly active part of the cone in the coordinates u of R = B(null(A)) (see Reduced).
+  Reduced reduced() const {
+    Reduced out;
+    const Eigen::Index r = Hr_.rows();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Br_, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    Eigen::Index k = 0;
+    while (k < sv.size() && sv(k) > 1e-10 * std::max(1.0, sv(0))) ++k;
+    out.U = svd.matrixU().leftCols(k);
+    // The least-norm preimage of each U column, then its best move within null(Br).
+    const Eigen::MatrixXd Y0 = svd.matrixV().leftCols(k) * sv.head(k).cwiseInverse().asDiagonal();
+    const Eigen::MatrixXd W = svd.matrixV().rightCols(r - k);
+    const Eigen::MatrixXd HW = Hr_ * W;
+    const Eigen::MatrixXd Y =
+        W.cols() ? Eigen::MatrixXd(Y0 - W * (W.transpose() * HW).ldlt().solve(HW.transpose() * Y0))
+                 : Y0;
+    out.residual = k ? (Br_ * Y - out.U).cwiseAbs().maxCoeff() : 0.0;
+    out.S = Y.transpose() * Hr_ * Y;
+    return out;
   }
 
  private:
@@ -144,16 +195,48 @@ class SparseRoute {
     const auto negatives = (ldlt_.vectorD().array() < 0.0).count();
     return !*zero_pivot && negatives == C.rows();
   }
-  // After on_null_space([A; B]): S and max |B D - I| as in DenseRoute.
-  Eigen::MatrixXd copositivity_matrix(double* residual) {
+  // After on_null_space([A; B]): as DenseRoute::reduced. R is the range of B P Bt with P the
+  // projector onto null(A), applied through the quasi-definite system [I, A'; A, -eps I] (stable
+  // in any pivot order); the minimisers for v = U u reuse the factorisation of the KKT matrix.
+  Reduced reduced() {
+    Reduced out;
     const Eigen::Index n = c_.H.rows(), ma = c_.A.rows(), w = c_.B.rows();
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n + ma + w, w);
-    rhs.bottomRows(w).setIdentity();
-    const Eigen::MatrixXd D = Eigen::MatrixXd(ldlt_.solve(rhs)).topRows(n);
-    *residual = (c_.B * D - Eigen::MatrixXd::Identity(w, w)).cwiseAbs().maxCoeff();
-    const Eigen::MatrixXd HD = c_.H * D - tau_ * D;
-    const Eigen::MatrixXd S = D.transpose() * HD;
-    return 0.5 * (S + S.transpose());
+    std::vector<Eigen::Triplet<double>> t;
+    for (Eigen::Index i = 0; i < n; ++i) t.emplace_back(i, i, 1.0);
+    for (int k = 0; k < c_.A.outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(c_.A, k); it; ++it)
+        t.emplace_back(n + it.row(), it.col(), it.value());
+    for (Eigen::Index r = 0; r < ma; ++r) t.emplace_back(n + r, n + r, -1e-12);
+    SparseMatrix P(n + ma, n + ma);
+    P.setFromTriplets(t.begin(), t.end());
+    Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> projector(P);
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n + ma, w);
+    rhs.topRows(n) = Eigen::MatrixXd(c_.B.transpose());
+    const Eigen::MatrixXd PBt = Eigen::MatrixXd(projector.solve(rhs)).topRows(n);
+    const Eigen::MatrixXd G = c_.B * PBt;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (G + G.transpose()));
+    const double top = std::max(0.0, eig.eigenvalues().maxCoeff());
+    std::vector<Eigen::Index> keep;
+    for (Eigen::Index i = 0; i < w; ++i)
+      if (eig.eigenvalues()(i) > 1e-9 * top && top > 0) keep.push_back(i);
+    out.U.resize(w, static_cast<Eigen::Index>(keep.size()));
+    for (size_t j = 0; j < keep.size(); ++j)
+      out.U.col(static_cast<Eigen::Index>(j)) = eig.eigenvectors().col(keep[j]);
+    Eigen::MatrixXd v = Eigen::MatrixXd::Zero(n + ma + w, out.U.cols());
+    v.bottomRows(w) = out.U;
+    // Iterative refinement towards the unregularised system (the -delta I blocks removed), so
+    // that B D = U to rounding rather than to O(delta |multiplier|).
+    Eigen::MatrixXd X = ldlt_.solve(v);
+    for (int step = 0; step < 3; ++step) {
+      Eigen::MatrixXd r = v - K_.selfadjointView<Eigen::Lower>() * X;
+      r.bottomRows(ma + w) -= delta_ * X.bottomRows(ma + w);
+      X += Eigen::MatrixXd(ldlt_.solve(r));
+    }
+    const Eigen::MatrixXd D = X.topRows(n);
+    out.residual = keep.empty() ? 0.0 : (c_.B * D - out.U).cwiseAbs().maxCoeff();
+    const Eigen::MatrixXd S = D.transpose() * (c_.H * D - tau_ * D);
+    out.S = 0.5 * (S + S.transpose());
+    return out;
   }
 
  private:
@@ -169,13 +252,14 @@ class SparseRoute {
       for (SparseMatrix::InnerIterator it(C, k); it; ++it)
         t.emplace_back(n + it.row(), it.col(), it.value());
     for (Eigen::Index r = 0; r < m; ++r) t.emplace_back(n + r, n + r, -delta_);
-    SparseMatrix K(n + m, n + m);
-    K.setFromTriplets(t.begin(), t.end());
-    ldlt_.compute(K);
+    K_.resize(n + m, n + m);
+    K_.setFromTriplets(t.begin(), t.end());
+    ldlt_.compute(K_);
   }
 
   const Cone& c_;
   double tau_, delta_;
+  SparseMatrix K_;  // lower triangle of the last KKT matrix factored
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
 };
 
@@ -196,6 +280,7 @@ Cone restrict_to(const Cone& c, const std::vector<int>& keep) {
 bool strictly_copositive(const Eigen::MatrixXd& S, bool* ambiguous) {
   const auto w = static_cast<int>(S.rows());
   if (ambiguous) *ambiguous = false;
+  if (w == 0) return true;  // nothing to test: v = 0 only
   const double scale = std::max(1.0, S.cwiseAbs().maxCoeff());
   for (std::uint32_t mask = 1; mask < (1u << w); ++mask) {
     std::vector<int> idx;
@@ -283,15 +368,21 @@ ConeDecision decide_on_cone(const Cone& c, double tau, const ConeSettings& s) {
                std::to_string(s.max_weak) + ")";
     return d;
   }
-  double residual = 0;
-  const Eigen::MatrixXd S =
-      dense ? dr->copositivity_matrix(&residual) : sr->copositivity_matrix(&residual);
-  if (!(residual <= 1e-6)) {
-    d.reason = "the weakly active constraints are linearly dependent on the strongly active ones";
+  const Reduced red = dense ? dr->reduced() : sr->reduced();
+  if (!(red.residual <= 1e-6)) {
+    d.reason = "the solves for the weakly active constraints failed (residual " +
+               std::to_string(red.residual) + ")";
+    return d;
+  }
+  // The cone is { R lambda : lambda >= 0 } in u, so the question is copositivity of R'SR.
+  const Eigen::MatrixXd R = extreme_rays(red.U, s.max_weak);
+  if (R.cols() > s.max_weak) {
+    d.reason = "the weakly active part of the cone has more than " + std::to_string(s.max_weak) +
+               " extreme rays";
     return d;
   }
   bool ambiguous = false;
-  const bool copositive = strictly_copositive(S, &ambiguous);
+  const bool copositive = strictly_copositive(R.transpose() * red.S * R, &ambiguous);
   if (copositive && ambiguous) {
     d.reason = "a repeated nonpositive eigenvalue in the copositivity test";
     return d;

@@ -564,7 +564,10 @@ class Loader {
                    "deflation_power",
                    "deflation_shift",
                    "max_deflations",
-                   "deflation_norm"});
+                   "deflation_norm",
+                   "cone_route",
+                   "dense_limit",
+                   "max_weak"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -626,6 +629,18 @@ class Loader {
         throw error_at(n["max_deflations"], "expected at least one deflation");
     }
     one_of("deflation_norm", {"decision", "all"}, a.deflation_norm);
+    one_of("cone_route", {"auto", "dense", "sparse"}, a.cone_route);
+    if (n["dense_limit"]) {
+      a.dense_limit =
+          static_cast<int>(integer(n["dense_limit"], "a number of variables (an integer >= 0)"));
+      if (*a.dense_limit < 0) throw error_at(n["dense_limit"], "expected an integer >= 0");
+    }
+    if (n["max_weak"]) {
+      a.max_weak = static_cast<int>(
+          integer(n["max_weak"], "a number of weakly active constraints (0 to 20)"));
+      if (*a.max_weak < 0 || *a.max_weak > 20)
+        throw error_at(n["max_weak"], "expected an integer from 0 to 20");
+    }
     for (const char* key : {"symmetry_completion", "until_stable"}) {
       if (!n[key]) continue;
       const std::string v = scalar(n[key], "true or false");

@@ -116,6 +116,8 @@ struct AnalysisSettings {
   std::optional<std::string> deflation_norm;  // "decision" or "all"
   std::optional<bool> symmetry_completion;
   std::optional<bool> until_stable;
+  std::optional<std::string> cone_route;  // "auto", "dense" or "sparse"
+  std::optional<int> dense_limit, max_weak;
 };
 
 class Game {
