@@ -1,39 +1,119 @@
-// coordkit solve FILE: a `kind: mcp` problem solved from seeded random starts (and optionally
-// by deflation); every distinct solution with its residual, in DIR/report.json and a table.
+// coordkit solve FILE: a complementarity problem solved from its standard start (the file's
+// `start:`) and seeded random starts, optionally by deflation; every distinct solution with its
+// residual and the file's known solutions (`solutions:`) found or not, in DIR/report.json and a
+// table. A `kind: mcp` file is solved as written; a game file as the KKT system of all agents
+// with shared multipliers (its variational equilibria).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli.hpp"
+#include "command_failure.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/model_mcp.hpp"
 
 namespace coordkit::app {
 
+namespace {
+
+// One problem file as an MCP, with names for its components and what the file says of it.
+struct Problem {
+  std::string name;
+  std::vector<std::string> labels;  // per MCP component
+  problems::AnalysisSettings analysis;
+  std::optional<problems::NamedPoint> start;
+  std::vector<problems::NamedPoint> solutions;
+  // Owners of what `mcp` refers to.
+  std::unique_ptr<problems::CompiledMcpModel> model;
+  std::unique_ptr<problems::CompiledGame> game;
+  std::unique_ptr<solvers::Mcp> mcp;
+};
+
+Problem load(const std::string& file) {
+  Problem p;
+  if (problems::problem_kind(file) == "mcp") {
+    const problems::McpModel m = problems::load_mcp(file);
+    p.model = std::make_unique<problems::CompiledMcpModel>(problems::compile(m));
+    p.mcp = std::make_unique<solvers::ModelMcp>(*p.model);
+    p.name = p.model->name();
+    p.labels = p.mcp->component_labels();
+    p.analysis = m.analysis;
+    p.start = m.start;
+    p.solutions = m.solutions;
+    return p;
+  }
+  const problems::Game g = problems::load_game(file);
+  p.game = std::make_unique<problems::CompiledGame>(problems::compile(g));
+  p.mcp = std::make_unique<solvers::GameMcp>(*p.game);
+  p.name = g.name;
+  p.labels = p.mcp->component_labels();
+  p.analysis = g.analysis;
+  p.start = g.start;
+  p.solutions = g.solutions;
+  return p;
+}
+
+// "name=value,name=value" into a point (the rest 0, clamped to the bounds later).
+problems::NamedPoint parse_start(const std::string& text) {
+  problems::NamedPoint p;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto eq = item.find('=');
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? 0.0 : std::strtod(item.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0')
+      throw UsageError("--start: expected name=value, got '" + item + "'");
+    p.names.push_back(item.substr(0, eq));
+    p.values.push_back(v);
+    p.where.push_back(problems::SourceLocation::named("--start " + item.substr(0, eq)));
+  }
+  return p;
+}
+
+Eigen::VectorXd clamped(const std::vector<double>& v, const solvers::Mcp& mcp) {
+  Eigen::VectorXd z(mcp.dimension());
+  for (int i = 0; i < mcp.dimension(); ++i)
+    z(i) = std::clamp(v[static_cast<size_t>(i)], mcp.lower()(i), mcp.upper()(i));
+  return z;
+}
+
+}  // namespace
+
 int run_solve(const std::vector<std::string>& args) {
   po::options_description d("coordkit solve options");
-  d.add_options()("file", po::value<std::string>()->required(), "a kind: mcp problem file")(
+  d.add_options()("file", po::value<std::string>()->required(),
+                  "a kind: mcp problem file or a game file")(
+      "start", po::value<std::string>(),
+      "standard (the file's start:, the default when it has one), none, or name=value,...")(
       "starts", po::value<int>(), "random starts (file: analysis.starts; default 100)")(
       "seed", po::value<unsigned long long>(), "seed of the starts (default 1)")(
       "scale", po::value<double>(), "standard deviation of the starts (default 1)")(
       "deflation-starts", po::value<int>(), "deflated searches from the first starts (default 0)")(
+      "check", "exit 3 unless every given start solves and every known solution is found")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
       "quiet,q", "no table");
   po::variables_map vm;
   if (!parse_command_line(
           args, d, "file",
-          "usage: coordkit solve FILE [--starts N] [--seed S] [--deflation-starts K] [--out DIR]\n"
-          "Solves a kind: mcp problem (docs/problem-format.md) from random starts with the\n"
-          "semismooth Newton method and lists every distinct solution.",
+          "usage: coordkit solve FILE [--start standard|none|NAME=V,...] [--starts N] [--seed S]\n"
+          "                           [--deflation-starts K] [--check] [--out DIR]\n"
+          "Solves a complementarity problem with the semismooth Newton method from the file's\n"
+          "standard start and random starts, and lists every distinct solution. A game file is\n"
+          "solved as its KKT system with shared multipliers (variables by label, multipliers\n"
+          "as y.LABEL; see docs/problem-format.md).",
           vm))
     return kOk;
   const std::string file = vm["file"].as<std::string>();
-  const problems::McpModel model = problems::load_mcp(file);
-  const problems::CompiledMcpModel m = problems::compile(model);
+  Problem p = load(file);
+  const solvers::Mcp& mcp = *p.mcp;
   solvers::McpSearchSettings s;
-  const auto& a = model.analysis;
+  const auto& a = p.analysis;
   if (a.starts) s.starts = *a.starts;
   if (a.seed) s.seed = *a.seed;
   if (a.start_scale) s.scale = *a.start_scale;
@@ -48,30 +128,50 @@ int run_solve(const std::vector<std::string>& args) {
   if (s.starts < 0 || s.deflation_starts < 0 || !(s.scale > 0))
     throw UsageError("starts and deflation starts must be >= 0, scale > 0");
   if (const std::string e = s.newton.validate(); !e.empty()) throw UsageError(e);
-  const solvers::McpSearch r = solvers::search_mcp(m, s);
+  const std::string start_mode = vm.count("start") ? vm["start"].as<std::string>() : "standard";
+  const std::vector<double> zeros(p.labels.size(), 0.0);
+  if (start_mode == "standard") {
+    if (p.start)
+      s.given_starts.push_back(clamped(p.start->over(p.labels, zeros), mcp));
+    else if (vm.count("start"))
+      throw UsageError(file + " has no start: (see --start)");
+  } else if (start_mode != "none") {
+    s.given_starts.push_back(clamped(parse_start(start_mode).over(p.labels, zeros), mcp));
+  }
+  // Known solutions resolved before solving, so that a misspelt name fails fast.
+  std::vector<Eigen::VectorXd> known;
+  for (const auto& sol : p.solutions) {
+    const std::vector<double> nan(p.labels.size(), std::nan(""));
+    const auto v = sol.over(p.labels, nan);
+    known.push_back(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<long>(v.size())));
+  }
+  const solvers::McpSearch r = solvers::search_mcp(mcp, s);
 
   using json = nlohmann::ordered_json;
+  auto values_of = [&](const Eigen::VectorXd& z) {
+    json values = json::object();
+    for (size_t i = 0; i < p.labels.size(); ++i) values[p.labels[i]] = z(static_cast<long>(i));
+    return values;
+  };
   json vars = json::array();
-  for (size_t i = 0; i < m.dimension(); ++i)
-    vars.push_back(
-        {{"name", m.names()[i]},
-         {"lower", std::isfinite(m.bounds()[i].lower) ? json(m.bounds()[i].lower) : json("-inf")},
-         {"upper", std::isfinite(m.bounds()[i].upper) ? json(m.bounds()[i].upper) : json("inf")}});
+  for (int i = 0; i < mcp.dimension(); ++i)
+    vars.push_back({{"name", p.labels[static_cast<size_t>(i)]},
+                    {"lower", std::isfinite(mcp.lower()(i)) ? json(mcp.lower()(i)) : json("-inf")},
+                    {"upper", std::isfinite(mcp.upper()(i)) ? json(mcp.upper()(i)) : json("inf")}});
   json failures = json::object();
   for (const auto& [k, v] : r.failures_by_status) failures[k] = v;
   json sols = json::array();
   for (size_t k = 0; k < r.solutions.size(); ++k) {
     const auto& sol = r.solutions[k];
-    json values = json::object(), at_lower = json::array(), at_upper = json::array();
-    for (size_t i = 0; i < m.dimension(); ++i) {
-      values[m.names()[i]] = sol.z(static_cast<long>(i));
-      if (std::abs(sol.z(static_cast<long>(i)) - m.bounds()[i].lower) <= 1e-9)
-        at_lower.push_back(m.names()[i]);
-      if (std::abs(sol.z(static_cast<long>(i)) - m.bounds()[i].upper) <= 1e-9)
-        at_upper.push_back(m.names()[i]);
+    json at_lower = json::array(), at_upper = json::array();
+    for (int i = 0; i < mcp.dimension(); ++i) {
+      if (std::abs(sol.z(i) - mcp.lower()(i)) <= 1e-9)
+        at_lower.push_back(p.labels[static_cast<size_t>(i)]);
+      if (std::abs(sol.z(i) - mcp.upper()(i)) <= 1e-9)
+        at_upper.push_back(p.labels[static_cast<size_t>(i)]);
     }
     sols.push_back({{"id", k},
-                    {"values", values},
+                    {"values", values_of(sol.z)},
                     {"hits", sol.hits},
                     {"origin", sol.origin},
                     {"natural_residual", sol.solve.natural_residual},
@@ -79,34 +179,84 @@ int run_solve(const std::vector<std::string>& args) {
                     {"at_lower_bound", at_lower},
                     {"at_upper_bound", at_upper}});
   }
+  bool all_ok = true;
+  json given = json::array();
+  for (const auto& g : r.given) {
+    all_ok = all_ok && g.solution >= 0;
+    given.push_back({{"status", solvers::to_string(g.solve.status)},
+                     {"message", g.solve.message},
+                     {"natural_residual", g.solve.natural_residual},
+                     {"iterations", g.solve.iterations},
+                     {"solution", g.solution >= 0 ? json(g.solution) : json(nullptr)}});
+  }
+  // A known solution is found when a distinct solution agrees on every component it gives.
+  json known_json = json::array();
+  std::vector<int> known_match(known.size(), -1);
+  for (size_t k = 0; k < known.size(); ++k) {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < r.solutions.size(); ++j) {
+      double dist = 0;
+      for (long i = 0; i < known[k].size(); ++i)
+        if (!std::isnan(known[k](i)))
+          dist = std::max(dist, std::abs(r.solutions[j].z(i) - known[k](i)) /
+                                    std::max(1.0, std::abs(known[k](i))));
+      if (dist < best) best = dist, known_match[k] = static_cast<int>(j);
+    }
+    const bool found = best <= a.solution_tolerance.value_or(1e-6);
+    all_ok = all_ok && found;
+    json given_values = json::object();
+    for (size_t i = 0; i < p.solutions[k].names.size(); ++i)
+      given_values[p.solutions[k].names[i]] = p.solutions[k].values[i];
+    known_json.push_back({{"values", given_values},
+                          {"found", found},
+                          {"solution", found ? json(known_match[k]) : json(nullptr)},
+                          {"relative_distance", std::isfinite(best) ? json(best) : json(nullptr)}});
+  }
   const json report = {
       {"schema", "coordkit.mcp-report"},
       {"schema_version", 1},
-      {"problem", {{"file", file}, {"name", m.name()}, {"variables", vars}}},
+      {"problem",
+       {{"file", file},
+        {"name", p.name},
+        {"kind", p.game ? "game (KKT system, shared multipliers)" : "mcp"},
+        {"variables", vars}}},
       {"settings",
        {{"starts", s.starts},
         {"seed", s.seed},
         {"scale", s.scale},
         {"deflation_starts", s.deflation_starts},
         {"tolerance", s.newton.tolerance}}},
+      {"given_starts", given},
       {"starts",
        {{"converged", r.converged}, {"failed_by_status", failures}, {"newton_solves", r.solves}}},
-      {"solutions", sols}};
+      {"solutions", sols},
+      {"known_solutions", known_json}};
   const std::filesystem::path dir(vm["out"].as<std::string>());
   ensure_directory(dir.string());
   write_output((dir / "report.json").string(), report.dump(2) + "\n");
   if (!vm.count("quiet")) {
-    std::printf("%s: %d of %d starts converged, %zu distinct solutions, %d Newton solves\n",
-                m.name().c_str(), r.converged, s.starts, r.solutions.size(), r.solves);
+    std::printf("%s: %d of %zu starts converged, %zu distinct solutions, %d Newton solves\n",
+                p.name.c_str(), r.converged, static_cast<size_t>(s.starts) + r.given.size(),
+                r.solutions.size(), r.solves);
+    for (size_t k = 0; k < r.given.size(); ++k)
+      std::printf("  given start %zu: %s after %d iterations, residual %.1e\n", k,
+                  solvers::to_string(r.given[k].solve.status), r.given[k].solve.iterations,
+                  r.given[k].solve.natural_residual);
     for (size_t k = 0; k < r.solutions.size(); ++k) {
       std::printf("  %zu (%s, %d hits, residual %.1e):", k, r.solutions[k].origin.c_str(),
                   r.solutions[k].hits, r.solutions[k].solve.natural_residual);
-      for (size_t i = 0; i < m.dimension(); ++i)
-        std::printf(" %s = %.9g", m.names()[i].c_str(), r.solutions[k].z(static_cast<long>(i)));
+      for (int i = 0; i < mcp.dimension(); ++i)
+        std::printf(" %s = %.9g", p.labels[static_cast<size_t>(i)].c_str(), r.solutions[k].z(i));
       std::printf("\n");
     }
+    for (size_t k = 0; k < known.size(); ++k)
+      std::printf("  known solution %zu: %s\n", k + 1,
+                  known_json[k]["found"].get<bool>() ? "found" : "NOT found");
     std::printf("report: %s\n", (dir / "report.json").string().c_str());
   }
+  if (vm.count("check") && !all_ok)
+    throw CommandFailure(
+        "check failed: a given start failed or a known solution was not found (see the report)");
   return kOk;
 }
 

@@ -36,7 +36,8 @@ set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
 # Regression over data/: a fresh analysis of every problem file, re-verified from the report
 # (coordkit verify) and compared with the expected outcome stored beside the file.
 foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d
-                mcp/kojima_shindo mcp/josephy mcp/box_lcp gnep/harker robots/three_robots)
+                mcp/kojima_shindo mcp/josephy mcp/box_lcp gnep/harker gnep/river_basin
+                robots/three_robots robots/intersection)
   string(REPLACE "/" "." name ${problem})
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
   add_test(NAME regression.${name}.analyze
@@ -52,3 +53,25 @@ endforeach()
 add_test(NAME cli.solve_kojima_shindo_mcp
          COMMAND coordkit_cli solve ${PROJECT_SOURCE_DIR}/data/mcp/kojima_shindo_mcp.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/solve-ks)
 set_tests_properties(cli.solve_kojima_shindo_mcp PROPERTIES PASS_REGULAR_EXPRESSION "2 distinct solutions")
+
+# Every standard problem through `coordkit solve --check`: its standard start solves and every
+# known solution the file lists is found (exit 3 otherwise).
+foreach(problem mcp/kojima_shindo_mcp mcp/kojima_shindo mcp/josephy mcp/box_lcp mcp/mathiesen
+                gnep/harker gnep/river_basin)
+  string(REPLACE "/" "." name ${problem})
+  add_test(NAME cli.solve_check.${name}
+           COMMAND coordkit_cli solve ${PROJECT_SOURCE_DIR}/data/${problem}.yaml --check --quiet
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/solve-check/${name})
+endforeach()
+# A known solution that is not one: --check fails (exit 3), naming the reason.
+add_test(NAME cli.solve_check_fails_on_a_wrong_known_solution
+         COMMAND coordkit_cli solve ${CMAKE_CURRENT_SOURCE_DIR}/inputs/wrong_known_solution.yaml --check
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/solve-wrong)
+set_tests_properties(cli.solve_check_fails_on_a_wrong_known_solution PROPERTIES
+                     PASS_REGULAR_EXPRESSION "known solution 1: NOT found.*check failed")
+# A start naming a variable the problem does not have: file, line and column of the name.
+add_test(NAME cli.solve_unknown_start_variable
+         COMMAND coordkit_cli solve ${CMAKE_CURRENT_SOURCE_DIR}/inputs/unknown_start_variable.yaml
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/solve-unknown)
+set_tests_properties(cli.solve_unknown_start_variable PROPERTIES
+                     PASS_REGULAR_EXPRESSION "unknown_start_variable.yaml:6:18: .*unknown variable 'p3.x'")

@@ -3,11 +3,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <optional>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/model_mcp.hpp"
 #include "test_support.hpp"
 
 namespace ci = coordkit::interval;
+namespace cp = coordkit::problems;
+namespace cs = coordkit::solvers;
 
 namespace {
 
@@ -65,4 +72,94 @@ TEST(StandardProblems, HarkerVariationalEquilibrium) {
       EXPECT_NEAR(s.z(2), 0.0, 1e-9);
     }
   }
+}
+
+// Every standard problem of data/mcp and data/gnep from the standard start its file gives
+// (`start:`): solved to a natural residual <= 1e-9 and, where the file lists known solutions,
+// at one of them.
+class StandardStart : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StandardStart, SolvesFromTheFilesStartToTheKnownSolution) {
+  const std::string file = coordkit::test::data_path(GetParam());
+  std::unique_ptr<coordkit::problems::CompiledMcpModel> model;
+  std::unique_ptr<coordkit::problems::CompiledGame> game;
+  std::unique_ptr<cs::Mcp> mcp;
+  std::optional<cp::NamedPoint> start;
+  std::vector<cp::NamedPoint> known;
+  double tolerance = 1e-6;
+  if (cp::problem_kind(file) == "mcp") {
+    const auto m = cp::load_mcp(file);
+    model = std::make_unique<cp::CompiledMcpModel>(cp::compile(m));
+    mcp = std::make_unique<cs::ModelMcp>(*model);
+    start = m.start;
+    known = m.solutions;
+  } else {
+    const auto g = cp::load_game(file);
+    game = std::make_unique<cp::CompiledGame>(cp::compile(g));
+    mcp = std::make_unique<cs::GameMcp>(*game);
+    start = g.start;
+    known = g.solutions;
+    tolerance = g.analysis.solution_tolerance.value_or(tolerance);
+  }
+  ASSERT_TRUE(start.has_value()) << "no start: in " << file;
+  const auto labels = mcp->component_labels();
+  const auto z0 = start->over(labels, std::vector<double>(labels.size(), 0.0));
+  const auto r = cs::solve_semismooth_newton(
+      *mcp, Eigen::Map<const Eigen::VectorXd>(z0.data(), static_cast<long>(z0.size())), {});
+  ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
+  EXPECT_LE(r.natural_residual, 1e-9);
+  // The residual recomputed here, not taken from the solver.
+  Eigen::VectorXd F(mcp->dimension()), res(mcp->dimension());
+  mcp->evaluate(r.z, F);
+  cs::natural_residual(r.z, F, mcp->lower(), mcp->upper(), res);
+  EXPECT_LE(res.lpNorm<Eigen::Infinity>(), 1e-9);
+  if (known.empty()) return;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& k : known) {
+    const auto v = k.over(labels, std::vector<double>(labels.size(), std::nan("")));
+    double d = 0;
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!std::isnan(v[i]))
+        d = std::max(d, std::abs(r.z(static_cast<long>(i)) - v[i]) / std::max(1.0, std::abs(v[i])));
+    best = std::min(best, d);
+  }
+  EXPECT_LE(best, tolerance) << "the standard start reached no known solution";
+}
+
+INSTANTIATE_TEST_SUITE_P(Data, StandardStart,
+                         ::testing::Values("mcp/kojima_shindo_mcp.yaml", "mcp/kojima_shindo.yaml",
+                                           "mcp/josephy.yaml", "mcp/box_lcp.yaml",
+                                           "mcp/mathiesen.yaml", "gnep/harker.yaml",
+                                           "gnep/river_basin.yaml"));
+
+TEST(StandardProblems, MathiesenSolutionsLieOnItsSegment) {
+  // The solution set is {(t, 0, 0, 0) : 0 <= t <= 3}: every root found, from any start, is on it.
+  const auto m = cp::load_mcp(coordkit::test::data_path("mcp/mathiesen.yaml"));
+  const auto compiled = cp::compile(m);
+  cs::McpSearchSettings s;
+  s.starts = 100;
+  s.scale = 2.0;
+  const auto r = cs::search_mcp(compiled, s);
+  EXPECT_GE(r.converged, 90);
+  ASSERT_GE(r.solutions.size(), 5u);  // not isolated: many distinct points
+  for (const auto& sol : r.solutions) {
+    EXPECT_LE(sol.solve.natural_residual, 1e-9);
+    EXPECT_GE(sol.z(0), -1e-9);
+    EXPECT_LE(sol.z(0), 3.0 + 1e-9);
+    EXPECT_LT(sol.z.tail(3).lpNorm<Eigen::Infinity>(), 1e-9);
+  }
+}
+
+TEST(StandardProblems, RiverBasinVariationalEquilibrium) {
+  // Krawczyk and Uryasev: x = (21.1448, 16.0279, 2.7260); the first pollution constraint binds
+  // with a positive shared multiplier, the second is slack.
+  const auto a = solve("gnep/river_basin.yaml");
+  ASSERT_EQ(a.multistart.solutions.size(), 1u);
+  const auto& z = a.multistart.solutions[0].z;
+  EXPECT_NEAR(z(0), 21.1448, 1e-4);
+  EXPECT_NEAR(z(1), 16.0279, 1e-4);
+  EXPECT_NEAR(z(2), 2.7260, 1e-4);
+  EXPECT_GT(z(3), 0.1);
+  EXPECT_NEAR(z(4), 0.0, 1e-9);
+  EXPECT_EQ(a.classified[0].active.strongly_active.size(), 1u);
 }

@@ -9,4 +9,7 @@ objectives:
   p2: [{expr: "p2.x^2 + 5 / 4 * p1.x * p2.x - 24.25 * p2.x"}]
 constraints:
   - {name: capacity, expr: "p1.x + p2.x <= 15"}
+start: {p1.x: 0, p2.x: 0}
+solutions:
+  - {p1.x: 5, p2.x: 9, y.capacity: 0}
 analysis: {starts: 50, seed: 1, multiplier_scale: 1}

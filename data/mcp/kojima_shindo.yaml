@@ -16,6 +16,10 @@ objectives:
   p2: [{expr: "(2 * p1.z^2 + p1.z) * p2.z + p2.z^3 / 3 + (10 * p3.z + 2 * p4.z - 2) * p2.z"}]
   p3: [{expr: "(3 * p1.z^2 + p1.z * p2.z + 2 * p2.z^2) * p3.z + p3.z^2 + (9 * p4.z - 9) * p3.z"}]
   p4: [{expr: "(p1.z^2 + 3 * p2.z^2 + 2 * p3.z) * p4.z + 1.5 * p4.z^2 - 3 * p4.z"}]
+start: {p1.z: 1, p2.z: 1, p3.z: 1, p4.z: 1}
+solutions:
+  - {p1.z: 1, p2.z: 0, p3.z: 3, p4.z: 0}
+  - {p1.z: "sqrt(6) / 2", p2.z: 0, p3.z: 0, p4.z: 0.5}
 analysis:
   starts: 50
   seed: 1

@@ -7,4 +7,8 @@ variables:
   z2: {lower: 0, F: "2*z1^2 + z1 + z2^2 + 10*z3 + 2*z4 - 2"}
   z3: {lower: 0, F: "3*z1^2 + z1*z2 + 2*z2^2 + 2*z3 + 9*z4 - 9"}
   z4: {lower: 0, F: "z1^2 + 3*z2^2 + 2*z3 + 3*z4 - 3"}
+start: {z1: 1, z2: 1, z3: 1, z4: 1}
+solutions:
+  - {z1: 1, z2: 0, z3: 3, z4: 0}
+  - {z1: "sqrt(6) / 2", z2: 0, z3: 0, z4: 0.5}
 analysis: {starts: 50, seed: 1, deflation_starts: 2}

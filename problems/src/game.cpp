@@ -1,5 +1,6 @@
 #include "coordkit/problems/game.hpp"
 
+#include <algorithm>
 #include <set>
 #include <sstream>
 
@@ -206,6 +207,22 @@ void Game::validate() const {
   for (const auto& o : objectives)
     for (const auto& t : o.terms) check_list(t.stages, t.where);
   for (const auto& c : constraints) check_list(c.stages, c.where);
+}
+
+std::vector<double> NamedPoint::over(const std::vector<std::string>& labels,
+                                     std::vector<double> fill) const {
+  for (size_t k = 0; k < names.size(); ++k) {
+    const auto it = std::find(labels.begin(), labels.end(), names[k]);
+    if (it == labels.end()) {
+      std::string list;
+      for (size_t i = 0; i < labels.size() && i < 8; ++i) list += (i ? ", " : "") + labels[i];
+      if (labels.size() > 8) list += ", ...";
+      throw InputError(where[k], -1,
+                       "unknown variable '" + names[k] + "': expected one of " + list);
+    }
+    fill[static_cast<size_t>(it - labels.begin())] = values[k];
+  }
+  return fill;
 }
 
 }  // namespace coordkit::problems

@@ -39,7 +39,7 @@ class Loader {
       throw error_at(root["kind"], "this is not a game (kind: " + root["kind"].Scalar() +
                                        "): a kind: mcp file is solved with `coordkit solve`");
     check_keys(root, {"kind", "name", "horizon", "formulation", "parameters", "types", "agents",
-                      "objective", "objectives", "constraints", "analysis"});
+                      "objective", "objectives", "constraints", "analysis", "start", "solutions"});
     Game g;
     g.source_file = file_;
     if (root["name"]) g.name = scalar(root["name"], "a name (string)");
@@ -69,6 +69,7 @@ class Loader {
     }
     if (root["constraints"]) load_constraints(root["constraints"], g);
     if (root["analysis"]) load_analysis(root["analysis"], g.analysis);
+    load_points(root, g.start, g.solutions);
     g.validate();
     return g;
   }
@@ -76,7 +77,7 @@ class Loader {
   McpModel load_mcp() {
     YAML::Node root = parse();
     expect_map(root, "the problem (a mapping)");
-    check_keys(root, {"kind", "name", "parameters", "variables", "analysis"});
+    check_keys(root, {"kind", "name", "parameters", "variables", "analysis", "start", "solutions"});
     if (!root["kind"] || scalar(root["kind"], "a kind") != "mcp")
       throw error_at(root, "expected 'kind: mcp'");
     McpModel m;
@@ -104,6 +105,7 @@ class Loader {
       m.variables.push_back(std::move(v));
     }
     if (root["analysis"]) load_analysis(root["analysis"], m.analysis);
+    load_points(root, m.start, m.solutions);
     return m;
   }
 
@@ -114,6 +116,29 @@ class Loader {
   }
 
  private:
+  NamedPoint named_point(const YAML::Node& n, const std::string& what) const {
+    expect_map(n, what + " (a mapping of variable names to values)");
+    NamedPoint p;
+    for (const auto& kv : n) {
+      const std::string name = scalar(kv.first, "a variable name");
+      if (std::find(p.names.begin(), p.names.end(), name) != p.names.end())
+        throw error_at(kv.first, "duplicate variable '" + name + "' in " + what);
+      p.names.push_back(name);
+      p.values.push_back(constant(kv.second, "a value for " + name));
+      p.where.push_back(where(kv.first, what + ": " + name));
+    }
+    return p;
+  }
+  void load_points(const YAML::Node& root, std::optional<NamedPoint>& start,
+                   std::vector<NamedPoint>& solutions) const {
+    if (root["start"]) start = named_point(root["start"], "the start");
+    if (!root["solutions"]) return;
+    expect_seq(root["solutions"], "a list of known solutions");
+    int k = 0;
+    for (const auto& item : root["solutions"])
+      solutions.push_back(named_point(item, "known solution " + std::to_string(++k)));
+  }
+
   YAML::Node parse() const {
     try {
       return YAML::Load(text_);
@@ -567,7 +592,8 @@ class Loader {
                    "deflation_norm",
                    "cone_route",
                    "dense_limit",
-                   "max_weak"});
+                   "max_weak",
+                   "solution_tolerance"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -595,6 +621,7 @@ class Loader {
     positive("duplicate_tolerance", a.duplicate_tolerance);
     positive("cost_scale", a.cost_scale);
     positive("multiplier_scale", a.multiplier_scale);
+    positive("solution_tolerance", a.solution_tolerance);
     auto one_of = [&](const char* key, std::initializer_list<const char*> allowed,
                       std::optional<std::string>& out) {
       if (!n[key]) return;

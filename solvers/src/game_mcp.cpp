@@ -179,4 +179,16 @@ void GameMcp::jacobian(const Eigen::VectorXd& z, Eigen::SparseMatrix<double>& J)
   }
 }
 
+std::vector<std::string> GameMcp::component_labels() const {
+  auto name = [&](const std::string& label) {
+    const bool strip =
+        game_.horizon() == 1 && label.size() > 3 && label.compare(label.size() - 3, 3, "[1]") == 0;
+    return strip ? label.substr(0, label.size() - 3) : label;
+  };
+  std::vector<std::string> labels;
+  for (const auto& v : game_.variables()) labels.push_back(name(v.label));
+  for (const auto& c : game_.constraints()) labels.push_back("y." + name(c.label));
+  return labels;
+}
+
 }  // namespace coordkit::solvers

@@ -47,8 +47,11 @@ void ModelMcp::jacobian(const Eigen::VectorXd& z, Eigen::SparseMatrix<double>& J
 }
 
 McpSearch search_mcp(const problems::CompiledMcpModel& model, const McpSearchSettings& s) {
+  return search_mcp(ModelMcp(model), s);
+}
+
+McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
   McpSearch out;
-  ModelMcp mcp(model);
   const int n = mcp.dimension();
   auto add = [&](SemismoothNewtonResult&& r, const char* origin) {
     for (auto& sol : out.solutions)
@@ -67,6 +70,19 @@ McpSearch search_mcp(const problems::CompiledMcpModel& model, const McpSearchSet
     for (int k = 0; k < n; ++k) z(k) = std::clamp(nd(rng), mcp.lower()(k), mcp.upper()(k));
     return z;
   };
+  for (const Eigen::VectorXd& z0 : s.given_starts) {
+    auto r = solve_semismooth_newton(mcp, z0, s.newton);
+    ++out.solves;
+    GivenStartOutcome g{r, -1};
+    if (r.status == SolveStatus::Solved) {
+      ++out.converged;
+      McpSolution* known = add(std::move(r), "given start");
+      if (!known) known = &out.solutions.back();
+      known->hits++;
+      g.solution = static_cast<int>(known - out.solutions.data());
+    }
+    out.given.push_back(std::move(g));
+  }
   for (int i = 0; i < s.starts; ++i) {
     auto r = solve_semismooth_newton(mcp, start(i), s.newton);
     ++out.solves;

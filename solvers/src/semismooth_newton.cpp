@@ -59,6 +59,12 @@ std::string SemismoothNewtonSettings::validate() const {
   return {};
 }
 
+std::vector<std::string> Mcp::component_labels() const {
+  std::vector<std::string> labels;
+  for (int i = 1; i <= dimension(); ++i) labels.push_back("z" + std::to_string(i));
+  return labels;
+}
+
 void natural_residual(const Eigen::VectorXd& z, const Eigen::VectorXd& F, const Eigen::VectorXd& l,
                       const Eigen::VectorXd& u, Eigen::VectorXd& r) {
   r.resize(z.size());

@@ -93,6 +93,17 @@ enum class Formulation {
 const char* to_string(Formulation f);
 std::optional<Formulation> formulation_from_string(const std::string& s);
 
+// A point written by name in a problem file (`start:`, or an entry of `solutions:`): values by
+// variable label ("p1.x", "a.ax[3]"; multipliers "y.LABEL"), each with where it was written.
+struct NamedPoint {
+  std::vector<std::string> names;
+  std::vector<double> values;
+  std::vector<SourceLocation> where;
+  // The point over `labels`: `fill` where the point gives no value; a name that is not among
+  // the labels is an InputError at the place it was written.
+  std::vector<double> over(const std::vector<std::string>& labels, std::vector<double> fill) const;
+};
+
 // Settings of the analysis section of a problem file; later stages of the pipeline read them.
 // Unset fields mean "use the solver's documented default".
 struct AnalysisSettings {
@@ -118,6 +129,7 @@ struct AnalysisSettings {
   std::optional<bool> until_stable;
   std::optional<std::string> cone_route;  // "auto", "dense" or "sparse"
   std::optional<int> dense_limit, max_weak;
+  std::optional<double> solution_tolerance;  // relative, for matching known solutions
 };
 
 class Game {
@@ -132,7 +144,9 @@ class Game {
   std::vector<Objective> objectives;
   std::vector<ConstraintSpec> constraints;
   AnalysisSettings analysis;
-  std::string source_file;  // the problem file, when loaded from one
+  std::optional<NamedPoint> start;    // the problem's standard starting point (`start:`)
+  std::vector<NamedPoint> solutions;  // known solutions (`solutions:`), checked by coordkit solve
+  std::string source_file;            // the problem file, when loaded from one
 
   Game& set_parameter(const std::string& name, double value);
   AgentSpec& add_agent(std::string agent_name, std::string type = "");

@@ -25,6 +25,9 @@ class GameMcp final : public Mcp {
   Eigen::SparseMatrix<double> jacobian_pattern() const override { return shared_->pattern; }
   std::vector<std::string> condition_names() const override { return shared_->condition_names; }
   int condition_of(int i) const override { return shared_->condition[static_cast<size_t>(i)]; }
+  // Variables by label ("a.u[3]"), multipliers as "y." + the constraint's label; with one stage
+  // the "[1]" is left out ("p1.x", "y.capacity").
+  std::vector<std::string> component_labels() const override;
 
   const problems::CompiledGame& game() const { return game_; }
   int num_variables() const { return n_; }

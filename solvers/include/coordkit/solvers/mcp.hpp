@@ -25,6 +25,8 @@ class Mcp {
   // component, for residuals per condition. Default: one group "all".
   virtual std::vector<std::string> condition_names() const { return {"all"}; }
   virtual int condition_of(int /*i*/) const { return 0; }
+  // A name per component, for starts and solutions given by name. Default: z1, z2, ...
+  virtual std::vector<std::string> component_labels() const;
 };
 
 // ||z - mid(l, u, z - F)||_inf, the natural residual, per component in `r`.

@@ -21,6 +21,7 @@ class ModelMcp final : public Mcp {
   void evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& F) const override;
   void jacobian(const Eigen::VectorXd& z, Eigen::SparseMatrix<double>& J) const override;
   Eigen::SparseMatrix<double> jacobian_pattern() const override { return pattern_; }
+  std::vector<std::string> component_labels() const override { return m_.names(); }
 
  private:
   const problems::CompiledMcpModel& m_;
@@ -38,21 +39,31 @@ struct McpSearchSettings {
   int deflation_starts = 0;  // deflated searches from the first starts (0: none)
   double duplicate_tolerance = 1e-6;
   SemismoothNewtonSettings newton;
+  std::vector<Eigen::VectorXd> given_starts;  // solved first (e.g. the standard start)
 };
 
 struct McpSolution {
   Eigen::VectorXd z;
   int hits = 0;
-  std::string origin;  // "multistart" or "deflation"
+  std::string origin;  // "given start", "multistart" or "deflation"
   SemismoothNewtonResult solve;
 };
 
+struct GivenStartOutcome {
+  SemismoothNewtonResult solve;
+  int solution = -1;  // index into McpSearch::solutions when solved
+};
+
 struct McpSearch {
+  std::vector<GivenStartOutcome> given;  // per given start, in order
   std::vector<McpSolution> solutions;
   std::map<std::string, int> failures_by_status;
   int converged = 0, solves = 0;
 };
 
+// Any MCP (a kind: mcp model, a game's KKT system): the given starts, then seeded random starts
+// normal(0, scale) clamped to the bounds, then deflation; duplicates merged.
+McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s);
 McpSearch search_mcp(const problems::CompiledMcpModel& model, const McpSearchSettings& s);
 
 }  // namespace coordkit::solvers
