@@ -22,6 +22,7 @@ constexpr int kLeadingIntervals = 5;
 struct Outcome {
   std::vector<std::pair<std::string, double>> solutions;     // (class, cost), sorted
   std::vector<std::pair<std::vector<int>, double>> leading;  // intervals with the most mass
+  std::vector<std::pair<std::vector<int>, double>> all;      // every interval, by mass
   double worst_residual = 0;
   int most_iterations = 0;
 };
@@ -57,6 +58,7 @@ Outcome outcome_of(const ReportReader& r) {
   for (size_t k = 0; k < all.size() && static_cast<int>(k) < kLeadingIntervals && all[k].second > 0;
        ++k)
     o.leading.push_back(all[k]);
+  o.all = std::move(all);
   return o;
 }
 
@@ -125,14 +127,17 @@ int run_regress(const std::vector<std::string>& args) {
     for (size_t k = 0; k < lead.size(); ++k) {
       const auto stages = lead[k].value("stages", std::vector<int>{});
       const double p = lead[k].value("p", 0.0);
-      const auto it = std::find_if(now.leading.begin(), now.leading.end(),
+      // Among the leading intervals up to ties: its mass is as expected and at least that of
+      // the last leading interval now.
+      const auto it = std::find_if(now.all.begin(), now.all.end(),
                                    [&](const auto& x) { return x.first == stages; });
-      if (it == now.leading.end() || std::abs(it->second - p) > p_tol) {
+      const double last = now.leading.empty() ? 0.0 : now.leading.back().second;
+      if (it == now.all.end() || std::abs(it->second - p) > p_tol || it->second < last - p_tol) {
         char b[200];
         std::snprintf(
             b, sizeof b, "p*%s = %.6f expected among the leading intervals, found %s",
             stages_text(stages).c_str(), p,
-            it == now.leading.end() ? "not among them" : std::to_string(it->second).c_str());
+            it == now.all.end() ? "no such interval" : std::to_string(it->second).c_str());
         problems.push_back(b);
       }
     }

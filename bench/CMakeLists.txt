@@ -4,3 +4,7 @@ target_link_libraries(derivatives_bench PRIVATE coordkit::coordkit benchmark::be
 add_executable(analysis_bench analysis_bench.cpp)
 target_link_libraries(analysis_bench PRIVATE coordkit::coordkit coordkit_warnings)
 target_compile_definitions(analysis_bench PRIVATE COORDKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(scale_bench scale_bench.cpp)
+target_link_libraries(scale_bench PRIVATE coordkit::coordkit coordkit_warnings)
+target_compile_definitions(scale_bench PRIVATE COORDKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -155,6 +155,7 @@ class ConeClassifier {
   classify::ConeDecision decide(const classify::Cone& cone) {
     auto d = classify::decide_on_cone(cone, c_.verdict.threshold, settings_.cone);
     c_.route = d.route;
+    ++c_.cone_tests;
     if (d.answer == classify::ConeAnswer::Inconclusive) {
       c_.exact = false;
       if (c_.inconclusive_reason.empty()) c_.inconclusive_reason = d.reason;
@@ -177,9 +178,16 @@ class ConeClassifier {
 // two-pointer sweep (positive definiteness on [s, e] implies it on [s + 1, e]), all subsets with
 // pruning (a set is tested only when every one-smaller subset passed).
 template <class Test>
-void sweep_family(int T, Family family, ClassifiedSolution& c, Test pd) {
+void sweep_family(int T, Family family, bool whole_horizon_first, ClassifiedSolution& c, Test pd) {
   if (family == Family::Contiguous) {
     c.contiguous_end.assign(static_cast<size_t>(T) + 1, 0);
+    // Coordinated on the whole horizon: on every interval too, one test instead of 2T.
+    std::vector<int> all(static_cast<size_t>(T));
+    for (int t = 1; t <= T; ++t) all[static_cast<size_t>(t) - 1] = t;
+    if (whole_horizon_first && T > 1 && pd(all)) {
+      for (int s = 1; s <= T; ++s) c.contiguous_end[static_cast<size_t>(s)] = T;
+      return;
+    }
     int e = 0;
     for (int s = 1; s <= T; ++s) {
       e = std::max(e, s - 1);  // [s, e] is a sub-interval of [s - 1, e]: known to pass
@@ -263,9 +271,9 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
         c.subsets.assign(std::size_t{1} << game.horizon(), false);
       return c;
     }
-    sweep_family(game.horizon(), settings.coordination.family, c, [&](const std::vector<int>& st) {
-      return cone.on_stages(st).positive_definite();
-    });
+    sweep_family(
+        game.horizon(), settings.coordination.family, settings.whole_horizon_first, c,
+        [&](const std::vector<int>& st) { return cone.on_stages(st).positive_definite(); });
     maximal_sets(game, settings, c);
     for (const auto& set : c.maximal_sets)
       c.maximal_min_eigenvalues.push_back(cone.on_stages(set).sufficient.min_eigenvalue);

@@ -42,7 +42,14 @@ class DenseLu final : public LinearSolver {
 
 class Klu final : public LinearSolver {
  public:
-  Klu() { klu_defaults(&common_); }
+  Klu() {
+    klu_defaults(&common_);
+    // COLAMD bounds the fill for any row pivoting; the default AMD on A + A' does not, and the
+    // rows of equality multipliers (no diagonal) force off-diagonal pivots: measured on the
+    // constrained robot swap at T = 300, LU entries 104 000 with COLAMD against 1.1 million with
+    // AMD and 2.4 ms against 470 ms per Newton iteration.
+    common_.ordering = 1;
+  }
   ~Klu() override { release(); }
   Klu(const Klu&) = delete;
   Klu& operator=(const Klu&) = delete;

@@ -71,7 +71,7 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     return z;
   };
   for (const Eigen::VectorXd& z0 : s.given_starts) {
-    auto r = solve_semismooth_newton(mcp, z0, s.newton);
+    auto r = solve_with_restarts(mcp, z0, s.newton);
     ++out.solves;
     GivenStartOutcome g{r, -1};
     if (r.status == SolveStatus::Solved) {

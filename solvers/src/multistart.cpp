@@ -152,20 +152,8 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
     GameMcp mcp(g);  // one per thread: it owns the evaluation workspace
     for (int i; (i = next.fetch_add(1)) < end;) {
       const Eigen::VectorXd z0 = start_point(g, s, i);
-      SemismoothNewtonResult r = solve_semismooth_newton(mcp, z0, s.newton);
-      if (r.status != SolveStatus::Solved && s.restart_on_failure) {
-        SemismoothNewtonSettings penalized = s.newton, monotone = s.newton;
-        penalized.penalized = true;
-        monotone.nonmonotone_memory = 1;
-        for (const auto* other : {&penalized, &monotone}) {
-          SemismoothNewtonResult again = solve_semismooth_newton(mcp, z0, *other);
-          if (again.status != SolveStatus::Solved) continue;
-          again.message += " (after a restart with other settings)";
-          r = std::move(again);
-          r.restarted = true;
-          break;
-        }
-      }
+      SemismoothNewtonResult r = s.restart_on_failure ? solve_with_restarts(mcp, z0, s.newton)
+                                                      : solve_semismooth_newton(mcp, z0, s.newton);
       results[static_cast<size_t>(i - begin)] = std::move(r);
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);

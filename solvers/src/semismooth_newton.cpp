@@ -59,6 +59,23 @@ std::string SemismoothNewtonSettings::validate() const {
   return {};
 }
 
+SemismoothNewtonResult solve_with_restarts(const Mcp& mcp, const Eigen::VectorXd& z0,
+                                           const SemismoothNewtonSettings& s) {
+  SemismoothNewtonResult r = solve_semismooth_newton(mcp, z0, s);
+  if (r.status == SolveStatus::Solved) return r;
+  SemismoothNewtonSettings penalized = s, monotone = s;
+  penalized.penalized = true;
+  monotone.nonmonotone_memory = 1;
+  for (const auto* other : {&penalized, &monotone}) {
+    SemismoothNewtonResult again = solve_semismooth_newton(mcp, z0, *other);
+    if (again.status != SolveStatus::Solved) continue;
+    again.message += " (after a restart with other settings)";
+    again.restarted = true;
+    return again;
+  }
+  return r;
+}
+
 std::vector<std::string> Mcp::component_labels() const {
   std::vector<std::string> labels;
   for (int i = 1; i <= dimension(); ++i) labels.push_back("z" + std::to_string(i));

@@ -40,6 +40,9 @@ struct AnalysisSettings {
   solvers::DeflationSettings deflation;
   classify::SecondOrderSettings second_order;
   classify::ConeSettings cone;  // constrained games: the critical-cone tests
+  // Contiguous family: test the whole horizon first and skip the sweep when it passes (exact:
+  // every interval is then coordinated). Off only to measure the sweep itself (bench/).
+  bool whole_horizon_first = true;
   CoordinationSettings coordination;
   std::string validate(int horizon) const;
 };
@@ -52,6 +55,7 @@ struct ClassifiedSolution {
   classify::ConeRoute route = classify::ConeRoute::Dense;  // of the cone tests
   bool exact = true;                // every cone test decided (none inconclusive)
   std::string inconclusive_reason;  // of the first undecided test
+  int cone_tests = 0;               // critical-cone decisions made for this solution
   std::vector<int> contiguous_end;  // Family::Contiguous: per start s, the last e with [s, e] PD
   std::vector<bool> subsets;        // Family::AllSubsets: per mask
   std::vector<std::vector<int>> maximal_sets;   // non-dominated coordinated stage sets

@@ -88,6 +88,12 @@ struct Deflation {
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
                                                const SemismoothNewtonSettings& settings,
                                                const Deflation* deflation);
+
+// The solve, and after a failure the same start again with the penalised FB function, then with
+// the monotone line search (the first that succeeds is returned, marked `restarted`; when all
+// fail, the first failure). Measured on the robot swap and the paper's T = 10 game (issue notes).
+SemismoothNewtonResult solve_with_restarts(const Mcp& mcp, const Eigen::VectorXd& z0,
+                                           const SemismoothNewtonSettings& s);
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
                                                const SemismoothNewtonSettings& settings = {});
 
