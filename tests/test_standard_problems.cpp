@@ -130,7 +130,19 @@ INSTANTIATE_TEST_SUITE_P(Data, StandardStart,
                          ::testing::Values("mcp/kojima_shindo_mcp.yaml", "mcp/kojima_shindo.yaml",
                                            "mcp/josephy.yaml", "mcp/box_lcp.yaml",
                                            "mcp/mathiesen.yaml", "gnep/harker.yaml",
-                                           "gnep/river_basin.yaml"));
+                                           "gnep/river_basin.yaml", "gnep/nash_cournot.yaml"));
+
+TEST(StandardProblems, NashCournotFromOutputsOnTheirBound) {
+  // At q = 0 the costs' second derivatives are infinite (q^(2.2/1.2) and q^(2.1/1.1)): the
+  // solver starts a hair inside the bounds and reaches the equilibrium.
+  const auto g = coordkit::test::compile_data("gnep/nash_cournot.yaml");
+  cs::GameMcp mcp(g);
+  const auto r = cs::solve_semismooth_newton(mcp, Eigen::VectorXd::Zero(5), {});
+  ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
+  const Eigen::Matrix<double, 5, 1> q(36.933, 41.818, 43.707, 42.659, 39.179);
+  EXPECT_LT((r.z - q).lpNorm<Eigen::Infinity>(), 1e-3);
+  EXPECT_LE(r.natural_residual, 1e-9);
+}
 
 TEST(StandardProblems, MathiesenSolutionsLieOnItsSegment) {
   // The solution set is {(t, 0, 0, 0) : 0 <= t <= 3}: every root found, from any start, is on it.

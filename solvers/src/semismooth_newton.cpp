@@ -151,8 +151,21 @@ class Solver {
     z_ = z0.cwiseMax(l_).cwiseMin(u_);
     p_.evaluate(z_, F_);
     ++res.function_evaluations;
-    if (!F_.allFinite())
-      return finish(SolveStatus::NumericalFailure, "F is not finite at the start");
+    if (!F_.allFinite() || !jacobian_finite(z_)) {
+      // Functions such as q^0.8 are singular on a bound (q = 0) but fine inside: start a hair
+      // inside the bounds instead.
+      for (Eigen::Index i = 0; i < z_.size(); ++i) {
+        const double scale = std::isfinite(l_(i))   ? std::abs(l_(i))
+                             : std::isfinite(u_(i)) ? std::abs(u_(i))
+                                                    : 0.0;
+        const double m = 1e-8 * std::max(1.0, scale);
+        if (u_(i) - l_(i) > 2 * m) z_(i) = std::clamp(z_(i), l_(i) + m, u_(i) - m);
+      }
+      p_.evaluate(z_, F_);
+      ++res.function_evaluations;
+      if (!F_.allFinite())
+        return finish(SolveStatus::NumericalFailure, "F is not finite at the start");
+    }
     merit_ = phi_values(z_, F_, Phi_) * deflation_square(z_);
     std::deque<double> history{merit_};
     Eigen::VectorXd d, grad, z_trial, F_trial, Phi_trial;
@@ -330,6 +343,11 @@ class Solver {
         j_to_h_.push_back(index_of(J_.innerIndexPtr()[k], c));
     diag_.resize(static_cast<size_t>(n_));
     for (int i = 0; i < n_; ++i) diag_[static_cast<size_t>(i)] = index_of(i, i);
+  }
+
+  bool jacobian_finite(const Eigen::VectorXd& z) {
+    p_.jacobian(z, J_);
+    return Eigen::Map<const Eigen::VectorXd>(J_.valuePtr(), J_.nonZeros()).allFinite();
   }
 
   void newton_matrix() {
