@@ -78,6 +78,10 @@ class Reader {
   T get(const json& j, const std::string& key, const std::string& where) const {
     return r_.get<T>(j, key, where);
   }
+  // A number that the sparse cone route leaves null (no eigenvalue computed): NaN then.
+  double eigenvalue(const json& j, const std::string& key, const std::string& where) const {
+    return at(j, key, where).is_null() ? std::nan("") : get<double>(j, key, where);
+  }
 
   Report read() const {
     const json& j = r_.document();
@@ -115,11 +119,11 @@ class Reader {
       const json& h = at(s, "hessian", w);
       if (!h.is_null()) sol.hessian = get<std::vector<std::vector<double>>>(s, "hessian", w);
       const json& ev = at(s, "evidence", w);
-      sol.full_min_eigenvalue = get<double>(ev, "full_min_eigenvalue", w + ".evidence");
+      sol.full_min_eigenvalue = eigenvalue(ev, "full_min_eigenvalue", w + ".evidence");
       sol.threshold = get<double>(ev, "threshold", w + ".evidence");
       for (const auto& a : r.agents)
         sol.agent_min_eigenvalues.push_back(
-            get<double>(at(ev, "agent_min_eigenvalues", w), a, w + ".evidence"));
+            eigenvalue(at(ev, "agent_min_eigenvalues", w), a, w + ".evidence"));
       sol.x = r_.variables(k);
       r.solutions.push_back(std::move(sol));
     }
@@ -305,13 +309,16 @@ Figure hessians(const Report& r, const std::vector<const Solution*>& sols) {
       os << '\n';
     }
     os << "EOD\n";
-    bool blocks = true;
+    // Without eigenvalues (sparse cone route) the verdicts come from the class.
+    bool blocks = s->cls != "rejected";
     std::string agents;
     for (size_t a = 0; a < s->agent_min_eigenvalues.size(); ++a) {
-      blocks = blocks && s->agent_min_eigenvalues[a] > s->threshold;
+      if (!std::isnan(s->agent_min_eigenvalues[a]))
+        blocks = blocks && s->agent_min_eigenvalues[a] > s->threshold;
       agents += (a ? ", " : "") + fmt(s->agent_min_eigenvalues[a], 3);
     }
-    const bool full = s->full_min_eigenvalue > s->threshold;
+    const bool full = std::isnan(s->full_min_eigenvalue) ? s->cls == "coordinated"
+                                                         : s->full_min_eigenvalue > s->threshold;
     os << "set title "
        << quote("#" + std::to_string(s->id) + " " + s->cls + ": full H " +
                 (full ? "PD" : "not PD") + " (min eig " + fmt(s->full_min_eigenvalue, 3) +

@@ -368,3 +368,32 @@ TEST(CliAnalyze, DeflatedSearchFromTheProblemFile) {
   const CliRun bad = run("analyze " + f + " --search everything --quiet --out " + dir.string());
   EXPECT_EQ(bad.exit_code, 2) << bad.out;
 }
+
+TEST(CliAnalyze, SparseConeRouteReportVerifiesAndPlots) {
+  // The sparse route computes no eigenvalues: the report carries nulls, verify recomputes the
+  // verdicts with the same route, and plot still draws every figure.
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_sparse_route";
+  std::filesystem::remove_all(dir);
+  const CliRun a = run("analyze " + coordkit::test::data_path("robots/swap_2d.yaml") +
+                       " --starts 20 --quiet --cone-route sparse --out " + dir.string());
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  std::ifstream in(dir / "report.json");
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["settings"]["second_order"]["cone_route"], "sparse");
+  ASSERT_FALSE(report["solutions"].empty());
+  for (const auto& s : report["solutions"]) {
+    EXPECT_EQ(s["evidence"]["route"], "sparse");
+    EXPECT_TRUE(s["evidence"]["full_min_eigenvalue"].is_null());
+    EXPECT_TRUE(s["evidence"]["exact"].get<bool>());
+  }
+  const CliRun v = run("verify " + (dir / "report.json").string());
+  EXPECT_EQ(v.exit_code, 0) << v.out;
+  const CliRun p =
+      run("plot " + (dir / "report.json").string() + " --out " + (dir / "fig").string());
+  EXPECT_EQ(p.exit_code, 0) << p.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "fig" / "robots.png"));
+  EXPECT_EQ(run("analyze " + coordkit::test::data_path("robots/swap_2d.yaml") +
+                " --cone-route diagonal --out " + dir.string())
+                .exit_code,
+            2);
+}

@@ -108,6 +108,12 @@ TEST_P(ConeRoutes, DenseAndSparseRoutesClassifyEverySolutionAlike) {
     EXPECT_EQ(dense.verdict.solution_class, other.verdict.solution_class) << "solution " << k;
     EXPECT_EQ(dense.contiguous_end, other.contiguous_end) << "solution " << k;
     EXPECT_EQ(dense.maximal_sets, other.maximal_sets) << "solution " << k;
+    // The whole-horizon shortcut changes nothing but the number of tests.
+    ci::AnalysisSettings swept = sparse;
+    swept.whole_horizon_first = false;
+    const auto full = ci::classify_solution(g, a.multistart.solutions[k].z, swept);
+    EXPECT_EQ(full.contiguous_end, other.contiguous_end) << "solution " << k;
+    EXPECT_GE(full.cone_tests, other.cone_tests);
     for (size_t i = 0; i < dense.verdict.agents.size(); ++i)
       EXPECT_EQ(dense.verdict.agents[i].positive_definite,
                 other.verdict.agents[i].positive_definite)
