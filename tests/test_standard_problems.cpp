@@ -156,7 +156,7 @@ TEST(StandardProblems, MathiesenSolutionsLieOnItsSegment) {
   ASSERT_GE(r.solutions.size(), 5u);  // not isolated: many distinct points
   for (const auto& sol : r.solutions) {
     EXPECT_LE(sol.solve.natural_residual, 1e-9);
-    EXPECT_GE(sol.z(0), -1e-9);
+    EXPECT_GE(sol.z.minCoeff(), 0.0) << "a reported solution outside its bounds";
     EXPECT_LE(sol.z(0), 3.0 + 1e-9);
     EXPECT_LT(sol.z.tail(3).lpNorm<Eigen::Infinity>(), 1e-9);
   }

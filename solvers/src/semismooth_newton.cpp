@@ -178,8 +178,22 @@ class Solver {
       natural_residual(z_, F_, l_, u_, r_);
       res.natural_residual = r_.size() ? r_.lpNorm<Eigen::Infinity>() : 0.0;
       res.merit = merit_;
-      if (res.natural_residual <= s_.tolerance)
+      if (res.natural_residual <= s_.tolerance) {
+        // The iterates may end a rounding error outside the bounds (FB does not keep them in):
+        // report the solution on the box when it is as good there.
+        const Eigen::VectorXd boxed = z_.cwiseMax(l_).cwiseMin(u_);
+        if (boxed != z_) {
+          Eigen::VectorXd Fb;
+          p_.evaluate(boxed, Fb);
+          ++res.function_evaluations;
+          natural_residual(boxed, Fb, l_, u_, r_);
+          if (Fb.allFinite() && r_.lpNorm<Eigen::Infinity>() <= s_.tolerance) {
+            z_ = boxed;
+            F_ = Fb;
+          }
+        }
         return finish(SolveStatus::Solved, "natural residual below tolerance");
+      }
       if (res.iterations >= s_.max_iterations)
         return finish(SolveStatus::IterationLimit,
                       "reached " + std::to_string(s_.max_iterations) + " iterations");
