@@ -16,7 +16,8 @@ namespace coordkit::app {
 namespace {
 
 // The problem file's analysis section, then the command line, over the documented defaults.
-interval::AnalysisSettings settings_from(const problems::Game& game, const po::variables_map& vm) {
+interval::AnalysisSettings settings_from(const problems::Game& game, int horizon,
+                                         const po::variables_map& vm) {
   interval::AnalysisSettings s;
   const auto& a = game.analysis;
   auto& m = s.multistart;
@@ -28,6 +29,7 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
                               : solvers::StartDistribution::Kind::Normal;
   if (a.start_scale) m.distribution.scale = *a.start_scale;
   if (a.multiplier_scale) m.distribution.multiplier_scale = *a.multiplier_scale;
+  if (a.start_states) m.distribution.states_follow_dynamics = *a.start_states == "dynamics";
   for (const auto& [name, v] : a.scale_overrides) m.distribution.overrides[name] = v;
   if (a.tolerance) m.newton.tolerance = *a.tolerance;
   if (a.max_iterations) m.newton.max_iterations = *a.max_iterations;
@@ -93,8 +95,7 @@ interval::AnalysisSettings settings_from(const problems::Game& game, const po::v
   if (a.dense_limit) s.cone.dense_limit = *a.dense_limit;
   if (a.max_weak) s.cone.max_weak = *a.max_weak;
   if (vm.count("cone-route")) s.cone.route = route_from(vm["cone-route"].as<std::string>());
-  if (const std::string e = s.validate(game.horizon); !e.empty())
-    throw UsageError("settings: " + e);
+  if (const std::string e = s.validate(horizon); !e.empty()) throw UsageError("settings: " + e);
   return s;
 }
 
@@ -140,7 +141,7 @@ int run_analyze(const std::vector<std::string>& args) {
   const std::string file = vm["file"].as<std::string>();
   const problems::Game game = problems::load_game(file);
   const problems::CompiledGame cg = problems::compile(game, compile_options(vm));
-  const interval::AnalysisSettings settings = settings_from(game, vm);
+  const interval::AnalysisSettings settings = settings_from(game, cg.horizon(), vm);
   const bool quiet = vm.count("quiet") > 0;
   const bool bar = !quiet && isatty(STDERR_FILENO);
   auto progress = [bar](int done, int total) {
@@ -155,8 +156,12 @@ int run_analyze(const std::vector<std::string>& args) {
   ensure_directory(dir.string());
   std::optional<interval::CrossChecks> checks;
   if (vm.count("checks")) checks = interval::run_cross_checks(cg, analysis);
-  write_output((dir / "report.json").string(),
-               make_report(cg, file, analysis, checks ? &*checks : nullptr).dump(2) + "\n");
+  write_output((dir / "report.json").string(), [&] {
+    auto report = make_report(cg, file, analysis, checks ? &*checks : nullptr);
+    // verify recompiles the file with the same horizon only when it was overridden.
+    report["problem"]["horizon_overridden"] = cg.horizon() != game.horizon;
+    return report.dump(2) + "\n";
+  }());
   if (!quiet)
     std::cout << summary_table(cg, analysis) << "report: " << (dir / "report.json").string()
               << '\n';

@@ -13,7 +13,8 @@ void add_compile_options(po::options_description& d) {
   d.add_options()("param", po::value<std::vector<std::string>>()->composing(),
                   "override a parameter: NAME=VALUE (repeatable)")(
       "formulation", po::value<std::string>(),
-      "override the file's formulation: substituted or constrained");
+      "override the file's formulation: substituted or constrained")(
+      "horizon", po::value<int>(), "override the file's horizon T (>= 1)");
 }
 
 problems::CompileOptions compile_options(const po::variables_map& vm) {
@@ -22,6 +23,10 @@ problems::CompileOptions compile_options(const po::variables_map& vm) {
     const auto f = problems::formulation_from_string(vm["formulation"].as<std::string>());
     if (!f) throw UsageError("--formulation must be 'substituted' or 'constrained'");
     o.formulation = *f;
+  }
+  if (vm.count("horizon")) {
+    o.horizon = vm["horizon"].as<int>();
+    if (*o.horizon < 1) throw UsageError("--horizon must be at least 1");
   }
   if (vm.count("param")) {
     for (const std::string& p : vm["param"].as<std::vector<std::string>>()) {

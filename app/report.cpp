@@ -21,16 +21,18 @@ json settings_json(const interval::AnalysisSettings& s) {
   for (const auto& [k, v] : m.distribution.overrides) overrides[k] = v;
   const auto& n = m.newton;
   json j;
-  j["multistart"] = {{"starts", m.starts},
-                     {"seed", m.seed},
-                     {"distribution", to_string(m.distribution.kind)},
-                     {"scale", m.distribution.scale},
-                     {"scale_overrides", overrides},
-                     {"multiplier_scale", m.distribution.multiplier_scale},
-                     {"duplicate_tolerance", m.duplicate_tolerance},
-                     {"symmetry_completion", m.symmetry_completion},
-                     {"until_stable", m.until_stable},
-                     {"max_starts", m.max_starts}};
+  j["multistart"] = {
+      {"starts", m.starts},
+      {"seed", m.seed},
+      {"distribution", to_string(m.distribution.kind)},
+      {"scale", m.distribution.scale},
+      {"scale_overrides", overrides},
+      {"multiplier_scale", m.distribution.multiplier_scale},
+      {"start_states", m.distribution.states_follow_dynamics ? "dynamics" : "random"},
+      {"duplicate_tolerance", m.duplicate_tolerance},
+      {"symmetry_completion", m.symmetry_completion},
+      {"until_stable", m.until_stable},
+      {"max_starts", m.max_starts}};
   j["search"] = interval::to_string(s.search);
   j["deflation"] = {
       {"starts", s.deflation.starts},

@@ -26,6 +26,9 @@ problems::CompiledGame matching_problem(const ReportReader& r, const std::string
   const auto f = problems::formulation_from_string(r.get<std::string>(p, "formulation", "problem"));
   if (!f) r.fail("problem.formulation", "unknown formulation");
   o.formulation = *f;
+  if (p.contains("horizon_overridden") &&
+      r.get<bool>(p, "horizon_overridden", "problem"))  // analyze --horizon
+    o.horizon = r.get<int>(p, "horizon", "problem");
   for (const auto& [name, value] :
        r.get<std::map<std::string, double>>(p, "parameters", "problem")) {
     if (!game.parameter(name))

@@ -397,3 +397,24 @@ TEST(CliAnalyze, SparseConeRouteReportVerifiesAndPlots) {
                 .exit_code,
             2);
 }
+
+TEST(CliAnalyze, HorizonOverrideIsAnalysedAndVerified) {
+  // --horizon changes T (here with the time step that keeps the total time); verify recompiles
+  // the file with the same horizon because the report says it was overridden.
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_horizon";
+  std::filesystem::remove_all(dir);
+  const CliRun a = run("analyze " + coordkit::test::data_path("robots/swap_2d.yaml") +
+                       " --horizon 40 --param dt=0.125 --starts 6 --quiet --out " + dir.string());
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  const auto report = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  EXPECT_EQ(report["problem"]["horizon"], 40);
+  EXPECT_TRUE(report["problem"]["horizon_overridden"].get<bool>());
+  EXPECT_EQ(report["problem"]["variables"].size(), 2u * 6u * 40u);
+  ASSERT_FALSE(report["solutions"].empty());
+  const CliRun v = run("verify " + (dir / "report.json").string());
+  EXPECT_EQ(v.exit_code, 0) << v.out;
+  EXPECT_EQ(run("analyze " + coordkit::test::data_path("robots/swap_2d.yaml") +
+                " --horizon 0 --out " + dir.string())
+                .exit_code,
+            2);
+}

@@ -28,7 +28,10 @@ class Compiler {
  public:
   Compiler(const Game& game, const CompileOptions& options) : game_(game) {
     game.validate();
-    T_ = game.horizon;
+    T_ = options.horizon.value_or(game.horizon);
+    if (T_ < 1)
+      throw InputError(SourceLocation::named("horizon override"), -1,
+                       "the horizon must be at least 1, got " + std::to_string(T_));
     formulation_ = options.formulation.value_or(game.formulation);
     for (const auto& [n, v] : game.parameters) params_[n] = v;
     for (const auto& [n, v] : options.parameters) {

@@ -593,7 +593,8 @@ class Loader {
                    "cone_route",
                    "dense_limit",
                    "max_weak",
-                   "solution_tolerance"});
+                   "solution_tolerance",
+                   "start_states"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -657,6 +658,7 @@ class Loader {
     }
     one_of("deflation_norm", {"decision", "all"}, a.deflation_norm);
     one_of("cone_route", {"auto", "dense", "sparse"}, a.cone_route);
+    one_of("start_states", {"dynamics", "random"}, a.start_states);
     if (n["dense_limit"]) {
       a.dense_limit =
           static_cast<int>(integer(n["dense_limit"], "a number of variables (an integer >= 0)"));

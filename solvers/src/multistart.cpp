@@ -77,6 +77,32 @@ std::vector<double> permuted(const std::vector<double>& x, const std::vector<int
 
 }  // namespace
 
+void follow_dynamics(const problems::CompiledGame& g, std::span<double> x) {
+  if (g.formulation() != problems::Formulation::Constrained) return;
+  // Each dynamics constraint h = x_{t+1} - f(x_t, u_t) defines the state variable of stage t + 1
+  // in its Jacobian row; setting that variable to itself - h makes h = 0.
+  const auto& p = g.jacobian_pattern();
+  std::vector<std::vector<std::pair<int, int>>> by_stage(static_cast<size_t>(g.horizon()) + 2);
+  for (size_t j = 0; j < g.num_constraints(); ++j) {
+    const auto& c = g.constraints()[j];
+    if (c.origin != problems::ConstraintOrigin::Dynamics) continue;
+    for (int e = p.row_start[j]; e < p.row_start[j + 1]; ++e) {
+      const auto& v = g.variables()[static_cast<size_t>(p.col[static_cast<size_t>(e)])];
+      if (v.kind == problems::VariableInfo::Kind::State && v.stage == c.stage + 1 &&
+          v.agent == c.owner)
+        by_stage[static_cast<size_t>(c.stage)].emplace_back(static_cast<int>(j),
+                                                            p.col[static_cast<size_t>(e)]);
+    }
+  }
+  auto ws = g.make_workspace();
+  std::vector<double> f(g.num_objectives()), c(g.num_constraints());
+  for (const auto& stage : by_stage) {
+    if (stage.empty()) continue;
+    g.evaluate(x, f, c, ws);
+    for (const auto& [j, v] : stage) x[static_cast<size_t>(v)] -= c[static_cast<size_t>(j)];
+  }
+}
+
 Eigen::VectorXd start_point(const problems::CompiledGame& g, const MultistartSettings& s, int i) {
   auto rng = stream(s.seed, i);
   const auto sc = scales(g, s.distribution);
@@ -90,6 +116,7 @@ Eigen::VectorXd start_point(const problems::CompiledGame& g, const MultistartSet
     const auto& b = g.variables()[static_cast<size_t>(v)].bounds;
     z(v) = std::clamp(sc[static_cast<size_t>(v)] * r, b.lower, b.upper);
   }
+  if (s.distribution.states_follow_dynamics) follow_dynamics(g, std::span<double>(z.data(), n));
   if (s.distribution.multiplier_scale > 0)
     for (size_t j = 0; j < g.num_constraints(); ++j) {
       const double r = s.distribution.multiplier_scale * normal(rng);

@@ -50,6 +50,7 @@ struct StateInfo {
 struct CompileOptions {
   std::optional<Formulation> formulation;                  // overrides the game's
   std::vector<std::pair<std::string, double>> parameters;  // override the game's values
+  std::optional<int> horizon;                              // overrides the game's T (>= 1)
 };
 
 struct CompileStats {

@@ -130,6 +130,7 @@ struct AnalysisSettings {
   std::optional<std::string> cone_route;  // "auto", "dense" or "sparse"
   std::optional<int> dense_limit, max_weak;
   std::optional<double> solution_tolerance;  // relative, for matching known solutions
+  std::optional<std::string> start_states;   // "dynamics" or "random"
 };
 
 class Game {

@@ -24,8 +24,16 @@ struct StartDistribution {
   // Multipliers start at 0 by default; with a positive scale at |N(0, s)| for inequalities and
   // N(0, s) for equalities, which reaches solutions with active constraints more often.
   double multiplier_scale = 0.0;
+  // Constrained formulation: the states of a start follow the dynamics from its random controls
+  // (true), or are drawn like the controls (false). Random states violate the dynamics by O(1)
+  // at every stage; measured on the robot swap at T = 300: 0 of 8 random-state starts converge.
+  bool states_follow_dynamics = true;
 };
 const char* to_string(StartDistribution::Kind k);
+
+// Sets the state variables of x (constrained formulation) so that the dynamics hold, stage by
+// stage from the initial state, given x's controls; nothing for the substituted formulation.
+void follow_dynamics(const problems::CompiledGame& g, std::span<double> x);
 
 struct MultistartSettings {
   int starts = 1000;       // number of random starts N
