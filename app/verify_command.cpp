@@ -114,6 +114,7 @@ int run_verify(const std::vector<std::string>& args) {
   settings.second_order.relative_tolerance = r.get<double>(
       r.at(st, "second_order", "settings"), "relative_tolerance", "settings.second_order");
   // Reports before the cone settings existed were classified densely.
+  settings.cone.route = classify::ConeRoute::Dense;
   if (const json& so = r.at(st, "second_order", "settings"); so.contains("cone_route")) {
     const auto route = r.get<std::string>(so, "cone_route", "settings.second_order");
     settings.cone.route = route == "sparse"  ? classify::ConeRoute::Sparse

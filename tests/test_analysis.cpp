@@ -399,3 +399,27 @@ TEST(Multistart, FailedStartsAreRestartedWithOtherSettings) {
   EXPECT_EQ(restarted.converged, plain.converged + restarted.rescued_by_restart);
   for (const auto& sol : restarted.solutions) EXPECT_LE(sol.solve.natural_residual, 1e-10);
 }
+
+TEST(Multistart, ConstrainedStartsFollowTheDynamics) {
+  // The states of a random start are simulated from its random controls: every dynamics
+  // constraint holds at the start; with start_states random they do not.
+  const auto g = coordkit::test::compile_data("robots/swap_2d.yaml");
+  ASSERT_EQ(g.formulation(), cp::Formulation::Constrained);
+  auto ws = g.make_workspace();
+  std::vector<double> f(g.num_objectives()), c(g.num_constraints());
+  for (const bool follow : {true, false}) {
+    coordkit::solvers::MultistartSettings s;
+    s.distribution.states_follow_dynamics = follow;
+    const Eigen::VectorXd z = coordkit::solvers::start_point(g, s, 3);
+    const std::vector<double> x(z.data(), z.data() + g.num_variables());
+    g.evaluate(x, f, c, ws);
+    double worst = 0;
+    for (size_t j = 0; j < c.size(); ++j)
+      if (g.constraints()[j].origin == cp::ConstraintOrigin::Dynamics)
+        worst = std::max(worst, std::abs(c[j]));
+    if (follow)
+      EXPECT_LT(worst, 1e-12);
+    else
+      EXPECT_GT(worst, 0.1);
+  }
+}

@@ -258,3 +258,49 @@ TEST(CriticalCone, WeaklyActiveBoundsMakeAnIndefiniteHessianAMinimum) {
   EXPECT_EQ(c.verdict.solution_class, cc::SolutionClass::Coordinated);
   EXPECT_NEAR(c.verdict.full.min_eigenvalue, -1.0, 1e-12);  // the sufficient side's evidence
 }
+
+TEST(Cone, TinyWeakGradientNeitherCrashesNorPassesWrongly) {
+  // B = [3e-12, 0] on H = diag(-1, 1): e1 has curvature -1 and either sign of d1 is (up to
+  // rounding) in the cone, so the answer is no on both routes (and no exception).
+  Eigen::MatrixXd B(1, 2);
+  B << 3e-12, 0;
+  for (const auto route : {cc::ConeRoute::Dense, cc::ConeRoute::Sparse}) {
+    cc::ConeSettings s;
+    s.route = route;
+    const auto d = cc::decide_on_cone(
+        cone_of(Eigen::Vector2d(-1, 1).asDiagonal().toDenseMatrix(), Eigen::MatrixXd(0, 2), B),
+        1e-9, s);
+    EXPECT_EQ(d.answer, cc::ConeAnswer::NotPositiveDefinite) << cc::to_string(route);
+  }
+}
+
+TEST(Cone, SparseRouteIsScaleInvariant) {
+  // H = diag(-1e9, 1e4) with the constraint d1 = 0: positive definite on {d1 = 0}. With an
+  // absolute delta the penalty 1/delta = 1e8 would lose against -1e9; scaled rows and a delta
+  // relative to |H| decide it as the dense route does, also for a constraint row of size 1e-3.
+  for (const double row : {1.0, 1e-3}) {
+    Eigen::MatrixXd A(1, 2);
+    A << row, 0;
+    const auto cone =
+        cone_of(Eigen::Vector2d(-1e9, 1e4).asDiagonal().toDenseMatrix(), A, Eigen::MatrixXd(0, 2));
+    for (const auto route : {cc::ConeRoute::Dense, cc::ConeRoute::Sparse}) {
+      cc::ConeSettings s;
+      s.route = route;
+      EXPECT_TRUE(cc::decide_on_cone(cone, 1e-8 * 1e9, s).positive_definite())
+          << cc::to_string(route) << " row " << row;
+    }
+  }
+}
+
+TEST(CriticalCone, FixedVariableIsAnEqualityEvenWithZeroReducedGradient) {
+  // x fixed at 1 (lower = upper) with dL/dx = 0 there: it cannot move either way, so the
+  // negative curvature along x does not count; y has +2: coordinated.
+  cp::Game g;
+  g.add_agent("a").add_control("x", {1.0, 1.0}).add_control("y");
+  g.add_team_term(cp::parse_expression("-(a.x - 1)^2 + a.y^2"));
+  const auto cg = cp::compile(g);
+  const auto c = ci::classify_solution(cg, Eigen::Vector2d(1, 0), ci::AnalysisSettings{});
+  EXPECT_EQ(c.active.bounds_strong.size(), 1u);
+  EXPECT_TRUE(c.active.bounds_weak.empty());
+  EXPECT_EQ(c.verdict.solution_class, cc::SolutionClass::Coordinated);
+}

@@ -113,7 +113,7 @@ TEST_P(ConeRoutes, DenseAndSparseRoutesClassifyEverySolutionAlike) {
     swept.whole_horizon_first = false;
     const auto full = ci::classify_solution(g, a.multistart.solutions[k].z, swept);
     EXPECT_EQ(full.contiguous_end, other.contiguous_end) << "solution " << k;
-    EXPECT_GE(full.cone_tests + 1, other.cone_tests);  // one extra test when it does not pass
+    EXPECT_GE(full.cone_tests, other.cone_tests);
     for (size_t i = 0; i < dense.verdict.agents.size(); ++i)
       EXPECT_EQ(dense.verdict.agents[i].positive_definite,
                 other.verdict.agents[i].positive_definite)

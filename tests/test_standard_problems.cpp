@@ -175,3 +175,19 @@ TEST(StandardProblems, RiverBasinVariationalEquilibrium) {
   EXPECT_NEAR(z(4), 0.0, 1e-9);
   EXPECT_EQ(a.classified[0].active.strongly_active.size(), 1u);
 }
+
+TEST(StandardProblems, OneStageLabelsWithOrWithoutTheirStage) {
+  // "p1.x" and "p1.x[1]" name the same variable of a one-stage game; other names are errors.
+  const auto g = coordkit::test::compile_data("gnep/harker.yaml");
+  const auto labels = cs::GameMcp(g).component_labels();
+  ASSERT_EQ(labels.size(), 3u);
+  EXPECT_EQ(labels[0], "p1.x");
+  EXPECT_EQ(labels[2], "y.capacity");
+  cp::NamedPoint p;
+  p.names = {"p1.x[1]", "y.capacity"};
+  p.values = {4, 0.5};
+  p.where.resize(2, cp::SourceLocation::named("test"));
+  EXPECT_EQ(p.over(labels, {0, 0, 0}), (std::vector<double>{4, 0, 0.5}));
+  p.names[0] = "p3.x";
+  EXPECT_THROW(p.over(labels, {0, 0, 0}), cp::InputError);
+}

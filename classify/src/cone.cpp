@@ -101,6 +101,7 @@ struct Reduced {
 Eigen::MatrixXd extreme_rays(const Eigen::MatrixXd& M, int cap) {
   const auto w = static_cast<int>(M.rows()), k = static_cast<int>(M.cols());
   std::vector<Eigen::VectorXd> rays;
+  if (k == 0) return Eigen::MatrixXd(0, 0);  // only u = 0
   auto add = [&](const Eigen::VectorXd& u) {
     for (double sign : {1.0, -1.0}) {
       const Eigen::VectorXd v = sign * u.normalized();
@@ -143,20 +144,30 @@ class DenseRoute {
     Hr_ = 0.5 * (Hr_ + Hr_.transpose());
     Hr_.diagonal().array() -= tau;
     Br_ = Eigen::MatrixXd(c.B) * Z_;
+    // One rank decision for B on null(A), shared by the necessary test and reduced(). B's rows
+    // have unit length (decide_on_cone), so the tolerance is absolute.
+    if (Br_.rows() == 0 || Br_.cols() == 0) return;  // k = 0
+    svd_.compute(Br_, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::VectorXd& sv = svd_.singularValues();
+    while (k_ < sv.size() && sv(k_) > 1e-10) ++k_;
   }
   SubspaceTest sufficient() const { return test(Hr_); }
   SubspaceTest necessary() const {
-    const Eigen::MatrixXd W = null_space_basis(Br_);
+    if (k_ == 0) return test(Hr_);
+    const Eigen::MatrixXd W = svd_.matrixV().rightCols(Hr_.rows() - k_);
     return test(W.transpose() * Hr_ * W);
   }
   // The weakly active part of the cone in the coordinates u of R = B(null(A)) (see Reduced).
   Reduced reduced() const {
     Reduced out;
-    const Eigen::Index r = Hr_.rows();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Br_, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    if (k_ == 0) {  // B vanishes on null(A): nothing left of the weakly active part
+      out.U = Eigen::MatrixXd(Br_.rows(), 0);
+      out.S = Eigen::MatrixXd(0, 0);
+      return out;
+    }
+    const Eigen::Index r = Hr_.rows(), k = k_;
+    const auto& svd = svd_;
     const Eigen::VectorXd& sv = svd.singularValues();
-    Eigen::Index k = 0;
-    while (k < sv.size() && sv(k) > 1e-10 * std::max(1.0, sv(0))) ++k;
     out.U = svd.matrixU().leftCols(k);
     // The least-norm preimage of each U column, then its best move within null(Br).
     const Eigen::MatrixXd Y0 = svd.matrixV().leftCols(k) * sv.head(k).cwiseInverse().asDiagonal();
@@ -181,6 +192,8 @@ class DenseRoute {
   }
   double tau_;
   Eigen::MatrixXd Z_, Hr_, Br_;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
+  Eigen::Index k_ = 0;  // rank of Br
 };
 
 // The sparse route: inertia of [H - tau I, C'; C, -delta I] by a simplicial LDL'.
@@ -324,7 +337,31 @@ double spectral_radius(const SparseMatrix& H, int dense_limit) {
   return estimate;
 }
 
-ConeDecision decide_on_cone(const Cone& c, double tau, const ConeSettings& s) {
+namespace {
+// The same rows scaled to unit length (zero rows dropped): the null space and the cone do not
+// change, and the sparse route's regularisation then means the same for every row.
+SparseMatrix unit_rows(const SparseMatrix& M) {
+  Eigen::VectorXd norm2 = Eigen::VectorXd::Zero(M.rows());
+  for (int k = 0; k < M.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(M, k); it; ++it) norm2(it.row()) += it.value() * it.value();
+  std::vector<int> row(static_cast<size_t>(M.rows()), -1);
+  int next = 0;
+  for (Eigen::Index r = 0; r < M.rows(); ++r)
+    if (norm2(r) > 0) row[static_cast<size_t>(r)] = next++;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < M.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(M, k); it; ++it)
+      if (row[static_cast<size_t>(it.row())] >= 0)
+        t.emplace_back(row[static_cast<size_t>(it.row())], it.col(),
+                       it.value() / std::sqrt(norm2(it.row())));
+  SparseMatrix out(next, M.cols());
+  out.setFromTriplets(t.begin(), t.end());
+  return out;
+}
+}  // namespace
+
+ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s) {
+  const Cone c{cone.H, unit_rows(cone.A), unit_rows(cone.B)};
   ConeDecision d;
   const auto n = static_cast<int>(c.H.rows());
   const bool dense =
@@ -339,7 +376,15 @@ ConeDecision decide_on_cone(const Cone& c, double tau, const ConeSettings& s) {
     d.necessary = dr->necessary();
     d.sufficient = w == 0 ? d.necessary : dr->sufficient();
   } else {
-    sr.emplace(c, tau, s.regularization);
+    // The penalty C'C / delta must dominate H on the range of C' (unit rows): delta relative to
+    // the scale of H, bounded by its largest absolute row sum.
+    double rows = 0;
+    for (int k = 0; k < c.H.outerSize(); ++k) {
+      double sum = 0;
+      for (SparseMatrix::InnerIterator it(c.H, k); it; ++it) sum += std::abs(it.value());
+      rows = std::max(rows, sum);
+    }
+    sr.emplace(c, tau, s.regularization / std::max(1.0, rows));
     if (w > 0) {
       d.sufficient.positive_definite = sr->on_null_space(c.A, &zero_pivot);
       if (zero_pivot) {

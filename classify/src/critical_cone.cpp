@@ -25,7 +25,9 @@ ActiveSet active_set(const problems::CompiledGame& g, std::span<const double> x,
     const bool at_lower = x[v] - b.lower <= s.activity_tolerance,
                at_upper = b.upper - x[v] <= s.activity_tolerance;
     if (!at_lower && !at_upper) continue;
-    (std::abs(dL[v]) > s.multiplier_tolerance ? a.bounds_strong : a.bounds_weak)
+    // A fixed variable (lower = upper) cannot move either way: an equality whatever dL says.
+    (std::abs(dL[v]) > s.multiplier_tolerance || b.lower == b.upper ? a.bounds_strong
+                                                                    : a.bounds_weak)
         .push_back(static_cast<int>(v));
   }
   return a;

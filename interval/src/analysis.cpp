@@ -178,13 +178,11 @@ class ConeClassifier {
 // two-pointer sweep (positive definiteness on [s, e] implies it on [s + 1, e]), all subsets with
 // pruning (a set is tested only when every one-smaller subset passed).
 template <class Test>
-void sweep_family(int T, Family family, bool whole_horizon_first, ClassifiedSolution& c, Test pd) {
+void sweep_family(int T, Family family, bool whole_horizon_pd, ClassifiedSolution& c, Test pd) {
   if (family == Family::Contiguous) {
     c.contiguous_end.assign(static_cast<size_t>(T) + 1, 0);
-    // Coordinated on the whole horizon: on every interval too, one test instead of 2T.
-    std::vector<int> all(static_cast<size_t>(T));
-    for (int t = 1; t <= T; ++t) all[static_cast<size_t>(t) - 1] = t;
-    if (whole_horizon_first && T > 1 && pd(all)) {
+    // Coordinated on the whole horizon (the joint test, known): on every interval too.
+    if (whole_horizon_pd) {
       for (int s = 1; s <= T; ++s) c.contiguous_end[static_cast<size_t>(s)] = T;
       return;
     }
@@ -271,8 +269,10 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
         c.subsets.assign(std::size_t{1} << game.horizon(), false);
       return c;
     }
+    // Moving the controls of every stage moves everything: the joint test is the whole horizon's.
     sweep_family(
-        game.horizon(), settings.coordination.family, settings.whole_horizon_first, c,
+        game.horizon(), settings.coordination.family,
+        settings.whole_horizon_first && c.verdict.full.positive_definite, c,
         [&](const std::vector<int>& st) { return cone.on_stages(st).positive_definite(); });
     maximal_sets(game, settings, c);
     for (const auto& set : c.maximal_sets)

@@ -212,7 +212,11 @@ void Game::validate() const {
 std::vector<double> NamedPoint::over(const std::vector<std::string>& labels,
                                      std::vector<double> fill) const {
   for (size_t k = 0; k < names.size(); ++k) {
-    const auto it = std::find(labels.begin(), labels.end(), names[k]);
+    auto it = std::find(labels.begin(), labels.end(), names[k]);
+    // One-stage labels are written without "[1]"; the full label names the same variable.
+    const std::string& n = names[k];
+    if (it == labels.end() && n.size() > 3 && n.compare(n.size() - 3, 3, "[1]") == 0)
+      it = std::find(labels.begin(), labels.end(), n.substr(0, n.size() - 3));
     if (it == labels.end()) {
       std::string list;
       for (size_t i = 0; i < labels.size() && i < 8; ++i) list += (i ? ", " : "") + labels[i];

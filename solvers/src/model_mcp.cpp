@@ -74,6 +74,7 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     auto r = solve_with_restarts(mcp, z0, s.newton);
     ++out.solves;
     GivenStartOutcome g{r, -1};
+    if (r.status != SolveStatus::Solved) ++out.failures_by_status[to_string(r.status)];
     if (r.status == SolveStatus::Solved) {
       ++out.converged;
       McpSolution* known = add(std::move(r), "given start");

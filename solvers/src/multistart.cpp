@@ -94,13 +94,23 @@ void follow_dynamics(const problems::CompiledGame& g, std::span<double> x) {
                                                             p.col[static_cast<size_t>(e)]);
     }
   }
+  // One evaluation per stage (the tape evaluates every constraint): O(T) evaluations.
   auto ws = g.make_workspace();
   std::vector<double> f(g.num_objectives()), c(g.num_constraints());
+  const std::vector<double> drawn(x.begin(), x.end());
   for (const auto& stage : by_stage) {
     if (stage.empty()) continue;
     g.evaluate(x, f, c, ws);
-    for (const auto& [j, v] : stage) x[static_cast<size_t>(v)] -= c[static_cast<size_t>(j)];
+    for (const auto& [j, v] : stage) {
+      // Within the state's bounds, so that the solver's clamp does not break the chain later.
+      const auto& b = g.variables()[static_cast<size_t>(v)].bounds;
+      x[static_cast<size_t>(v)] =
+          std::clamp(x[static_cast<size_t>(v)] - c[static_cast<size_t>(j)], b.lower, b.upper);
+    }
   }
+  // Dynamics that blow up from these controls: keep the drawn states instead.
+  if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+    std::copy(drawn.begin(), drawn.end(), x.begin());
 }
 
 Eigen::VectorXd start_point(const problems::CompiledGame& g, const MultistartSettings& s, int i) {

@@ -15,9 +15,10 @@
 // Routes for the subspace tests: dense (the eigenvalues of Z'HZ with Z an orthonormal null-space
 // basis; the smallest eigenvalue is kept as evidence) or sparse, without a basis, from the
 // inertia of the KKT matrix K = [H - tau I, C'; C, -delta I] by a simplicial LDL' (C the m rows
-// of the constraints): by the Schur complement on the -delta I block, K has exactly m negative
-// pivots iff H - tau I + C'C / delta is positive definite, i.e. iff H - tau I is positive
-// definite on null(C) up to O(delta), whatever the rank of C.
+// of the constraints, scaled to unit length): by the Schur complement on the -delta I block, K
+// has exactly m negative pivots iff H - tau I + C'C / delta is positive definite, i.e. iff
+// H - tau I is positive definite on null(C) up to O(delta |H| / sigma_min(C)^2), whatever the
+// rank of C; delta = regularization / max(1, |H|_inf).
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <cstdint>
@@ -39,7 +40,7 @@ const char* to_string(ConeAnswer a);
 struct ConeSettings {
   ConeRoute route = ConeRoute::Auto;
   int dense_limit = 400;         // Auto: the dense route up to this many free variables
-  double regularization = 1e-8;  // delta of the sparse route
+  double regularization = 1e-8;  // delta of the sparse route, relative to |H|
   int max_weak = 12;             // weakly active constraints decided exactly up to this many
   std::string validate() const;
 };

@@ -40,8 +40,8 @@ struct AnalysisSettings {
   solvers::DeflationSettings deflation;
   classify::SecondOrderSettings second_order;
   classify::ConeSettings cone;  // constrained games: the critical-cone tests
-  // Contiguous family: test the whole horizon first and skip the sweep when it passes (exact:
-  // every interval is then coordinated). Off only to measure the sweep itself (bench/).
+  // Contiguous family: when the joint test (= the whole horizon's) passes, skip the sweep
+  // (exact: every interval is then coordinated). Off only to measure the sweep (bench/).
   bool whole_horizon_first = true;
   CoordinationSettings coordination;
   std::string validate(int horizon) const;
