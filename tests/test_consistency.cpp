@@ -71,7 +71,9 @@ TEST_P(Consistency, IpoptRecoversEveryCoordinatedSolution) {
       continue;
     ++coordinated;
     const auto& sol = a.multistart.solutions[k];
-    const auto r = cs::solve_joint_ipopt(g, sol.z.head(n));
+    cs::JointSolveSettings polish;
+    polish.polish = true;
+    const auto r = cs::solve_joint_ipopt(g, sol.z.head(n), polish);
     ASSERT_TRUE(r.converged) << r.status;
     EXPECT_LT((r.x - sol.z.head(n)).lpNorm<Eigen::Infinity>(),
               1e-6 * std::max(1.0, sol.z.head(n).lpNorm<Eigen::Infinity>()));
@@ -129,4 +131,4 @@ INSTANTIATE_TEST_SUITE_P(Data, ConeRoutes,
 INSTANTIATE_TEST_SUITE_P(Data, Consistency,
                          ::testing::Values("paper/static.yaml", "paper/dynamic_T6.yaml",
                                            "paper/dynamic_T10.yaml", "paper/remark_quadratic.yaml",
-                                           "robots/swap_2d.yaml"));
+                                           "robots/swap_2d.yaml", "mcp/hs071.yaml"));

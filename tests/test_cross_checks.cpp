@@ -102,3 +102,22 @@ TEST(CrossChecks, AMissedSolutionIsReported) {
   EXPECT_GE(c.starts.missed.size(), 1u);
   for (const auto& m : c.starts.missed) EXPECT_NEAR(m.cost, 0.886142, 1e-6);
 }
+
+TEST(CrossChecks, IpoptFromStartsClassifiesConstrainedMinimaOnTheCriticalCone) {
+  // HS071: Ipopt's points are vertex or constrained minima whose Hessian is indefinite on the
+  // whole space; on the critical cone they are minima. With 40 multistart starts the search
+  // misses some of them (30.697 and 129.485 here), which the check must report.
+  const auto g = coordkit::test::compile_data("mcp/hs071.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 40;
+  s.multistart.distribution.scale = 3;
+  s.multistart.distribution.multiplier_scale = 1;
+  const auto a = ci::run_analysis(g, s);
+  ci::CheckSettings cs;
+  cs.perturbations = 1;
+  const auto c = ci::run_cross_checks(g, a, cs);
+  EXPECT_GE(c.starts.converged, 35);
+  EXPECT_EQ(c.starts.local_minima, c.starts.converged);
+  EXPECT_GT(c.starts.matched, 20);  // most reach a minimum the multistart has, e.g. 17.014
+  for (const auto& m : c.starts.missed) EXPECT_GE(m.cost, 17.014 - 1e-6);
+}

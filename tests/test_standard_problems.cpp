@@ -130,7 +130,8 @@ INSTANTIATE_TEST_SUITE_P(Data, StandardStart,
                          ::testing::Values("mcp/kojima_shindo_mcp.yaml", "mcp/kojima_shindo.yaml",
                                            "mcp/josephy.yaml", "mcp/box_lcp.yaml",
                                            "mcp/mathiesen.yaml", "gnep/harker.yaml",
-                                           "gnep/river_basin.yaml", "gnep/nash_cournot.yaml"));
+                                           "gnep/river_basin.yaml", "gnep/nash_cournot.yaml",
+                                           "mcp/hs071.yaml"));
 
 TEST(StandardProblems, NashCournotFromOutputsOnTheirBound) {
   // At q = 0 the costs' second derivatives are infinite (q^(2.2/1.2) and q^(2.1/1.1)): the

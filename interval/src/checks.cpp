@@ -86,22 +86,16 @@ CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis&
   // Ipopt from the multistart's own starts.
   auto& st = out.starts;
   st.starts = std::min(s.ipopt_starts, a.settings.multistart.starts);
-  auto ws = game.make_workspace();
   for (int i = 0; i < st.starts; ++i) {
     const Eigen::VectorXd z0 = solvers::start_point(game, a.settings.multistart, i);
     const auto r = solvers::solve_joint_ipopt(game, z0.head(n));
     if (!r.converged) continue;
     ++st.converged;
-    // A local minimum: the team Lagrangian's Hessian positive definite (unconstrained test).
-    std::vector<double> xv(r.x.data(), r.x.data() + n),
-        yv(r.multipliers.data(), r.multipliers.data() + r.multipliers.size()),
-        h(game.hessian_pattern().nnz());
-    game.weighted_hessian(xv, std::vector<double>(game.num_objectives(), 1.0), yv, h, ws);
-    const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
-    std::vector<std::vector<int>> agents;
-    for (size_t k = 0; k < game.num_agents(); ++k)
-      agents.push_back(game.agent_variables(static_cast<int>(k)));
-    if (classify::classify_joint(H, agents, a.settings.second_order).solution_class !=
+    // A local minimum: the team Lagrangian's Hessian positive definite on the critical cone at
+    // Ipopt's point and multipliers, by the same classification as the multistart's solutions.
+    Eigen::VectorXd z(n + r.multipliers.size());
+    z << r.x, r.multipliers;
+    if (classify_solution(game, z, a.settings).verdict.solution_class !=
         classify::SolutionClass::Coordinated)
       continue;
     ++st.local_minima;

@@ -300,6 +300,11 @@ JointSolve solve_joint_ipopt(const problems::CompiledGame& game, const Eigen::Ve
   app->Options()->SetNumericValue("tol", s.tolerance);
   app->Options()->SetIntegerValue("max_iter", s.max_iterations);
   app->Options()->SetNumericValue("bound_relax_factor", 0.0);
+  if (s.polish) {
+    app->Options()->SetNumericValue("bound_push", 1e-9);
+    app->Options()->SetNumericValue("bound_frac", 1e-9);
+    app->Options()->SetNumericValue("mu_init", 1e-6);
+  }
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     out.status = "ipopt initialisation failed";
     return out;

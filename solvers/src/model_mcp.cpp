@@ -72,7 +72,7 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
   };
   for (const Eigen::VectorXd& z0 : s.given_starts) {
     auto r = solve_with_restarts(mcp, z0, s.newton);
-    ++out.solves;
+    out.solves += r.attempts;
     GivenStartOutcome g{r, -1};
     if (r.status != SolveStatus::Solved) ++out.failures_by_status[to_string(r.status)];
     if (r.status == SolveStatus::Solved) {
@@ -85,8 +85,8 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     out.given.push_back(std::move(g));
   }
   for (int i = 0; i < s.starts; ++i) {
-    auto r = solve_semismooth_newton(mcp, start(i), s.newton);
-    ++out.solves;
+    auto r = solve_with_restarts(mcp, start(i), s.newton);
+    out.solves += r.attempts;
     if (r.status != SolveStatus::Solved) {
       ++out.failures_by_status[to_string(r.status)];
       continue;

@@ -66,13 +66,17 @@ SemismoothNewtonResult solve_with_restarts(const Mcp& mcp, const Eigen::VectorXd
   SemismoothNewtonSettings penalized = s, monotone = s;
   penalized.penalized = true;
   monotone.nonmonotone_memory = 1;
+  int attempts = 1;
   for (const auto* other : {&penalized, &monotone}) {
     SemismoothNewtonResult again = solve_semismooth_newton(mcp, z0, *other);
+    ++attempts;
     if (again.status != SolveStatus::Solved) continue;
     again.message += " (after a restart with other settings)";
     again.restarted = true;
+    again.attempts = attempts;
     return again;
   }
+  r.attempts = attempts;
   return r;
 }
 

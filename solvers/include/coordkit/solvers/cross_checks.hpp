@@ -21,6 +21,11 @@ struct JointSolve {
 struct JointSolveSettings {
   double tolerance = 1e-10;
   int max_iterations = 500;
+  // Polish from a point that is already (nearly) a solution: a start pushed only 1e-9 off the
+  // bounds and a small initial barrier parameter, so that Ipopt stays in its basin. Ipopt's
+  // defaults (push 1e-2, mu 0.1) can leave a vertex solution (as many bounds and constraints
+  // active as variables) for another minimum.
+  bool polish = false;
 };
 
 // min sum_k f_k(x) subject to every constraint (shared and private) and the variable bounds.
