@@ -46,6 +46,16 @@ Eigen::MatrixXd random_rows(std::mt19937_64& rng, int m, int n) {
   return A;
 }
 
+// An orthonormal basis of the face subspace null([A; B_J]), J the rows of B in `mask`.
+Eigen::MatrixXd face_basis(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, std::uint32_t mask) {
+  Eigen::MatrixXd C(A.rows() + __builtin_popcount(mask), A.cols());
+  C.topRows(A.rows()) = A;
+  int r = static_cast<int>(A.rows());
+  for (int i = 0; i < static_cast<int>(B.rows()); ++i)
+    if ((mask >> i) & 1u) C.row(r++) = B.row(i);
+  return cc::null_space_basis(C);
+}
+
 // The smallest d'Hd / |d|^2 over random points of the cone {A d = 0, B d >= 0}: points of the
 // subspace null([A; B_J]) for random subsets J of B's rows, kept when the other rows are >= 0
 // (the minimiser lies in the relative interior of some face, so every face is sampled).
@@ -55,12 +65,7 @@ double sampled_minimum(const Eigen::MatrixXd& H, const Eigen::MatrixXd& A, const
   const auto w = static_cast<int>(B.rows());
   double best = std::numeric_limits<double>::infinity();
   for (std::uint32_t mask = 0; mask < (1u << w); ++mask) {
-    Eigen::MatrixXd C(A.rows() + __builtin_popcount(mask), H.cols());
-    C.topRows(A.rows()) = A;
-    int r = static_cast<int>(A.rows());
-    for (int i = 0; i < w; ++i)
-      if ((mask >> i) & 1u) C.row(r++) = B.row(i);
-    const Eigen::MatrixXd Z = cc::null_space_basis(C);
+    const Eigen::MatrixXd Z = face_basis(A, B, mask);
     if (Z.cols() == 0) continue;
     for (int k = 0; k < samples; ++k) {
       Eigen::VectorXd y(Z.cols());
@@ -79,12 +84,7 @@ double face_minimum(const Eigen::MatrixXd& H, const Eigen::MatrixXd& A, const Ei
   const auto w = static_cast<int>(B.rows());
   double best = std::numeric_limits<double>::infinity();
   for (std::uint32_t mask = 0; mask < (1u << w); ++mask) {
-    Eigen::MatrixXd C(A.rows() + __builtin_popcount(mask), H.cols());
-    C.topRows(A.rows()) = A;
-    int r = static_cast<int>(A.rows());
-    for (int i = 0; i < w; ++i)
-      if ((mask >> i) & 1u) C.row(r++) = B.row(i);
-    const Eigen::MatrixXd Z = cc::null_space_basis(C);
+    const Eigen::MatrixXd Z = face_basis(A, B, mask);
     if (Z.cols() == 0) continue;
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Z.transpose() * H * Z);
     const Eigen::VectorXd d = Z * eig.eigenvectors().col(0);

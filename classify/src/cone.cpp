@@ -39,12 +39,11 @@ SparseMatrix select(const SparseMatrix& M, const std::vector<int>& col_map, int 
   std::vector<Eigen::Triplet<double>> t;
   std::vector<int> row_of(static_cast<size_t>(M.rows()), -1);
   if (row_map) row_of = *row_map;
-  const SparseMatrix Mr = M;  // column-major copy to scan by columns
   std::vector<char> has(static_cast<size_t>(M.rows()), 0);
-  for (int k = 0; k < Mr.outerSize(); ++k) {
+  for (int k = 0; k < M.outerSize(); ++k) {
     const int c = col_map[static_cast<size_t>(k)];
     if (c < 0) continue;
-    for (SparseMatrix::InnerIterator it(Mr, k); it; ++it)
+    for (SparseMatrix::InnerIterator it(M, k); it; ++it)
       if (it.value() != 0.0) has[static_cast<size_t>(it.row())] = 1;
   }
   if (!row_map) {
@@ -53,10 +52,10 @@ SparseMatrix select(const SparseMatrix& M, const std::vector<int>& col_map, int 
       if (!drop_empty_rows || has[r]) row_of[r] = next++;
     new_rows = next;
   }
-  for (int k = 0; k < Mr.outerSize(); ++k) {
+  for (int k = 0; k < M.outerSize(); ++k) {
     const int c = col_map[static_cast<size_t>(k)];
     if (c < 0) continue;
-    for (SparseMatrix::InnerIterator it(Mr, k); it; ++it) {
+    for (SparseMatrix::InnerIterator it(M, k); it; ++it) {
       const int r = row_of[static_cast<size_t>(it.row())];
       if (r >= 0) t.emplace_back(r, c, it.value());
     }

@@ -275,8 +275,10 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
         settings.whole_horizon_first && c.verdict.full.positive_definite, c,
         [&](const std::vector<int>& st) { return cone.on_stages(st).positive_definite(); });
     maximal_sets(game, settings, c);
-    for (const auto& set : c.maximal_sets)
-      c.maximal_min_eigenvalues.push_back(cone.on_stages(set).sufficient.min_eigenvalue);
+    for (const auto& set : c.maximal_sets)  // the whole horizon's test is the joint one
+      c.maximal_min_eigenvalues.push_back(static_cast<int>(set.size()) == game.horizon()
+                                              ? c.verdict.full.min_eigenvalue
+                                              : cone.on_stages(set).sufficient.min_eigenvalue);
     return c;
   }
   auto ws = game.make_workspace();

@@ -155,7 +155,9 @@ class Solver {
     z_ = z0.cwiseMax(l_).cwiseMin(u_);
     p_.evaluate(z_, F_);
     ++res.function_evaluations;
-    if (!F_.allFinite() || !jacobian_finite(z_)) {
+    // J at the start is kept for the first iteration when it is finite.
+    bool jacobian_current = F_.allFinite() && (++res.jacobian_evaluations, jacobian_finite(z_));
+    if (!jacobian_current) {
       // Functions such as q^0.8 are singular on a bound (q = 0) but fine inside: start a hair
       // inside the bounds instead.
       for (Eigen::Index i = 0; i < z_.size(); ++i) {
@@ -205,10 +207,12 @@ class Solver {
           s_.max_seconds)
         return finish(SolveStatus::TimeLimit, "reached the time limit");
       ++res.iterations;
-      p_.jacobian(z_, J_);
-      ++res.jacobian_evaluations;
-      if (!Eigen::Map<const Eigen::VectorXd>(J_.valuePtr(), J_.nonZeros()).allFinite())
-        return finish(SolveStatus::NumericalFailure, "the Jacobian is not finite");
+      if (!jacobian_current) {
+        ++res.jacobian_evaluations;
+        if (!jacobian_finite(z_))
+          return finish(SolveStatus::NumericalFailure, "the Jacobian is not finite");
+      }
+      jacobian_current = false;
       newton_matrix();
       grad = H_.transpose() * Phi_;
       bool newton = solve_newton(d, res);
