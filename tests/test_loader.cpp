@@ -201,3 +201,22 @@ TEST(LoaderErrors, AnMcpFileIsNotAGame) {
     EXPECT_NE(e.message().find("coordkit solve"), std::string::npos) << e.what();
   }
 }
+
+TEST(LoaderErrors, StartSolutionsAndConeSettings) {
+  // The keys added for constrained games: each bad value names its line and column.
+  std::string t = std::string(kValid) + "start: [1, 2]\n";
+  expect_error(t, "[1, 2]", 0, "expected the start (a mapping of variable names to values)");
+  // Labels with brackets are quoted in YAML flow mappings.
+  t = std::string(kValid) + "solutions: {\"a.u[1]\": 1}\n";
+  expect_error(t, "{\"a.u[1]\": 1}", 0, "expected a list of known solutions");
+  t = std::string(kValid) + "start: {\"a.u[1]\": 1, \"a.u[1]\": 2}\n";
+  expect_error(t, "\"a.u[1]\": 2", 0, "duplicate");
+  t = std::string(kValid) + "start: {\"a.u[1]\": fast}\n";
+  expect_error(t, "fast", 0, "unknown parameter 'fast'");
+  t = std::string(kValid) + "analysis: {cone_route: diagonal}\n";
+  expect_error(t, "diagonal", 0, "expected 'auto', 'dense', 'sparse' for cone_route");
+  t = std::string(kValid) + "analysis: {max_weak: 40}\n";
+  expect_error(t, "40", 0, "expected an integer from 0 to 20");
+  t = std::string(kValid) + "analysis: {start_states: simulated}\n";
+  expect_error(t, "simulated", 0, "for start_states");
+}
