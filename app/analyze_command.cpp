@@ -169,12 +169,15 @@ int run_analyze(const std::vector<std::string>& args) {
     std::cout << "cross-checks: "
               << (checks->all_passed ? "all passed" : "SOME FAILED (see checks in the report)")
               << "; Ipopt from " << checks->starts.starts << " starts found "
-              << checks->starts.local_minima << " local minima, " << checks->starts.missed.size()
+              << checks->starts.local_minima << " local minima (" << checks->starts.not_equilibria
+              << " of them no equilibrium of the game), " << checks->starts.missed.size()
               << " missed by the multistart\n";
   if (vm.count("plots")) {
     const auto files = plot_report((dir / "report.json").string(), dir.string());
     if (!quiet) std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
   }
+  // The report is written either way; a failed cross-check is a failed computation (exit 3).
+  if (checks && !checks->all_passed) return kFailure;
   return kOk;
 }
 

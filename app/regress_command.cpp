@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "command_failure.hpp"
 #include "report_reader.hpp"
 
 namespace coordkit::app {
@@ -150,6 +151,15 @@ int run_regress(const std::vector<std::string>& args) {
   }
 
   if (vm.count("update")) {
+    // An expected outcome is a reference only when independent checks confirmed it: the report
+    // must come from `analyze --checks` with every check passed.
+    const auto& doc = report.document();
+    if (!doc.contains("checks") || !doc["checks"].is_object() ||
+        !doc["checks"].value("all_passed", false))
+      throw CommandFailure(
+          vm["report"].as<std::string>() +
+          ": not written: an expected outcome is only (re)generated from a report whose "
+          "cross-checks passed (run `coordkit analyze --checks`; see its checks section)");
     ojson e;
     e["schema"] = "coordkit.expected";
     e["schema_version"] = 1;

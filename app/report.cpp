@@ -76,9 +76,7 @@ json landscape(const problems::CompiledGame& game, const interval::Analysis& a) 
       x[0] = -half + 2 * half * i / (points - 1);
       x[1] = -half + 2 * half * j / (points - 1);
       game.evaluate(x, f, c, ws);
-      double total = 0;
-      for (double v : f) total += v;
-      row.push_back(total);
+      row.push_back(game.team_cost(f));
     }
     values.push_back(row);
   }
@@ -318,6 +316,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                      {"local_minima", st.local_minima},
                      {"matched_coordinated", st.matched},
                      {"matched_not_coordinated", st.matched_not_coordinated},
+                     {"not_equilibria", st.not_equilibria},
                      {"missed_by_multistart", missed}}}};
   }
   r["coordination"] = {{"solved", a.coordination_solved},

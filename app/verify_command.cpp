@@ -146,8 +146,7 @@ int run_verify(const std::vector<std::string>& args) {
     auto ws = g.make_workspace();
     std::vector<double> f(g.num_objectives()), c(g.num_constraints());
     g.evaluate(x, f, c, ws);
-    double cost = 0;
-    for (double v : f) cost += v;
+    const double cost = g.team_cost(f);
     const double stored_cost = r.get<double>(sols[k], "team_cost", w);
     const double cost_diff = std::abs(cost - stored_cost);
     Eigen::VectorXd z(n + static_cast<int>(y.size()));

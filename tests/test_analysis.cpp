@@ -232,7 +232,9 @@ TEST(Classification, IntervalSweepAgreesWithEigenvaluesOfEverySubBlock) {
       for (int e = s; e <= 10; ++e) {
         std::vector<int> list;
         for (int t = s; t <= e; ++t) list.push_back(t);
-        const bool pd = cc::min_eigenvalue_on_stages(H, stages, list) > c.verdict.threshold;
+        // A rejected solution (some agent's block not positive definite) is in no SOL_S.
+        const bool pd =
+            c.agents_pass() && cc::min_eigenvalue_on_stages(H, stages, list) > c.verdict.threshold;
         EXPECT_EQ(pd, e <= c.contiguous_end[static_cast<size_t>(s)])
             << "solution " << id << " [" << s << "," << e << "]";
       }

@@ -179,11 +179,11 @@ std::pair<unsigned, unsigned> png_size(const std::filesystem::path& p) {
 }
 
 // A fresh T = 6 report in a directory of the test's own (ctest runs tests in parallel).
-std::filesystem::path t6_report(const std::string& test) {
+std::filesystem::path t6_report(const std::string& test, const std::string& extra = "") {
   const auto dir = std::filesystem::temp_directory_path() / ("coordkit_cli_plot_" + test);
   std::filesystem::remove_all(dir);
   const CliRun r = run("analyze " + coordkit::test::data_path("paper/dynamic_T6.yaml") +
-                       " --starts 300 --quiet --out " + dir.string());
+                       " --starts 300 --quiet --out " + dir.string() + extra);
   EXPECT_EQ(r.exit_code, 0) << r.out;
   return dir / "report.json";
 }
@@ -320,7 +320,15 @@ TEST(CliVerify, WrongSchemaMissingFieldOrOtherProblemAreClearErrors) {
 }
 
 TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
-  const auto report = t6_report("regress");
+  // An expected outcome is only written from a report whose cross-checks passed.
+  const auto unchecked = t6_report("regress_unchecked");
+  const auto refused_path = (unchecked.parent_path() / "expected.json").string();
+  const CliRun refused = run("regress " + unchecked.string() + " " + refused_path + " --update");
+  EXPECT_EQ(refused.exit_code, 3) << refused.out;
+  EXPECT_NE(refused.out.find("cross-checks passed"), std::string::npos) << refused.out;
+  EXPECT_FALSE(std::filesystem::exists(refused_path));
+
+  const auto report = t6_report("regress", " --checks");
   const auto dir = report.parent_path();
   const auto expected = (dir / "expected.json").string();
   const CliRun w = run("regress " + report.string() + " " + expected + " --update");

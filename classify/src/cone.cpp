@@ -78,15 +78,6 @@ SparseMatrix stack(const SparseMatrix& A, const SparseMatrix& B) {
   return C;
 }
 
-// The smallest eigenvalue of a small symmetric matrix (+inf when empty).
-double min_eigenvalue(const Eigen::MatrixXd& M) {
-  if (M.rows() == 0) return std::numeric_limits<double>::infinity();
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (M + M.transpose()),
-                                                        Eigen::EigenvaluesOnly)
-      .eigenvalues()
-      .minCoeff();
-}
-
 // The weakly active constraints seen through the quadratic's minimum: v = B d ranges over the
 // subspace R = B(null(A)) with orthonormal basis U (v = U u), and min { d'(H - tau I)d : A d = 0,
 // B d = U u } = u'Su. The cone's part that matters is { u : U u >= 0 }.
@@ -140,7 +131,7 @@ class DenseRoute {
     const Eigen::MatrixXd H = Eigen::MatrixXd(c.H);
     Z_ = null_space_basis(Eigen::MatrixXd(c.A));
     Hr_ = Z_.transpose() * H * Z_;
-    Hr_ = 0.5 * (Hr_ + Hr_.transpose());
+    Hr_ = (0.5 * (Hr_ + Hr_.transpose())).eval();  // eval: the right side reads Hr_'s transpose
     Hr_.diagonal().array() -= tau;
     Br_ = Eigen::MatrixXd(c.B) * Z_;
     // One rank decision for B on null(A), shared by the necessary test and reduced(). B's rows
@@ -150,11 +141,11 @@ class DenseRoute {
     const Eigen::VectorXd& sv = svd_.singularValues();
     while (k_ < sv.size() && sv(k_) > 1e-10) ++k_;
   }
-  SubspaceTest sufficient() const { return test(Hr_); }
+  SubspaceTest sufficient() const { return test(Hr_, Z_); }
   SubspaceTest necessary() const {
-    if (k_ == 0) return test(Hr_);
+    if (k_ == 0) return test(Hr_, Z_);
     const Eigen::MatrixXd W = svd_.matrixV().rightCols(Hr_.rows() - k_);
-    return test(W.transpose() * Hr_ * W);
+    return test(W.transpose() * Hr_ * W, Z_ * W);
   }
   // The weakly active part of the cone in the coordinates u of R = B(null(A)) (see Reduced).
   Reduced reduced() const {
@@ -181,12 +172,21 @@ class DenseRoute {
   }
 
  private:
-  SubspaceTest test(const Eigen::MatrixXd& M) const {
+  // M = basis' (H - tau I) basis: its smallest eigenvalue and that eigenvector in the cone's
+  // coordinates (a direction of least curvature; of negative curvature when it is < tau).
+  SubspaceTest test(const Eigen::MatrixXd& M, const Eigen::MatrixXd& basis) const {
     SubspaceTest t;
     t.dimension = static_cast<int>(M.rows());
-    const double m = min_eigenvalue(M);
+    if (M.rows() == 0) {
+      t.positive_definite = true;
+      t.min_eigenvalue = std::numeric_limits<double>::infinity();
+      return t;
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (M + M.transpose()));
+    const double m = eig.eigenvalues()(0);
     t.positive_definite = m > 0;
     t.min_eigenvalue = m + tau_;
+    t.direction = basis * eig.eigenvectors().col(0);
     return t;
   }
   double tau_;

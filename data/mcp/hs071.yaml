@@ -19,4 +19,7 @@ constraints:
 start: {p.x1: 1, p.x2: 5, p.x3: 5, p.x4: 1}
 solutions:
   - {p.x1: 1, p.x2: 4.742999, p.x3: 3.821151, p.x4: 1.379408}
-analysis: {starts: 300, seed: 1, scale: 3, multiplier_scale: 1, solution_tolerance: 1e-6}
+# until_stable: 300 starts find 8 of the 13 solutions and miss the vertex minimum of cost 129.485
+# (the Good-Turing estimate 0.012 warns; analyze --checks lists it); rounds until none is new
+# find all 13.
+analysis: {starts: 300, seed: 1, scale: 3, multiplier_scale: 1, solution_tolerance: 1e-6, until_stable: true}

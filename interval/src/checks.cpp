@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include "coordkit/solvers/kkt_residuals.hpp"
+
 namespace coordkit::interval {
 
 namespace {
@@ -34,14 +36,24 @@ CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis&
     SolutionChecks c;
     // Ipopt from perturbed starts.
     c.ipopt_best_cost = sol.team_cost;
+    const double tol = s.cost_tolerance * std::max(1.0, std::abs(sol.team_cost));
+    // Started next to the solution: Ipopt's polish settings keep it in the solution's basin
+    // (its default barrier start can leave a strict local minimum with active constraints).
+    solvers::JointSolveSettings polish;
+    polish.polish = true;
     for (int k = 0; k < s.perturbations; ++k) {
-      const auto r = solvers::solve_joint_ipopt(game, perturbed(x, s.perturbation, rng));
+      const auto r = solvers::solve_joint_ipopt(game, perturbed(x, s.perturbation, rng), polish);
       ++c.ipopt_runs;
       if (!r.converged) {
-        ++c.ipopt_failed;
+        // Iterates that diverge to lower costs: the team objective is unbounded below from here.
+        if (r.diverging && r.x.size() > 0 && r.cost < sol.team_cost - tol) {
+          ++c.ipopt_lower_cost;
+          c.ipopt_best_cost = std::min(c.ipopt_best_cost, r.cost);
+        } else {
+          ++c.ipopt_failed;
+        }
         continue;
       }
-      const double tol = s.cost_tolerance * std::max(1.0, std::abs(sol.team_cost));
       c.ipopt_best_cost = std::min(c.ipopt_best_cost, r.cost);
       if (same_point(r.x, x, s.point_tolerance) && std::abs(r.cost - sol.team_cost) <= tol) {
         ++c.ipopt_recovered;
@@ -62,13 +74,16 @@ CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis&
     // NLopt best responses (a Nash check) where every agent block is positive definite.
     const bool nash_candidate = verdict.solution_class != classify::SolutionClass::Rejected;
     c.nash_verdict = nash_candidate ? "pass" : "not applicable";
+    // Local best responses: within a box a few perturbations wide around the solution.
+    solvers::BestResponseSettings local;
+    local.radius = 10 * s.perturbation * std::max(1.0, x.lpNorm<Eigen::Infinity>());
     for (int i = 0; i < static_cast<int>(game.num_agents()); ++i) {
       double worst = 0.0;
       std::string status = "not run";
       if (nash_candidate) {
         for (int k = 0; k <= s.perturbations; ++k) {
           const Eigen::VectorXd start = k == 0 ? x : perturbed(x, s.perturbation, rng);
-          const auto br = solvers::best_response_nlopt(game, i, x, start);
+          const auto br = solvers::best_response_nlopt(game, i, x, start, local);
           status = br.status;
           if (!br.converged) continue;
           worst = std::max(worst, (br.cost_at_solution - br.best_cost) /
@@ -99,6 +114,16 @@ CrossChecks run_cross_checks(const problems::CompiledGame& game, const Analysis&
         classify::SolutionClass::Coordinated)
       continue;
     ++st.local_minima;
+    // Only an equilibrium (a solution of the game's KKT system, with Ipopt's multipliers) can be
+    // among the multistart's solutions: in a general-sum game, or with a private constraint on
+    // another agent's variables, a team minimum is in general none.
+    const std::vector<double> xv(r.x.data(), r.x.data() + n),
+        yv(r.multipliers.data(), r.multipliers.data() + r.multipliers.size());
+    if (solvers::kkt_residuals(game, xv, yv).max() >
+        1e-6 * std::max(1.0, r.x.lpNorm<Eigen::Infinity>())) {
+      ++st.not_equilibria;
+      continue;
+    }
     int match = -1;
     for (size_t id = 0; id < a.multistart.solutions.size() && match < 0; ++id)
       if (same_point(r.x, a.multistart.solutions[id].z.head(n), s.point_tolerance))

@@ -49,6 +49,10 @@ class Compiler {
     for (const auto& a : game_.agents) out_.agents_.push_back(a.name);
     for (const auto& [n, v] : game_.parameters) out_.parameters_.emplace_back(n, params_[n]);
     out_.num_objectives_ = game_.objectives.size();
+    out_.team_weights_.assign(out_.num_objectives_, 1.0);
+    if (out_.num_objectives_ > 1)
+      for (size_t i = 0; i < game_.agents.size(); ++i)
+        out_.team_weights_[i] = game_.agents[i].weight;
     layout_variables();
     build_states();
     build_objectives();

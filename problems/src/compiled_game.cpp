@@ -49,6 +49,13 @@ void CompiledGame::first_derivatives(std::span<const double> x, std::span<double
             jacobian_values.begin());
 }
 
+double CompiledGame::team_cost(std::span<const double> objectives) const {
+  require_size(objectives, num_objectives(), "objective values");
+  double sum = 0;
+  for (size_t k = 0; k < objectives.size(); ++k) sum += team_weights_[k] * objectives[k];
+  return sum;
+}
+
 void CompiledGame::weighted_hessian(std::span<const double> x,
                                     std::span<const double> objective_weights,
                                     std::span<const double> multipliers, std::span<double> values,

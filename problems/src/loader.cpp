@@ -59,6 +59,10 @@ class Loader {
       throw error_at(root["objectives"],
                      "give either 'objective' (team) or 'objectives' (one per agent), not both");
     if (root["objective"]) {
+      if (!weighted_.empty())
+        throw error_at(weighted_.front(),
+                       "an agent's weight applies to a general-sum game ('objectives'); a team "
+                       "game has one objective");
       g.objectives.resize(1);
       load_terms(root["objective"], g.objectives[0], "team objective");
     } else if (root["objectives"]) {
@@ -387,7 +391,7 @@ class Loader {
     if (n.size() == 0) throw error_at(n, "expected at least one agent");
     for (const auto& item : n) {
       expect_map(item, "an agent (a mapping with 'name' and 'type' or 'controls'/'states')");
-      check_keys(item, {"name", "type", "controls", "states", "initial"});
+      check_keys(item, {"name", "type", "controls", "states", "initial", "weight"});
       if (!item["name"]) throw error_at(item, "missing key 'name' of the agent");
       AgentSpec a;
       a.name = scalar(item["name"], "an agent name");
@@ -407,6 +411,12 @@ class Loader {
         if (item["states"]) a.states = load_states(item["states"], a.name);
       }
       a.where = where(item["name"], "agent " + a.name);
+      if (item["weight"]) {
+        a.weight = constant(item["weight"], "the agent's weight in the team objective");
+        if (!(a.weight > 0) || !std::isfinite(a.weight))
+          throw error_at(item["weight"], "expected a finite weight > 0 in the team objective");
+        weighted_.push_back(item["weight"]);
+      }
       if (item["initial"]) {
         expect_map(item["initial"], "a mapping of state names to initial values");
         for (const auto& kv : item["initial"]) {
@@ -695,6 +705,7 @@ class Loader {
   std::vector<std::string> lines_;
   std::map<std::string, double> params_;
   std::map<std::string, AgentSpec> types_;
+  std::vector<YAML::Node> weighted_;  // the agents' `weight` entries, for errors
   std::map<std::string, int> agent_index_;
   std::map<std::string, std::set<std::string>> agent_vars_;
   int horizon_ = 1;

@@ -89,8 +89,7 @@ class JointTnlp final : public Ipopt::TNLP {
   bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj) override {
     return guarded([&] {
       values(x);
-      obj = 0;
-      for (double v : f_) obj += v;
+      obj = g_.team_cost(f_);
     });
   }
   bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad) override {
@@ -98,7 +97,12 @@ class JointTnlp final : public Ipopt::TNLP {
       first(x);
       std::fill(grad, grad + n, 0.0);
       const auto& p = g_.gradient_pattern();
-      for (size_t e = 0; e < p.nnz(); ++e) grad[p.col[e]] += grad_[e];
+      const auto& w = g_.team_weights();
+      for (int k = 0; k < p.rows; ++k)
+        for (int e = p.row_start[static_cast<size_t>(k)];
+             e < p.row_start[static_cast<size_t>(k) + 1]; ++e)
+          grad[p.col[static_cast<size_t>(e)]] +=
+              w[static_cast<size_t>(k)] * grad_[static_cast<size_t>(e)];
     });
   }
   bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m,
@@ -123,7 +127,7 @@ class JointTnlp final : public Ipopt::TNLP {
       if (!v) return triplets(g_.hessian_pattern(), rows, cols);
       // Ipopt's Lagrangian is sigma f + lambda'c; ours is w f - y'c, so y = -lambda.
       std::copy(x, x + x_.size(), x_.begin());
-      std::fill(w_.begin(), w_.end(), sigma);
+      for (size_t k = 0; k < w_.size(); ++k) w_[k] = sigma * g_.team_weights()[k];
       for (Ipopt::Index j = 0; j < m; ++j) y_[static_cast<size_t>(j)] = -lambda[j];
       g_.weighted_hessian(x_, w_, y_, hess_, ws_);
       std::copy(hess_.begin(), hess_.end(), v);
@@ -135,6 +139,7 @@ class JointTnlp final : public Ipopt::TNLP {
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     out_.status = ipopt_status(status);
     out_.converged = status == Ipopt::SUCCESS;
+    out_.diverging = status == Ipopt::DIVERGING_ITERATES;
     out_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
     out_.multipliers = -Eigen::Map<const Eigen::VectorXd>(lambda, m);
     out_.cost = obj;
@@ -336,7 +341,11 @@ BestResponse best_response_nlopt(const problems::CompiledGame& game, int agent,
     const auto& b = game.variables()[static_cast<size_t>(d.vars[k])].bounds;
     lo[k] = b.lower;
     hi[k] = b.upper;
-    xi[k] = std::clamp(x_start(d.vars[k]), b.lower, b.upper);
+    if (s.radius > 0) {
+      lo[k] = std::max(lo[k], x_others(d.vars[k]) - s.radius);
+      hi[k] = std::min(hi[k], x_others(d.vars[k]) + s.radius);
+    }
+    xi[k] = std::clamp(x_start(d.vars[k]), lo[k], hi[k]);
   }
   {
     std::vector<double> at_solution(n);
@@ -366,11 +375,32 @@ BestResponse best_response_nlopt(const problems::CompiledGame& game, int agent,
   double best = 0;
   const nlopt_result r = nlopt_optimize(d.opt, xi.data(), &best);
   nlopt_destroy(d.opt);
-  out.status = d.failed ? "callback failed" : nlopt_status(r);
-  out.converged = !d.failed && r > 0;
   out.best_cost = best;
   out.x = x_others;
   for (unsigned k = 0; k < n; ++k) out.x(d.vars[k]) = xi[k];
+  // Feasibility at the returned point: SLSQP may end slightly off a nonconvex constraint, where
+  // a lower cost proves nothing.
+  {
+    std::vector<double> xv(out.x.data(), out.x.data() + out.x.size());
+    game.evaluate(xv, d.f, d.c, d.ws);
+    game.first_derivatives(xv, d.grad, d.jac, d.ws);
+    const auto& p = game.jacobian_pattern();
+    for (int j : d.cons) {
+      const auto jj = static_cast<size_t>(j);
+      double norm = 1.0;
+      for (int e = p.row_start[jj]; e < p.row_start[jj + 1]; ++e)
+        norm = std::max(norm, std::abs(d.jac[static_cast<size_t>(e)]));
+      const double v = game.constraints()[jj].kind == problems::ConstraintKind::Equality
+                           ? std::abs(d.c[jj])
+                           : std::max(0.0, -d.c[jj]);
+      out.violation = std::max(out.violation, v / norm);
+    }
+  }
+  const bool stopped_on_tolerance = r == NLOPT_SUCCESS || r == NLOPT_FTOL_REACHED ||
+                                    r == NLOPT_XTOL_REACHED || r == NLOPT_STOPVAL_REACHED;
+  const bool feasible = out.violation <= s.feasibility_tolerance;
+  out.status = d.failed ? "callback failed" : !feasible ? "infeasible" : nlopt_status(r);
+  out.converged = !d.failed && stopped_on_tolerance && feasible;
   return out;
 }
 

@@ -226,7 +226,7 @@ int add_solution(const problems::CompiledGame& g, const MultistartSettings& s,
   g.evaluate(x, f, c, ws);
   for (size_t a = 0; a < g.num_agents(); ++a)
     sol.agent_costs.push_back(f[static_cast<size_t>(g.objective_of(static_cast<int>(a)))]);
-  for (double v : f) sol.team_cost += v;
+  sol.team_cost = g.team_cost(f);
   sol.solve = std::move(r);
   out.solutions.push_back(std::move(sol));
   return static_cast<int>(out.solutions.size()) - 1;

@@ -51,6 +51,9 @@ struct SubspaceTest {
   // (+inf when the subspace is {0}) and its dimension (-1).
   double min_eigenvalue = std::numeric_limits<double>::quiet_NaN();
   int dimension = -1;
+  // Dense route: a unit eigenvector of the smallest eigenvalue, in the cone's coordinates
+  // (empty on the sparse route or when the subspace is {0}).
+  Eigen::VectorXd direction;
 };
 
 struct ConeDecision {

@@ -8,16 +8,24 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "coordkit/problems/compiled_game.hpp"
 
 namespace coordkit::classify {
 
+// Activity is decided on scaled quantities, so that writing a constraint as k * g(x) >= 0 for
+// any k > 0 changes nothing:
+//  - active: the distance to the constraint's boundary, |g_j| / |grad g_j|_inf (for a bound:
+//    the distance to it), at most activity_tolerance * max(1, |x|_inf);
+//  - strongly active: the force it exerts, y_j |grad g_j|_inf (for a bound: |dL/dx_v|), above
+//    multiplier_tolerance * the force scale max(1, max_k |grad f_k|_inf, max_j |y_j| |grad
+//    g_j|_inf).
 struct ActiveSetSettings {
-  double activity_tolerance = 1e-8;  // |g_j| (or distance to a bound) below this: active
-  double multiplier_tolerance =
-      1e-8;  // multiplier (or |dL/dx| at a bound) above this: strongly active
+  double activity_tolerance = 1e-8;
+  double multiplier_tolerance = 1e-8;
+  std::string validate() const;
 };
 
 struct ActiveSet {

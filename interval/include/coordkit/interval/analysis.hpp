@@ -6,9 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "coordkit/classify/cone.hpp"
-#include "coordkit/classify/critical_cone.hpp"
-#include "coordkit/classify/second_order.hpp"
+#include "coordkit/classify/classification.hpp"
 #include "coordkit/interval/coordination.hpp"
 #include "coordkit/interval/interval.hpp"
 #include "coordkit/problems/compiled_game.hpp"
@@ -16,8 +14,8 @@
 
 namespace coordkit::interval {
 
-enum class Family { Contiguous, AllSubsets };
-const char* to_string(Family f);
+using classify::Family;
+using classify::to_string;
 
 enum class CoordinationCost { Length, Constant, SquaredLength };  // c_S = scale * (|S|, 1, |S|^2)
 const char* to_string(CoordinationCost c);
@@ -38,29 +36,19 @@ struct AnalysisSettings {
   Search search = Search::Multistart;
   solvers::MultistartSettings multistart;
   solvers::DeflationSettings deflation;
+  // The classification's settings (classify/classification.hpp); its family is
+  // coordination.family.
   classify::SecondOrderSettings second_order;
+  classify::ActiveSetSettings activity;
+  classify::TeamKktSettings team_kkt;
   classify::ConeSettings cone;  // constrained games: the critical-cone tests
-  // Contiguous family: when the joint test (= the whole horizon's) passes, skip the sweep
-  // (exact: every interval is then coordinated). Off only to measure the sweep (bench/).
   bool whole_horizon_first = true;
+  classify::ClassificationSettings classification() const;
   CoordinationSettings coordination;
   std::string validate(int horizon) const;
 };
 
-struct ClassifiedSolution {
-  classify::JointVerdict verdict;
-  // Constrained games: the tests are on the null space of the active constraints (below).
-  bool on_subspace = false;
-  classify::ActiveSet active;
-  classify::ConeRoute route = classify::ConeRoute::Dense;  // of the cone tests
-  bool exact = true;                // every cone test decided (none inconclusive)
-  std::string inconclusive_reason;  // of the first undecided test
-  int cone_tests = 0;               // critical-cone decisions made for this solution
-  std::vector<int> contiguous_end;  // Family::Contiguous: per start s, the last e with [s, e] PD
-  std::vector<bool> subsets;        // Family::AllSubsets: per mask
-  std::vector<std::vector<int>> maximal_sets;   // non-dominated coordinated stage sets
-  std::vector<double> maximal_min_eigenvalues;  // evidence for each maximal set
-};
+using classify::ClassifiedSolution;
 
 struct IntervalResult {
   std::vector<int> stages;   // sorted, 1-based
@@ -84,9 +72,9 @@ struct Analysis {
   bool coordination_solved = false;  // false when every SOL_S is empty
 };
 
-// The stages of each decision variable (controls at stages 1..T); index 0 is unused.
-classify::StageVariables stage_variables(const problems::CompiledGame& game);
+using classify::stage_variables;
 
+// classify::classify_solution with the analysis' classification settings.
 ClassifiedSolution classify_solution(const problems::CompiledGame& game, const Eigen::VectorXd& z,
                                      const AnalysisSettings& settings);
 

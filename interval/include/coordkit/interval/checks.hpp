@@ -3,8 +3,9 @@
 //  - Ipopt on the joint problem from each solution perturbed in random directions: a coordinated
 //    solution must be recovered (same point, same cost); from an uncoordinated one Ipopt must
 //    leave for a strictly lower cost.
-//  - Ipopt from the multistart's own random starts: every local minimum it finds must be one of
-//    the solutions classified coordinated; the ones the multistart missed are listed.
+//  - Ipopt from the multistart's own random starts: every local minimum it finds that is an
+//    equilibrium of the game must be one of the solutions classified coordinated; the ones the
+//    multistart missed are listed (team minima that are no equilibrium are only counted).
 //  - NLopt (SLSQP) best responses at every solution whose agent blocks are positive definite,
 //    from the solution and from small perturbations: no agent may improve (a Nash check).
 #include <string>
@@ -44,6 +45,7 @@ struct MissedMinimum {
 
 struct StartChecks {
   int starts = 0, converged = 0, local_minima = 0, matched = 0, matched_not_coordinated = 0;
+  int not_equilibria = 0;  // team local minima that are not equilibria of the game (not missed)
   std::vector<MissedMinimum> missed;  // local minima that no distinct solution matches
   std::string verdict;  // "pass" when every local minimum matched a coordinated solution
 };

@@ -86,6 +86,11 @@ class CompiledGame {
   size_t num_constraints() const { return constraints_.size(); }
   size_t num_objectives() const { return num_objectives_; }
   bool is_team_game() const { return num_objectives_ == 1; }
+  // The weight of each objective in the team objective sum_k w_k f_k: {1} for a team game, the
+  // agents' weights (default 1) for a general-sum game.
+  const std::vector<double>& team_weights() const { return team_weights_; }
+  // sum_k w_k f_k of the objective values f.
+  double team_cost(std::span<const double> objectives) const;
   // Index of the objective agent i minimises.
   int objective_of(int agent) const { return is_team_game() ? 0 : agent; }
   // Indices of agent i's decision variables, ascending.
@@ -136,6 +141,7 @@ class CompiledGame {
   std::vector<std::pair<std::string, double>> parameters_;
   std::vector<std::vector<int>> agent_variables_;
   size_t num_objectives_ = 1;
+  std::vector<double> team_weights_{1.0};
   std::set<std::string> nonsmooth_;
   CompileStats stats_;
   SparsePattern gradient_pattern_, jacobian_pattern_, hessian_pattern_;

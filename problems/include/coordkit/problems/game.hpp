@@ -40,6 +40,9 @@ struct AgentSpec {
   std::string type;  // the agent type it was made from ("" when defined inline)
   std::vector<ControlSpec> controls;
   std::vector<StateSpec> states;
+  // w_i in the team objective sum_i w_i f_i of a general-sum game (its first- and second-order
+  // tests of coordination); a team game has one objective and no weights.
+  double weight = 1.0;
   SourceLocation where;
 
   AgentSpec& add_control(std::string control, Bounds b = {});

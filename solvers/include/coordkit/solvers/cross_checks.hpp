@@ -12,6 +12,7 @@ namespace coordkit::solvers {
 struct JointSolve {
   std::string status;  // Ipopt's return status in words ("solve succeeded", ...)
   bool converged = false;
+  bool diverging = false;       // Ipopt's iterates grew without bound (an unbounded objective)
   Eigen::VectorXd x;            // decision variables
   Eigen::VectorXd multipliers;  // in coordkit's sign convention: L = f - y'c, y >= 0 for g >= 0
   double cost = 0.0;            // team objective (sum of the objectives)
@@ -33,8 +34,11 @@ JointSolve solve_joint_ipopt(const problems::CompiledGame& game, const Eigen::Ve
                              const JointSolveSettings& s = {});
 
 struct BestResponse {
-  std::string status;  // NLopt's result in words
+  std::string status;  // NLopt's result in words ("infeasible" when it ended off the constraints)
+  // NLopt stopped on a tolerance (not on an evaluation or time limit) at a point that satisfies
+  // agent i's constraints and bounds.
   bool converged = false;
+  double violation = 0;         // of agent i's constraints at the returned point, max(0, -g), |h|
   double cost_at_solution = 0;  // agent i's objective at the solution
   double best_cost = 0;         // after minimising over agent i's variables
   Eigen::VectorXd x;            // the full point with agent i's best response
@@ -43,11 +47,16 @@ struct BestResponse {
 struct BestResponseSettings {
   double relative_tolerance = 1e-12;
   int max_evaluations = 2000;
+  // The search stays within this distance (infinity norm) of the solution, so that the check
+  // is about local optimality (the paper's definitions) rather than another basin; <= 0: none.
+  double radius = 0.0;
+  double feasibility_tolerance = 1e-8;  // relative to max(1, |grad g_j|_inf)
 };
 
 // Agent i's best response to the others at `x_others` (a full vector; only the other agents'
 // entries are used), started from `x_start` (agent i's entries used): SLSQP with agent i's
-// bounds and the constraints in agent i's Lagrangian (shared and private to i).
+// bounds and the constraints in agent i's Lagrangian (shared and private to i), within `radius`
+// of x_others.
 BestResponse best_response_nlopt(const problems::CompiledGame& game, int agent,
                                  const Eigen::VectorXd& x_others, const Eigen::VectorXd& x_start,
                                  const BestResponseSettings& s = {});
