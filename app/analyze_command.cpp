@@ -95,6 +95,14 @@ interval::AnalysisSettings settings_from(const problems::Game& game, int horizon
   if (a.dense_limit) s.cone.dense_limit = *a.dense_limit;
   if (a.max_weak) s.cone.max_weak = *a.max_weak;
   if (vm.count("cone-route")) s.cone.route = route_from(vm["cone-route"].as<std::string>());
+  if (a.activity_tolerance) s.activity.activity_tolerance = *a.activity_tolerance;
+  if (a.multiplier_tolerance) s.activity.multiplier_tolerance = *a.multiplier_tolerance;
+  if (a.team_kkt_tolerance) s.team_kkt.tolerance = *a.team_kkt_tolerance;
+  if (vm.count("activity-tolerance"))
+    s.activity.activity_tolerance = vm["activity-tolerance"].as<double>();
+  if (vm.count("multiplier-tolerance"))
+    s.activity.multiplier_tolerance = vm["multiplier-tolerance"].as<double>();
+  if (vm.count("team-kkt-tolerance")) s.team_kkt.tolerance = vm["team-kkt-tolerance"].as<double>();
   if (const std::string e = s.validate(horizon); !e.empty()) throw UsageError("settings: " + e);
   return s;
 }
@@ -127,7 +135,15 @@ int run_analyze(const std::vector<std::string>& args) {
       "max-starts", po::value<int>(), "cap of --until-stable (default 20000)")(
       "cone-route", po::value<std::string>(),
       "critical-cone tests: auto (default; dense up to analysis.dense_limit variables), dense "
-      "or sparse");
+      "or sparse")(
+      "activity-tolerance", po::value<double>(),
+      "a constraint is active within this distance of its boundary, relative to max(1, |x|) "
+      "(default 1e-8)")(
+      "multiplier-tolerance", po::value<double>(),
+      "strongly active above this force, relative to the gradients' scale (default 1e-8)")(
+      "team-kkt-tolerance", po::value<double>(),
+      "residual of the team's first-order conditions, relative to the gradients' scale "
+      "(default 1e-6)");
   add_compile_options(d);
   po::variables_map vm;
   if (!parse_command_line(

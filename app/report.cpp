@@ -48,6 +48,9 @@ json settings_json(const interval::AnalysisSettings& s) {
                  {"linear_solver", to_string(n.linear_solver)},
                  {"dense_threshold", n.dense_threshold}};
   j["second_order"] = {{"relative_tolerance", s.second_order.relative_tolerance},
+                       {"activity_tolerance", s.activity.activity_tolerance},
+                       {"multiplier_tolerance", s.activity.multiplier_tolerance},
+                       {"team_kkt_tolerance", s.team_kkt.tolerance},
                        {"cone_route", classify::to_string(s.cone.route)},
                        {"dense_limit", s.cone.dense_limit},
                        {"regularization", s.cone.regularization},
@@ -166,13 +169,17 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     std::vector<double> x(s.z.data(), s.z.data() + n), z(game.states().size());
     game.state_trajectory(x, z, ws);
     json variables = json::object(), states = json::object(), multipliers = json::object();
+    json direction = nullptr;
+    if (c.improving_direction.size() == n) direction = json::object();
     for (size_t i = 0; i < game.num_agents(); ++i) {
-      json per = json::object();
+      json per = json::object(), dir = json::object();
       for (int v : game.agent_variables(static_cast<int>(i))) {
         const auto& info = game.variables()[static_cast<size_t>(v)];
         per[info.name].push_back(x[static_cast<size_t>(v)]);  // ascending stages
+        if (!direction.is_null()) dir[info.name].push_back(c.improving_direction(v));
       }
       variables[game.agents()[i]] = per;
+      if (!direction.is_null()) direction[game.agents()[i]] = dir;
       json st = json::object();
       for (size_t k = 0; k < game.states().size(); ++k)
         if (game.states()[k].agent == static_cast<int>(i))
@@ -207,10 +214,9 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                            {"complementarity", kkt.complementarity},
                            {"multiplier_sign", kkt.multiplier_sign}};
     json hessian = nullptr;
-    if (n <= kMaxReportedHessian) {
-      std::vector<double> y(s.z.data() + n, s.z.data() + s.z.size()),
-          h(game.hessian_pattern().nnz());
-      game.weighted_hessian(x, std::vector<double>(game.num_objectives(), 1.0), y, h, ws);
+    if (n <= kMaxReportedHessian) {  // the team Lagrangian's, at the team's multipliers
+      std::vector<double> h(game.hessian_pattern().nnz());
+      game.weighted_hessian(x, game.team_weights(), c.team.multipliers, h, ws);
       const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
       hessian = json::array();
       for (int i = 0; i < n; ++i) {
@@ -219,43 +225,52 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
         hessian.push_back(row);
       }
     }
-    sols.push_back({{"id", id},
-                    {"class", classify::to_string(c.verdict.solution_class)},
-                    {"team_cost", s.team_cost},
-                    {"agent_costs", agent_costs},
-                    {"hits", s.hits},
-                    {"origin", s.origin},
-                    {"first_start", s.first_start},
-                    {"mirrors", s.mirrors},
-                    {"variables", variables},
-                    {"states", states},
-                    {"multipliers", multipliers},
-                    {"kkt", kkt_json},
-                    {"solve",
-                     {{"status", to_string(s.solve.status)},
-                      {"natural_residual", s.solve.natural_residual},
-                      {"residuals", residuals},
-                      {"iterations", s.solve.iterations},
-                      {"newton_steps", s.solve.newton_steps},
-                      {"gradient_steps", s.solve.gradient_steps},
-                      {"linear_solver", to_string(s.solve.linear_solver)}}},
-                    {"evidence",
-                     {{"threshold", c.verdict.threshold},
-                      {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
-                      {"agent_min_eigenvalues", agent_eigs},
-                      {"tested_on", c.on_subspace ? "critical cone" : "all directions"},
-                      {"route", c.on_subspace ? classify::to_string(c.route) : "dense"},
-                      {"exact", c.exact},
-                      {"inconclusive_reason", c.inconclusive_reason},
-                      {"active_set",
-                       {{"equalities", c.active.equalities.size()},
-                        {"strongly_active", c.active.strongly_active.size()},
-                        {"weakly_active", c.active.weakly_active.size()},
-                        {"bounds_strongly_active", c.active.bounds_strong.size()},
-                        {"bounds_weakly_active", c.active.bounds_weak.size()},
-                        {"degenerate", c.active.degenerate()}}}}},
-                    {"maximal_coordinated_sets", maximal},
-                    {"hessian", hessian}});
+    sols.push_back(
+        {{"id", id},
+         {"class", classify::to_string(c.verdict.solution_class)},
+         {"team_cost", s.team_cost},
+         {"agent_costs", agent_costs},
+         {"hits", s.hits},
+         {"origin", s.origin},
+         {"first_start", s.first_start},
+         {"mirrors", s.mirrors},
+         {"variables", variables},
+         {"states", states},
+         {"multipliers", multipliers},
+         {"kkt", kkt_json},
+         {"solve",
+          {{"status", to_string(s.solve.status)},
+           {"natural_residual", s.solve.natural_residual},
+           {"residuals", residuals},
+           {"iterations", s.solve.iterations},
+           {"newton_steps", s.solve.newton_steps},
+           {"gradient_steps", s.solve.gradient_steps},
+           {"linear_solver", to_string(s.solve.linear_solver)}}},
+         {"evidence",
+          {{"threshold", c.verdict.threshold},
+           {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
+           {"agent_min_eigenvalues", agent_eigs},
+           {"team_kkt",
+            {{"satisfied", c.team.satisfied},
+             {"residual", c.team.residual},
+             {"scale", c.team.scale},
+             {"equilibrium_multipliers", c.team.equilibrium_multipliers}}},
+           {"improving_direction",
+            {{"order", c.improving_order.empty() ? json(nullptr) : json(c.improving_order)},
+             {"variables", direction}}},
+           {"tested_on", c.on_subspace ? "critical cone" : "all directions"},
+           {"route", c.on_subspace ? classify::to_string(c.route) : "dense"},
+           {"exact", c.exact},
+           {"inconclusive_reason", c.inconclusive_reason},
+           {"active_set",
+            {{"equalities", c.active.equalities.size()},
+             {"strongly_active", c.active.strongly_active.size()},
+             {"weakly_active", c.active.weakly_active.size()},
+             {"bounds_strongly_active", c.active.bounds_strong.size()},
+             {"bounds_weakly_active", c.active.bounds_weak.size()},
+             {"degenerate", c.active.degenerate()}}}}},
+         {"maximal_coordinated_sets", maximal},
+         {"hessian", hessian}});
     if (checks) {
       const auto& c = checks->solutions[id];
       json br = json::object();

@@ -124,6 +124,14 @@ int run_verify(const std::vector<std::string>& args) {
     settings.cone.regularization = r.get<double>(so, "regularization", "settings.second_order");
     settings.cone.max_weak = r.get<int>(so, "max_weak", "settings.second_order");
   }
+  // Reports before the team's first-order test used these defaults.
+  if (const json& so = r.at(st, "second_order", "settings"); so.contains("team_kkt_tolerance")) {
+    settings.activity.activity_tolerance =
+        r.get<double>(so, "activity_tolerance", "settings.second_order");
+    settings.activity.multiplier_tolerance =
+        r.get<double>(so, "multiplier_tolerance", "settings.second_order");
+    settings.team_kkt.tolerance = r.get<double>(so, "team_kkt_tolerance", "settings.second_order");
+  }
   const bool contiguous = r.get<std::string>(r.at(st, "coordination", "settings"), "family",
                                              "settings.coordination") == "contiguous";
   settings.coordination.family =

@@ -4,7 +4,7 @@ add_executable(coordkit_tests
   test_parse.cpp test_graph.cpp test_loader.cpp test_derivatives.cpp test_closed_forms.cpp
   test_threads.cpp test_builder.cpp test_modules.cpp test_cli.cpp test_mcp.cpp test_analysis.cpp test_cone.cpp
   test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
-  test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp)
+  test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)
 target_compile_definitions(coordkit_tests PRIVATE
@@ -33,7 +33,8 @@ add_test(NAME install.consumer_project
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
 
-# Regression over data/: a fresh analysis of every problem file, re-verified from the report
+# Regression over data/: a fresh analysis of every problem file with its independent cross-checks
+# (analyze --checks exits 3 when one fails), re-verified from the report
 # (coordkit verify) and compared with the expected outcome stored beside the file.
 foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d
                 mcp/kojima_shindo mcp/josephy mcp/box_lcp mcp/hs071 gnep/harker gnep/river_basin
@@ -41,7 +42,7 @@ foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynam
   string(REPLACE "/" "." name ${problem})
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
   add_test(NAME regression.${name}.analyze
-           COMMAND coordkit_cli analyze ${PROJECT_SOURCE_DIR}/data/${problem}.yaml --quiet --out ${report_dir})
+           COMMAND coordkit_cli analyze ${PROJECT_SOURCE_DIR}/data/${problem}.yaml --quiet --checks --out ${report_dir})
   set_tests_properties(regression.${name}.analyze PROPERTIES FIXTURES_SETUP ${name})
   add_test(NAME regression.${name}.verify COMMAND coordkit_cli verify ${report_dir}/report.json)
   add_test(NAME regression.${name}.expected

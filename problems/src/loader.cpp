@@ -604,7 +604,10 @@ class Loader {
                    "dense_limit",
                    "max_weak",
                    "solution_tolerance",
-                   "start_states"});
+                   "start_states",
+                   "activity_tolerance",
+                   "multiplier_tolerance",
+                   "team_kkt_tolerance"});
     if (n["starts"]) {
       a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
@@ -633,6 +636,14 @@ class Loader {
     positive("cost_scale", a.cost_scale);
     positive("multiplier_scale", a.multiplier_scale);
     positive("solution_tolerance", a.solution_tolerance);
+    // Relative tolerances of the classification: finite and below 1.
+    for (auto [key, out] : {std::pair{"activity_tolerance", &a.activity_tolerance},
+                            std::pair{"multiplier_tolerance", &a.multiplier_tolerance},
+                            std::pair{"team_kkt_tolerance", &a.team_kkt_tolerance}}) {
+      positive(key, *out);
+      if (*out && !(**out < 1.0))
+        throw error_at(n[key], std::string("expected a relative tolerance in (0, 1) for ") + key);
+    }
     auto one_of = [&](const char* key, std::initializer_list<const char*> allowed,
                       std::optional<std::string>& out) {
       if (!n[key]) return;

@@ -134,6 +134,8 @@ struct AnalysisSettings {
   std::optional<int> dense_limit, max_weak;
   std::optional<double> solution_tolerance;  // relative, for matching known solutions
   std::optional<std::string> start_states;   // "dynamics" or "random"
+  // Classification (classify/critical_cone.hpp, team_kkt.hpp): relative tolerances.
+  std::optional<double> activity_tolerance, multiplier_tolerance, team_kkt_tolerance;
 };
 
 class Game {
