@@ -7,10 +7,20 @@
 
 #include "cli.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "report.hpp"
 
 namespace coordkit::app {
 
 namespace {
+
+// Where a function of the language is not differentiable (coordkit uses an element of the
+// generalised gradient there).
+const char* nonsmooth_where(const std::string& f) {
+  if (f == "abs") return " (at 0)";
+  if (f == "min" || f == "max") return " (where its arguments tie)";
+  if (f == "hypot") return " (at (0, 0))";
+  return "";
+}
 
 std::string describe(const problems::Game& game, const problems::CompiledGame& cg) {
   using problems::ConstraintKind;
@@ -77,8 +87,9 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
      << ", Hessian " << cg.stats().hessian_instructions << '\n';
   os << "non-smooth functions:";
   if (cg.nonsmooth_functions().empty()) os << " none";
-  for (const auto& f : cg.nonsmooth_functions()) os << ' ' << f;
+  for (const auto& f : cg.nonsmooth_functions()) os << ' ' << f << nonsmooth_where(f);
   os << '\n';
+  os << general_sum_note(cg);
   return os.str();
 }
 
@@ -119,7 +130,7 @@ int run_check(const std::vector<std::string>& args) {
                 << " bounded)\nJacobian nonzeros: " << m.jacobian_pattern().nnz()
                 << "\nnon-smooth functions:";
       if (nonsmooth.empty()) std::cout << " none";
-      for (const auto& f : nonsmooth) std::cout << ' ' << f;
+      for (const auto& f : nonsmooth) std::cout << ' ' << f << nonsmooth_where(f);
       std::cout << '\n';
       continue;
     }

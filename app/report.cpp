@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
 
 namespace coordkit::app {
@@ -97,6 +98,12 @@ json set_json(const std::vector<int>& stages, interval::Family f) {
   return json(stages);
 }
 
+json potential_json(const problems::CompiledGame& game) {
+  const auto t = classify::potential_game_test(game);
+  if (!t.general_sum) return nullptr;
+  return {{"potential", t.potential}, {"asymmetry", t.asymmetry}, {"witness", t.witness}};
+}
+
 }  // namespace
 
 json make_report(const problems::CompiledGame& game, const std::string& problem_file,
@@ -125,6 +132,8 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                   {"horizon", game.horizon()},
                   {"formulation", to_string(game.formulation())},
                   {"team_game", game.is_team_game()},
+                  {"team_weights", game.team_weights()},
+                  {"potential_game", potential_json(game)},
                   {"agents", game.agents()},
                   {"parameters", params},
                   {"variables", vars},
@@ -341,14 +350,27 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
   return r;
 }
 
+std::string general_sum_note(const problems::CompiledGame& game) {
+  const auto t = classify::potential_game_test(game);
+  if (!t.general_sum) return {};
+  if (t.potential)
+    return "general-sum game with a potential (the weighted own gradients have a symmetric "
+           "Jacobian): its equilibria are stationary points of that potential, which need not be "
+           "the team objective sum_i w_i f_i\n";
+  return "general-sum game, NOT a potential game (" + t.witness +
+         "): its equilibria are in general no first-order points of the team objective "
+         "sum_i w_i f_i, and `coordinated` requires both (team_kkt in the report)\n";
+}
+
 std::string summary_table(const problems::CompiledGame& game, const interval::Analysis& a) {
   std::ostringstream os;
+  os << general_sum_note(game);
   char line[256];
   const auto& ms = a.multistart;
   if (a.settings.search == interval::Search::Deflation) {
     os << game.name() << ": deflated search only (no random multistart)";
   } else {
-    os << game.name() << ": " << ms.converged << " of " << a.settings.multistart.starts
+    os << game.name() << ": " << ms.converged << " of " << ms.solution_of_start.size()
        << " starts converged";
   }
   for (const auto& [k, v] : ms.failures_by_status) os << ", " << v << ' ' << k;

@@ -17,6 +17,8 @@ nlohmann::ordered_json make_report(const problems::CompiledGame& game,
                                    const interval::CrossChecks* checks = nullptr);
 
 // A short human-readable summary (solutions and the intervals with the most mass).
+// For a general-sum game, whether it is a potential game, in words (one line; "" for a team game).
+std::string general_sum_note(const problems::CompiledGame& game);
 std::string summary_table(const problems::CompiledGame& game, const interval::Analysis& analysis);
 
 }  // namespace coordkit::app

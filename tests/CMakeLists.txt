@@ -38,7 +38,7 @@ set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
 # (coordkit verify) and compared with the expected outcome stored beside the file.
 foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d
                 mcp/kojima_shindo mcp/josephy mcp/box_lcp mcp/hs071 gnep/harker gnep/river_basin
-                gnep/nash_cournot robots/three_robots robots/intersection)
+                gnep/nash_cournot gnep/nash_cournot_max robots/three_robots robots/intersection)
   string(REPLACE "/" "." name ${problem})
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
   add_test(NAME regression.${name}.analyze
@@ -58,7 +58,7 @@ set_tests_properties(cli.solve_kojima_shindo_mcp PROPERTIES PASS_REGULAR_EXPRESS
 # Every standard problem through `coordkit solve --check`: its standard start solves and every
 # known solution the file lists is found (exit 3 otherwise).
 foreach(problem mcp/kojima_shindo_mcp mcp/kojima_shindo mcp/josephy mcp/box_lcp mcp/mathiesen mcp/hs071
-                gnep/harker gnep/river_basin gnep/nash_cournot)
+                gnep/harker gnep/river_basin gnep/nash_cournot gnep/nash_cournot_max)
   string(REPLACE "/" "." name ${problem})
   add_test(NAME cli.solve_check.${name}
            COMMAND coordkit_cli solve ${PROJECT_SOURCE_DIR}/data/${problem}.yaml --check --quiet

@@ -58,10 +58,13 @@ TEST(Cli, CheckReportsTheStructureOfEveryDataFile) {
 TEST(Cli, CheckFlagsNonSmoothFunctions) {
   const std::string f = temp_file("nonsmooth.yaml",
                                   "agents:\n  - {name: a, controls: [u]}\nobjective:\n"
-                                  "  - expr: \"abs(a.u) + max(a.u, 0)\"\n");
+                                  "  - expr: \"abs(a.u) + max(a.u, 0) + hypot(a.u, 1)\"\n");
   const CliRun r = run("check " + f);
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find("non-smooth functions: abs max"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("non-smooth functions: abs (at 0) hypot (at (0, 0)) max (where its "
+                       "arguments tie)"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST(Cli, BadProblemFileExitsOneWithFileLineColumn) {

@@ -165,3 +165,82 @@ TEST(Formulations, SubstitutedHessianIsTheReducedConstrainedHessian) {
   sub.evaluate(u, fs, cs, ws_s);
   EXPECT_NEAR(fs[0], d.f[0], 1e-12);
 }
+
+// Kinks and ties: every derivative is finite, an element of the generalised gradient, and equal
+// to finite differences wherever the function is smooth.
+namespace {
+cp::CompiledGame kink_game(const std::string& expr) {
+  return cp::compile(cp::load_game_from_string(
+      "agents:\n  - {name: a, controls: [x]}\n  - {name: b, controls: [y]}\nobjective: [{expr: \"" +
+      expr + "\"}]\n"));
+}
+// Gradient and (dense) Hessian of the team objective at (x, y).
+std::pair<Eigen::Vector2d, Eigen::Matrix2d> derivatives_at(const cp::CompiledGame& g, double x,
+                                                           double y) {
+  auto ws = g.make_workspace();
+  const std::vector<double> p{x, y};
+  std::vector<double> gv(g.gradient_pattern().nnz()), jv, hv(g.hessian_pattern().nnz());
+  g.first_derivatives(p, gv, jv, ws);
+  g.lagrangian_hessian(0, p, {}, hv, ws);
+  const Eigen::MatrixXd G = cp::to_dense(g.gradient_pattern(), gv);
+  return {G.row(0).transpose(), cp::to_dense(g.hessian_pattern(), hv, true)};
+}
+}  // namespace
+
+TEST(Kinks, HypotAtTheOriginTakesAnElementOfTheGeneralisedGradient) {
+  const auto g = kink_game("hypot(a.x, b.y)");
+  EXPECT_EQ(g.nonsmooth_functions().count("hypot"), 1u);
+  const auto [grad, hess] = derivatives_at(g, 0, 0);
+  EXPECT_TRUE(grad.allFinite() && hess.allFinite()) << grad << "\n" << hess;
+  EXPECT_LE(grad.norm(), 1.0);  // in the unit disc, the subdifferential of the norm at 0
+  // Away from the kink: (x, y) / r and (I - u u') / r.
+  const auto [g1, h1] = derivatives_at(g, 3, 4);
+  EXPECT_NEAR(g1(0), 0.6, 1e-15);
+  EXPECT_NEAR(g1(1), 0.8, 1e-15);
+  EXPECT_NEAR(h1(0, 0), (1 - 0.36) / 5, 1e-15);
+  EXPECT_NEAR(h1(0, 1), -0.48 / 5, 1e-15);
+}
+
+// max(x, 0)^1.5: derivative 1.5 max(x, 0)^0.5, second derivative 0.75 x^-0.5 for x > 0 and
+// exactly 0 on the branch x < 0 (not 0 * inf = NaN), and at the kink x = 0.
+TEST(Kinks, PowersOfMaxAreZeroOnTheFlatBranch) {
+  const auto g = kink_game("max(a.x, 0)^1.5 + min(b.y, 0)^2 * 0 + b.y^2");
+  for (double x : {-2.0, -1e-300, 0.0}) {
+    const auto [grad, hess] = derivatives_at(g, x, 1);
+    EXPECT_EQ(grad(0), 0.0) << x;
+    EXPECT_EQ(hess(0, 0), 0.0) << x;
+    EXPECT_TRUE(hess.allFinite()) << x;
+  }
+  const auto [grad, hess] = derivatives_at(g, 4, 1);
+  EXPECT_NEAR(grad(0), 1.5 * 2, 1e-14);
+  EXPECT_NEAR(hess(0, 0), 0.75 / 2, 1e-14);
+}
+
+// Ties of min and max, and abs at 0: one branch's derivative, a convex combination of the two.
+TEST(Kinks, TiesTakeOneBranch) {
+  const auto mx = derivatives_at(kink_game("max(a.x, b.y)"), 0.5, 0.5).first;
+  EXPECT_EQ(mx(0) + mx(1), 1.0);
+  EXPECT_GE(mx.minCoeff(), 0.0);
+  const auto mn = derivatives_at(kink_game("min(a.x, b.y)"), 0.5, 0.5).first;
+  EXPECT_EQ(mn(0) + mn(1), 1.0);
+  const auto ab = derivatives_at(kink_game("abs(a.x) + abs(b.y)"), 0, -1).first;
+  EXPECT_EQ(ab(0), 0.0);  // sign(0) = 0, in [-1, 1]
+  EXPECT_EQ(ab(1), -1.0);
+}
+
+// Away from kinks the same expressions agree with central differences.
+TEST(Kinks, SmoothPartsMatchFiniteDifferences) {
+  const auto g = kink_game("hypot(a.x, b.y) + max(a.x, 0)^1.5 + abs(b.y) + min(a.x, b.y)^2");
+  const double h = 1e-6;
+  for (auto [x, y] : {std::pair{0.7, -0.3}, std::pair{1.3, 2.1}, std::pair{-0.4, 0.9}}) {
+    const auto [grad, hess] = derivatives_at(g, x, y);
+    for (int i = 0; i < 2; ++i) {
+      const double dx = i == 0 ? h : 0, dy = i == 1 ? h : 0;
+      const Eigen::Vector2d fd =
+          (derivatives_at(g, x + dx, y + dy).first - derivatives_at(g, x - dx, y - dy).first) /
+          (2 * h);
+      EXPECT_NEAR(hess(0, i), fd(0), 1e-6) << x << ", " << y;
+      EXPECT_NEAR(hess(1, i), fd(1), 1e-6) << x << ", " << y;
+    }
+  }
+}

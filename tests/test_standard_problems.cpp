@@ -145,6 +145,16 @@ TEST(StandardProblems, NashCournotFromOutputsOnTheirBound) {
   EXPECT_LE(r.natural_residual, 1e-9);
 }
 
+TEST(StandardProblems, NashCournotWithMaxPowersFromRandomStarts) {
+  // Costs max(q, 0)^p with 1 < p < 2: the flat branch's second derivative is 0, not 0 * inf, so
+  // random starts (normal(0, 1), half of them clamped onto q = 0) converge: at least 95 %.
+  const auto a = solve("gnep/nash_cournot_max.yaml");
+  EXPECT_GE(a.multistart.converged, 190) << "of 200";
+  ASSERT_EQ(a.multistart.solutions.size(), 1u);
+  const Eigen::Matrix<double, 5, 1> q(36.933, 41.818, 43.707, 42.659, 39.179);
+  EXPECT_LT((a.multistart.solutions[0].z - q).lpNorm<Eigen::Infinity>(), 1e-3);
+}
+
 TEST(StandardProblems, MathiesenSolutionsLieOnItsSegment) {
   // The solution set is {(t, 0, 0, 0) : 0 <= t <= 3}: every root found, from any start, is on it.
   const auto m = cp::load_mcp(coordkit::test::data_path("mcp/mathiesen.yaml"));

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "coordkit/classify/potential.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/cross_checks.hpp"
@@ -226,3 +227,25 @@ INSTANTIATE_TEST_SUITE_P(Data, ScaledConstraints,
                          ::testing::Values("gnep/harker.yaml", "gnep/river_basin.yaml",
                                            "mcp/hs071.yaml", "robots/swap_2d.yaml",
                                            "robots/intersection.yaml", "robots/three_robots.yaml"));
+
+// f_a = a^2 + a b, f_b = b^2 + a b: both cross derivatives are 1 (potential a^2 + b^2 + a b).
+// The general-sum pair above: d2 f_a / da db = 0 but d2 f_b / da db = 1.
+TEST(Verdicts, PotentialGamesAreRecognised) {
+  const auto pot = cc::potential_game_test(game_of(R"(
+agents:
+  - {name: a, controls: [x]}
+  - {name: b, controls: [x]}
+objectives:
+  a: [{expr: "a.x^2 + a.x * b.x"}]
+  b: [{expr: "b.x^2 + a.x * b.x"}]
+)"));
+  EXPECT_TRUE(pot.general_sum);
+  EXPECT_TRUE(pot.potential);
+  EXPECT_LT(pot.asymmetry, 1e-12);
+  const auto not_pot = cc::potential_game_test(game_of(kGeneralSum));
+  EXPECT_FALSE(not_pot.potential);
+  EXPECT_NEAR(not_pot.asymmetry, 1.0, 1e-12);
+  EXPECT_NE(not_pot.witness.find("= 1"), std::string::npos) << not_pot.witness;
+  EXPECT_FALSE(
+      cc::potential_game_test(coordkit::test::compile_data("paper/static.yaml")).general_sum);
+}

@@ -22,9 +22,9 @@ const OpInfo& info(Op op) {
       {"log", 1, false, true},    {"sqrt", 1, false, true},   {"sin", 1, false, true},
       {"cos", 1, false, true},    {"tan", 1, false, true},    {"tanh", 1, false, true},
       {"atan", 1, false, true},   {"atan2", 2, false, true},  {"sinh", 1, false, true},
-      {"cosh", 1, false, true},   {"sq", 1, false, true},     {"hypot", 2, false, true},
+      {"cosh", 1, false, true},   {"sq", 1, false, true},     {"hypot", 2, true, true},
       {"abs", 1, true, true},     {"min", 2, true, true},     {"max", 2, true, true},
-      {"sign", 1, true, false},   {"le", 2, true, false},
+      {"sign", 1, true, false},   {"le", 2, true, false},     {"gate", 2, false, false},
   };
   return table[static_cast<int>(op)];
 }

@@ -112,6 +112,10 @@ NodeId Graph::binary(Op op, NodeId a, NodeId b) {
       if (is_constant(b, -1.0)) return unary(Op::Neg, a);
       if (node(a).op == Op::Neg) return unary(Op::Neg, binary(Op::Div, node(a).a, b));
       break;
+    case Op::Gate:
+      if (is_constant(a)) return node(a).value == 0.0 ? zero_ : binary(Op::Mul, a, b);
+      if (is_constant(b, 0.0)) return zero_;
+      break;
     case Op::Pow:
       if (is_constant(b, 0.0)) return one_;
       if (is_constant(b, 1.0)) return a;
@@ -231,25 +235,32 @@ void Differentiator::push_adjoint(NodeId id, NodeId adj) {
     case Op::Sq:
       accumulate(a, g.mul(adj, g.mul(g.constant(2.0), a)));
       return;
-    case Op::Hypot:
-      accumulate(a, g.div(g.mul(adj, a), id));
-      accumulate(b, g.div(g.mul(adj, b), id));
+    case Op::Hypot: {
+      // (a, b) / hypot(a, b); at (0, 0) the element 0 of the generalised gradient (the unit
+      // disc): the divisor is hypot + 1 there, where the numerators vanish.
+      const NodeId safe = g.add(id, g.binary(Op::Le, id, g.zero()));
+      accumulate(a, g.div(g.mul(adj, a), safe));
+      accumulate(b, g.div(g.mul(adj, b), safe));
       return;
+    }
     case Op::Abs:
-      accumulate(a, g.mul(adj, g.unary(Op::Sign, a)));
+      accumulate(a, g.binary(Op::Gate, g.unary(Op::Sign, a), adj));
       return;
     case Op::Min: {
       const NodeId first = g.binary(Op::Le, a, b);
-      accumulate(a, g.mul(adj, first));
-      accumulate(b, g.mul(adj, g.sub(g.one(), first)));
+      accumulate(a, g.binary(Op::Gate, first, adj));
+      accumulate(b, g.binary(Op::Gate, g.sub(g.one(), first), adj));
       return;
     }
     case Op::Max: {
       const NodeId first = g.binary(Op::Le, b, a);
-      accumulate(a, g.mul(adj, first));
-      accumulate(b, g.mul(adj, g.sub(g.one(), first)));
+      accumulate(a, g.binary(Op::Gate, first, adj));
+      accumulate(b, g.binary(Op::Gate, g.sub(g.one(), first), adj));
       return;
     }
+    case Op::Gate:  // the branch factor a is piecewise constant
+      accumulate(b, g.binary(Op::Gate, a, adj));
+      return;
   }
 }
 

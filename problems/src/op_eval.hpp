@@ -56,6 +56,8 @@ inline double eval_op(Op op, double a, double b) {
       return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0);
     case Op::Le:
       return a <= b ? 1.0 : 0.0;
+    case Op::Gate:
+      return a == 0.0 ? 0.0 : a * b;
     case Op::Const:
     case Op::Input:
       break;

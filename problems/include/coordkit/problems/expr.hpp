@@ -34,14 +34,18 @@ enum class Op : unsigned char {
   Sinh,
   Cosh,
   Sq,
-  Hypot,
   // non-smooth functions (flagged by `coordkit check`)
+  Hypot,  // at (0, 0)
   Abs,
   Min,
   Max,
   // derivative helpers (graph/tape only): sign(a), and 1 if a <= b else 0
   Sign,
   Le,
+  // gate(c, v) = 0 if c == 0, else c v: a branch factor c (piecewise constant) times a
+  // derivative v, zero on a branch whose derivative is exactly zero even where v is not finite
+  // (max(x, 0)^p with 1 < p < 2 at x <= 0: 0 * inf in the chain rule).
+  Gate,
 };
 
 const char* to_string(Op op);
