@@ -354,6 +354,26 @@ TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
   EXPECT_EQ(run("regress " + report.string() + " " + expected).exit_code, 0);
 }
 
+// Mirror images and deflation roots have no hits: weighted by hits, a mirror carries its twin's
+// and a deflation root counts once (it used to divide 0 by 0 and exit 4).
+TEST(CliAnalyze, WeightByHitsWithDeflationOnlySolutions) {
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_weight_by_hits";
+  std::filesystem::remove_all(dir);
+  const CliRun r = run("analyze " + coordkit::test::data_path("paper/static.yaml") +
+                       " --search deflation --weight-by-hits --quiet --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto rep = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  double total = 0;
+  for (const auto& i : rep["intervals"]) {
+    ASSERT_TRUE(i["p"].is_number()) << i.dump();
+    total += i["p"].get<double>();
+    if (!i["fbar"].is_null()) {
+      EXPECT_TRUE(std::isfinite(i["fbar"].get<double>())) << i.dump();
+    }
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+}
+
 TEST(CliAnalyze, DeflatedSearchFromTheProblemFile) {
   const std::string f = temp_file(
       "deflation.yaml",

@@ -58,6 +58,34 @@ TEST(NloptBestResponse, NoAgentImprovesAtANashPointButOneDoesAtASaddle) {
   EXPECT_LT(br.best_cost, br.cost_at_solution - 1e-3);
 }
 
+// An evaluation limit is no convergence; a radius keeps the search local; a point off the
+// constraints proves nothing.
+TEST(NloptBestResponse, LimitsRadiusAndFeasibilityAreHonoured) {
+  const auto t6 = coordkit::test::compile_data("paper/dynamic_T6.yaml");
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(12);
+  Eigen::VectorXd start = zero;
+  start(2) = 1e-2;
+  cs::BestResponseSettings few;
+  few.max_evaluations = 2;
+  const auto limited = cs::best_response_nlopt(t6, 0, zero, start, few);
+  EXPECT_FALSE(limited.converged);
+  EXPECT_EQ(limited.status, "evaluation limit");
+  cs::BestResponseSettings local;
+  local.radius = 0.05;
+  const auto boxed = cs::best_response_nlopt(t6, 0, zero, start, local);
+  ASSERT_TRUE(boxed.converged) << boxed.status;
+  EXPECT_LE((boxed.x - zero).lpNorm<Eigen::Infinity>(), 0.05 + 1e-12);
+  EXPECT_LT(boxed.best_cost, boxed.cost_at_solution);  // the saddle is left even locally
+  // A feasibility tolerance no point can meet: the run is reported infeasible, not converged.
+  const auto g = coordkit::test::compile_data("gnep/harker.yaml");
+  cs::BestResponseSettings strict;
+  strict.feasibility_tolerance = -1;
+  const auto off =
+      cs::best_response_nlopt(g, 0, Eigen::Vector2d(5, 9), Eigen::Vector2d(4, 9), strict);
+  EXPECT_FALSE(off.converged);
+  EXPECT_EQ(off.status, "infeasible");
+}
+
 TEST(CrossChecks, StaticGameAllPassAndAreNotVacuous) {
   const auto g = coordkit::test::compile_data("paper/static.yaml");
   ci::AnalysisSettings s;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <stdexcept>
 
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
@@ -82,6 +83,22 @@ TEST(SemismoothNewton, DefaultSettingsValidate) {
   cs::SemismoothNewtonSettings s;
   s.backtrack = 1.5;
   EXPECT_NE(s.validate().find("backtrack = 1.5"), std::string::npos) << s.validate();
+}
+
+// Bad settings and a start of the wrong size are call errors, not solve outcomes.
+TEST(SemismoothNewton, BadSettingsOrStartSizeAreCallErrors) {
+  const DenseMcp p = four_variable_ncp(10, 9, 9);
+  cs::SemismoothNewtonSettings bad;
+  bad.tolerance = -1;
+  EXPECT_THROW(cs::solve_semismooth_newton(p, Eigen::VectorXd::Ones(4), bad),
+               std::invalid_argument);
+  try {
+    cs::solve_semismooth_newton(p, Eigen::VectorXd::Ones(3));
+    FAIL() << "a start of 3 entries for 4 variables was solved";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("3 entries, the problem has 4"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(SemismoothNewton, KojimaShindoBothSolutions) {

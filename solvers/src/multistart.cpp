@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -51,20 +52,33 @@ double distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int n) {
 }
 
 // Variable permutation that swaps agents i and j (identity elsewhere); empty if they differ.
+// Variables correspond by (name, stage) when the two agents have the same variable names, and
+// in order otherwise (the paper's static game: a.x <-> b.y); kind and bounds must agree.
 std::vector<int> swap_permutation(const problems::CompiledGame& g, int i, int j) {
   const auto& vi = g.agent_variables(i);
   const auto& vj = g.agent_variables(j);
   if (vi.size() != vj.size()) return {};
+  std::map<std::pair<std::string, int>, int> by_name;
+  for (int v : vj) {
+    const auto& b = g.variables()[static_cast<size_t>(v)];
+    by_name[{b.name, b.stage}] = v;
+  }
+  bool same_names = true;
+  for (int v : vi) {
+    const auto& a = g.variables()[static_cast<size_t>(v)];
+    same_names = same_names && by_name.count({a.name, a.stage});
+  }
   std::vector<int> p(g.num_variables());
   for (size_t k = 0; k < p.size(); ++k) p[k] = static_cast<int>(k);
   for (size_t k = 0; k < vi.size(); ++k) {
     const auto& a = g.variables()[static_cast<size_t>(vi[k])];
-    const auto& b = g.variables()[static_cast<size_t>(vj[k])];
+    const int partner = same_names ? by_name.at({a.name, a.stage}) : vj[k];
+    const auto& b = g.variables()[static_cast<size_t>(partner)];
     if (a.stage != b.stage || a.kind != b.kind || a.bounds.lower != b.bounds.lower ||
         a.bounds.upper != b.bounds.upper)
       return {};
-    p[static_cast<size_t>(vi[k])] = vj[k];
-    p[static_cast<size_t>(vj[k])] = vi[k];
+    p[static_cast<size_t>(vi[k])] = partner;
+    p[static_cast<size_t>(partner)] = vi[k];
   }
   return p;
 }
@@ -73,6 +87,41 @@ std::vector<double> permuted(const std::vector<double>& x, const std::vector<int
   std::vector<double> y(x.size());
   for (size_t k = 0; k < x.size(); ++k) y[static_cast<size_t>(p[k])] = x[k];
   return y;
+}
+
+// Constraint permutation that goes with the variable permutation p swapping agents i and j:
+// c(P x) is c(x) reordered, q[j] the index of constraint j's image. Matched by value at a random
+// point (generic values are distinct), one to one, between constraints of the same kind whose
+// owners correspond (private to i <-> private to j, shared <-> shared). Empty when none exists.
+std::vector<int> constraint_permutation(const problems::CompiledGame& g, const std::vector<int>& p,
+                                        int i, int j) {
+  const size_t m = g.num_constraints();
+  std::vector<int> q(m, -1);
+  if (m == 0) return q;
+  auto ws = g.make_workspace();
+  std::mt19937_64 rng(4242);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::vector<double> x(g.num_variables());
+  for (auto& v : x) v = nd(rng);
+  const auto y = permuted(x, p);
+  std::vector<double> f(g.num_objectives()), cx(m), cy(m);
+  g.evaluate(x, f, cx, ws);
+  g.evaluate(y, f, cy, ws);
+  auto image_owner = [&](int o) { return o == i ? j : o == j ? i : o; };
+  std::vector<char> used(m, 0);
+  for (size_t r = 0; r < m; ++r) {
+    const auto& cr = g.constraints()[r];
+    for (size_t k = 0; k < m && q[r] < 0; ++k) {
+      const auto& ck = g.constraints()[k];
+      if (!used[k] && ck.kind == cr.kind && ck.owner == image_owner(cr.owner) &&
+          std::abs(cy[r] - cx[k]) <= 1e-10 * std::max(1.0, std::abs(cx[k]))) {
+        q[r] = static_cast<int>(k);
+        used[k] = 1;
+      }
+    }
+    if (q[r] < 0) return {};
+  }
+  return q;
 }
 
 }  // namespace
@@ -164,11 +213,10 @@ std::vector<std::pair<int, int>> interchangeable_agents(const problems::Compiled
           std::swap(fy[static_cast<size_t>(i)], fy[static_cast<size_t>(j)]);
           for (size_t k = 0; k < fx.size(); ++k) same = same && close(fx[k], fy[k]);
         }
-        std::sort(cx.begin(), cx.end());
-        std::sort(cy.begin(), cy.end());
-        for (size_t k = 0; k < cx.size(); ++k) same = same && close(cx[k], cy[k]);
       }
-      if (same) pairs.emplace_back(i, j);
+      // The constraints must map onto each other one to one, kind and owner included.
+      if (same && (g.num_constraints() == 0 || !constraint_permutation(g, p, i, j).empty()))
+        pairs.emplace_back(i, j);
     }
   }
   return pairs;
@@ -259,34 +307,6 @@ void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, in
   }
 }
 
-namespace {
-
-// Constraint permutation that goes with a variable permutation: c(P x) is c(x) reordered; matched
-// by value at a random point (generic values are distinct). Empty when no match exists.
-std::vector<int> constraint_permutation(const problems::CompiledGame& g,
-                                        const std::vector<int>& p) {
-  const size_t m = g.num_constraints();
-  std::vector<int> q(m, -1);
-  if (m == 0) return q;
-  auto ws = g.make_workspace();
-  std::mt19937_64 rng(4242);
-  std::normal_distribution<double> nd(0.0, 1.0);
-  std::vector<double> x(g.num_variables());
-  for (auto& v : x) v = nd(rng);
-  const auto y = permuted(x, p);
-  std::vector<double> f(g.num_objectives()), cx(m), cy(m);
-  g.evaluate(x, f, cx, ws);
-  g.evaluate(y, f, cy, ws);
-  // Constraint j at P x equals constraint q[j] at x.
-  for (size_t j = 0; j < m; ++j)
-    for (size_t k = 0; k < m && q[j] < 0; ++k)
-      if (std::abs(cy[j] - cx[k]) <= 1e-10 * std::max(1.0, std::abs(cx[k])))
-        q[j] = static_cast<int>(k);
-  return std::find(q.begin(), q.end(), -1) == q.end() ? q : std::vector<int>{};
-}
-
-}  // namespace
-
 void link_mirrors(const problems::CompiledGame& g, const MultistartSettings& s,
                   MultistartResult& out) {
   const int n = static_cast<int>(g.num_variables());
@@ -317,12 +337,12 @@ int complete_symmetry(const problems::CompiledGame& g, const MultistartSettings&
   GameMcp mcp(g);
   for (const auto& [a, b] : interchangeable_agents(g)) {
     const auto p = swap_permutation(g, a, b);
-    const auto q = constraint_permutation(g, p);
+    const auto q = constraint_permutation(g, p, a, b);
     if (g.num_constraints() > 0 && q.empty()) continue;
     const size_t known = out.solutions.size();
     for (size_t k = 0; k < known; ++k) {
       const Eigen::VectorXd& z = out.solutions[k].z;
-      Eigen::VectorXd w(z.size());
+      Eigen::VectorXd w = Eigen::VectorXd::Zero(z.size());
       for (int v = 0; v < n; ++v) w(p[static_cast<size_t>(v)]) = z(v);
       for (size_t j = 0; j < q.size(); ++j) w(n + q[j]) = z(n + static_cast<long>(j));
       auto r = solve_semismooth_newton(mcp, w, s.newton);  // a polish: w is a root up to rounding

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <stdexcept>
 
 namespace coordkit::solvers {
 
@@ -148,10 +149,12 @@ class Solver {
       res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       return res;
     };
+    // Bad settings or a start of the wrong size are the call's failure, not a solve outcome.
     if (const std::string err = s_.validate(); !err.empty())
-      return finish(SolveStatus::NumericalFailure, "invalid settings: " + err);
+      throw std::invalid_argument("semismooth Newton settings: " + err);
     if (z0.size() != n_)
-      return finish(SolveStatus::NumericalFailure, "start has the wrong dimension");
+      throw std::invalid_argument("semismooth Newton start: " + std::to_string(z0.size()) +
+                                  " entries, the problem has " + std::to_string(n_));
     z_ = z0.cwiseMax(l_).cwiseMin(u_);
     p_.evaluate(z_, F_);
     ++res.function_evaluations;

@@ -98,9 +98,10 @@ double good_turing(const std::vector<int>& hits, int converged);
 // The start of index i (x drawn from the distribution and clamped to the bounds, multipliers 0).
 Eigen::VectorXd start_point(const problems::CompiledGame& game, const MultistartSettings& s, int i);
 
-// Agent pairs (i, j) whose variables correspond one to one by name and stage and whose swap
-// leaves the objectives (f_i <-> f_j for general-sum games) and the constraint values unchanged,
-// checked at seeded random points.
+// Agent pairs (i, j) whose variables correspond one to one by name and stage (in order when the
+// two agents name their variables differently, as a.x and b.y) and whose swap leaves the
+// objectives (f_i <-> f_j for general-sum games) unchanged and maps the constraints onto each
+// other one to one (same kind, corresponding owners), checked at seeded random points.
 std::vector<std::pair<int, int>> interchangeable_agents(const problems::CompiledGame& game);
 
 // Adds `r` (a converged solve) as a new distinct solution unless it duplicates one; returns its id.

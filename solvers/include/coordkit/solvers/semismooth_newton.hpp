@@ -86,6 +86,8 @@ struct Deflation {
   int dimensions = -1;  // the norm uses the first `dimensions` components (-1: all)
 };
 
+// Throws std::invalid_argument for settings that do not validate or a start whose size is not
+// the problem's (the call failed); every numerical outcome is in the result's status.
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
                                                const SemismoothNewtonSettings& settings,
                                                const Deflation* deflation);
