@@ -39,7 +39,8 @@ set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
 # (coordkit verify) and compared with the expected outcome stored beside the file.
 foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d
                 mcp/kojima_shindo mcp/josephy mcp/box_lcp mcp/hs071 gnep/harker gnep/river_basin
-                gnep/nash_cournot gnep/nash_cournot_max robots/three_robots robots/intersection)
+                gnep/nash_cournot gnep/nash_cournot_max robots/three_robots robots/intersection
+                robots/merge_general_sum)
   string(REPLACE "/" "." name ${problem})
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
   add_test(NAME regression.${name}.analyze

@@ -4,6 +4,7 @@
 // team problem.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -72,6 +73,89 @@ TEST(Verdicts, GeneralSumNashPointIsNotCoordinated) {
   EXPECT_TRUE(c.maximal_sets.empty());
   EXPECT_FALSE(a.coordination_solved);  // no solution is coordinated on any interval
   EXPECT_NEAR(team_optimum(g, Eigen::Vector2d(1.0, 0.5)), 2.0 / 3.0, 1e-8);
+}
+
+// A general-sum merge whose only coupling term sits in one car's cost: no equilibrium is a
+// first-order point of the team objective, so none is coordinated (each Ipopt run from a
+// perturbation reaches a lower team cost: analyze --checks in the regression suite).
+TEST(Verdicts, GeneralSumMergeHasNoCoordinatedEquilibrium) {
+  const auto g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 30;
+  s.multistart.threads = 1;
+  s.multistart.distribution.multiplier_scale = 1;
+  const auto a = ci::run_analysis(g, s);
+  ASSERT_GE(a.classified.size(), 2u);
+  for (const auto& c : a.classified) {
+    EXPECT_NE(c.verdict.solution_class, cc::SolutionClass::Coordinated);
+    if (c.verdict.solution_class == cc::SolutionClass::Uncoordinated) {
+      EXPECT_FALSE(c.team.satisfied);
+      EXPECT_GT(c.team.residual, 1e-3 * c.team.scale);
+      EXPECT_EQ(c.improving_order, "first");
+    }
+  }
+}
+
+// Coordination on a set of stages S, checked independently: Ipopt minimises the team objective
+// over the controls of S alone (every other control held, the states free with the dynamics)
+// from the solution with those controls moved by 1e-3. Where the classification says
+// "coordinated on S" it must come back; where the team's first order fails on S it must find a
+// lower cost.
+TEST(Verdicts, CoordinationOnStagesOfAGeneralSumGameAgreesWithIpopt) {
+  const auto g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 30;
+  s.multistart.threads = 1;
+  s.multistart.distribution.multiplier_scale = 1;
+  const auto a = ci::run_analysis(g, s);
+  const auto n = static_cast<Eigen::Index>(g.num_variables());
+  int members = 0, improved = 0;
+  for (size_t id = 0; id < a.classified.size(); ++id) {
+    const auto& c = a.classified[id];
+    if (!c.agents_pass()) continue;
+    const Eigen::VectorXd x = a.multistart.solutions[id].z.head(n);
+    const double cost = a.multistart.solutions[id].team_cost;
+    for (int t = 1; t <= g.horizon(); ++t) {
+      cs::JointSolveSettings js;
+      js.polish = true;
+      js.fixed.assign(static_cast<size_t>(n), 0);
+      Eigen::VectorXd x0 = x;
+      for (Eigen::Index v = 0; v < n; ++v) {
+        const auto& info = g.variables()[static_cast<size_t>(v)];
+        if (info.kind != cp::VariableInfo::Kind::Control) continue;
+        if (info.stage != t) {
+          js.fixed[static_cast<size_t>(v)] = 1;
+        } else {
+          const auto& b = info.bounds;
+          x0(v) = std::clamp(x(v) + (v % 2 ? 1e-3 : -1e-3), b.lower, b.upper);
+        }
+      }
+      const auto r = cs::solve_joint_ipopt(g, x0, js);
+      ASSERT_TRUE(r.converged) << r.status;
+      const bool coordinated = t <= c.contiguous_end[static_cast<size_t>(t)];
+      if (coordinated) {
+        ++members;
+        EXPECT_NEAR(r.cost, cost, 1e-8 * std::max(1.0, cost))
+            << "solution " << id << " S = {" << t << "}";
+      } else {
+        const auto moving = [&] {
+          std::vector<int> m;
+          for (Eigen::Index v = 0; v < n; ++v)
+            if (!js.fixed[static_cast<size_t>(v)]) m.push_back(static_cast<int>(v));
+          return m;
+        }();
+        const std::vector<double> xv(x.data(), x.data() + n),
+            yv(a.multistart.solutions[id].z.data() + n,
+               a.multistart.solutions[id].z.data() + a.multistart.solutions[id].z.size());
+        if (cc::team_kkt(g, xv, yv, c.active, moving).satisfied)
+          continue;  // a second-order failure
+        ++improved;
+        EXPECT_LT(r.cost, cost - 1e-9) << "solution " << id << " S = {" << t << "}";
+      }
+    }
+  }
+  EXPECT_GT(members, 0);
+  EXPECT_GT(improved, 0);
 }
 
 // Weights: F = w_a f_a + w_b f_b; at (1, 0.5) grad F = (w_b * 0.5, 0).
@@ -226,7 +310,8 @@ TEST_P(ScaledConstraints, VerdictsAreUnchanged) {
 INSTANTIATE_TEST_SUITE_P(Data, ScaledConstraints,
                          ::testing::Values("gnep/harker.yaml", "gnep/river_basin.yaml",
                                            "mcp/hs071.yaml", "robots/swap_2d.yaml",
-                                           "robots/intersection.yaml", "robots/three_robots.yaml"));
+                                           "robots/intersection.yaml", "robots/three_robots.yaml",
+                                           "robots/merge_general_sum.yaml"));
 
 // f_a = a^2 + a b, f_b = b^2 + a b: both cross derivatives are 1 (potential a^2 + b^2 + a b).
 // The general-sum pair above: d2 f_a / da db = 0 but d2 f_b / da db = 1.

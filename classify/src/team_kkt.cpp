@@ -37,7 +37,12 @@ Eigen::VectorXd least_squares(const SparseMatrix& M, const std::vector<int>& P,
   MP.setFromTriplets(trip.begin(), trip.end());
   Eigen::VectorXd tp;
   if (static_cast<double>(M.rows()) * static_cast<double>(P.size()) <= 250000.0) {
-    tp = Eigen::MatrixXd(MP).colPivHouseholderQr().solve(g);
+    // Minimum-norm solution with a rank decision: degenerate active sets (more active
+    // constraints than directions) get no huge cancelling multipliers.
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+    cod.setThreshold(1e-10);
+    cod.compute(Eigen::MatrixXd(MP));
+    tp = cod.solve(g);
   } else {
     MP.makeCompressed();
     Eigen::SparseQR<SparseMatrix, Eigen::COLAMDOrdering<int>> qr(MP);
@@ -143,30 +148,35 @@ TeamKkt team_kkt(const problems::CompiledGame& game, std::span<const double> x,
       trip.emplace_back(r, static_cast<int>(cols.size()), at_lower ? 1.0 : -1.0);
       cols.push_back({-1, v, b.lower == b.upper});
     }
-  SparseMatrix M(rows, static_cast<Eigen::Index>(cols.size()));
+  // Columns scaled to unit length (infinity norm), so that the fit, its rank decisions and its
+  // dual test do not depend on how a constraint is scaled; t = multiplier * column norm.
+  const auto m = static_cast<Eigen::Index>(cols.size());
+  std::vector<double> norm(cols.size(), 0.0);
+  for (const auto& e : trip)
+    norm[static_cast<size_t>(e.col())] =
+        std::max(norm[static_cast<size_t>(e.col())], std::abs(e.value()));
+  for (auto& e : trip) e = {e.row(), e.col(), e.value() / norm[static_cast<size_t>(e.col())]};
+  SparseMatrix M(rows, m);
   M.setFromTriplets(trip.begin(), trip.end());
   Eigen::VectorXd g(rows);
   for (int v = 0; v < n; ++v)
     if (row_of[static_cast<size_t>(v)] >= 0) g(row_of[static_cast<size_t>(v)]) = gF(v);
-
-  const auto m = static_cast<Eigen::Index>(cols.size());
-  auto scale_of = [&](const Eigen::VectorXd& t) {
-    double sc = std::max(1.0, g.lpNorm<Eigen::Infinity>());
-    for (Eigen::Index k = 0; k < m; ++k) {
-      double cn = 0;
-      for (SparseMatrix::InnerIterator it(M, k); it; ++it) cn = std::max(cn, std::abs(it.value()));
-      sc = std::max(sc, std::abs(t(k)) * cn);
-    }
-    return sc;
-  };
+  // The force scale of the solution, the same for every restriction: the team gradient and the
+  // equilibrium's constraint forces over all variables (not the fit's, which a degenerate active
+  // set can make arbitrarily large).
+  double scale = std::max(1.0, gF.lpNorm<Eigen::Infinity>());
+  for (size_t j = 0; j < game.num_constraints(); ++j)
+    for (int e = jp.row_start[j]; e < jp.row_start[j + 1]; ++e)
+      scale = std::max(scale, std::abs(y[j] * jac[static_cast<size_t>(e)]));
 
   // First the equilibrium's multipliers, with each bound taking the force it can take.
   Eigen::VectorXd t = Eigen::VectorXd::Zero(m);
   for (Eigen::Index k = 0; k < m; ++k) {
     const Column& c = cols[static_cast<size_t>(k)];
     if (c.constraint >= 0)
-      t(k) = c.free ? y[static_cast<size_t>(c.constraint)]
-                    : std::max(0.0, y[static_cast<size_t>(c.constraint)]);
+      t(k) = norm[static_cast<size_t>(k)] *
+             (c.free ? y[static_cast<size_t>(c.constraint)]
+                     : std::max(0.0, y[static_cast<size_t>(c.constraint)]));
   }
   Eigen::VectorXd r = g - M * t;
   for (Eigen::Index k = 0; k < m; ++k) {
@@ -179,7 +189,8 @@ TeamKkt team_kkt(const problems::CompiledGame& game, std::span<const double> x,
     }
   }
   TeamKkt out;
-  out.equilibrium_multipliers = r.lpNorm<Eigen::Infinity>() <= s.tolerance * scale_of(t);
+  out.scale = scale;
+  out.equilibrium_multipliers = r.lpNorm<Eigen::Infinity>() <= s.tolerance * scale;
   if (!out.equilibrium_multipliers) {
     // Start Lawson-Hanson from the feasible part of the equilibrium's multipliers.
     for (Eigen::Index k = 0; k < m; ++k)
@@ -189,13 +200,13 @@ TeamKkt team_kkt(const problems::CompiledGame& game, std::span<const double> x,
     r = g - M * t;
   }
   out.residual = r.lpNorm<Eigen::Infinity>();
-  out.scale = scale_of(t);
   out.satisfied = out.residual <= s.tolerance * out.scale;
 
   out.multipliers.assign(game.num_constraints(), 0.0);
   for (Eigen::Index k = 0; k < m; ++k)
     if (cols[static_cast<size_t>(k)].constraint >= 0)
-      out.multipliers[static_cast<size_t>(cols[static_cast<size_t>(k)].constraint)] = t(k);
+      out.multipliers[static_cast<size_t>(cols[static_cast<size_t>(k)].constraint)] =
+          t(k) / norm[static_cast<size_t>(k)];
   // Bound forces over all variables: grad F - J' lambda.
   out.dL.assign(gF.data(), gF.data() + n);
   for (size_t j = 0; j < game.num_constraints(); ++j)

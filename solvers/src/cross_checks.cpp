@@ -44,8 +44,9 @@ std::string ipopt_status(Ipopt::SolverReturn s) {
 // unwind through Ipopt.
 class JointTnlp final : public Ipopt::TNLP {
  public:
-  JointTnlp(const problems::CompiledGame& g, const Eigen::VectorXd& x0, JointSolve& out)
-      : g_(g), x0_(x0), out_(out), ws_(g.make_workspace()) {
+  JointTnlp(const problems::CompiledGame& g, const Eigen::VectorXd& x0,
+            const std::vector<char>& fixed, JointSolve& out)
+      : g_(g), x0_(x0), fixed_(fixed), out_(out), ws_(g.make_workspace()) {
     f_.resize(g.num_objectives());
     c_.resize(g.num_constraints());
     grad_.resize(g.gradient_pattern().nnz());
@@ -71,6 +72,7 @@ class JointTnlp final : public Ipopt::TNLP {
       const auto& b = g_.variables()[static_cast<size_t>(i)].bounds;
       xl[i] = std::isfinite(b.lower) ? b.lower : -kBig;
       xu[i] = std::isfinite(b.upper) ? b.upper : kBig;
+      if (!fixed_.empty() && fixed_[static_cast<size_t>(i)]) xl[i] = xu[i] = x0_(i);
     }
     for (Ipopt::Index j = 0; j < m; ++j) {
       gl[j] = 0.0;
@@ -175,6 +177,7 @@ class JointTnlp final : public Ipopt::TNLP {
 
   const problems::CompiledGame& g_;
   Eigen::VectorXd x0_;
+  const std::vector<char>& fixed_;
   JointSolve& out_;
   problems::CompiledGame::Workspace ws_;
   std::vector<double> f_, c_, grad_, jac_, hess_, x_, w_, y_;
@@ -314,7 +317,7 @@ JointSolve solve_joint_ipopt(const problems::CompiledGame& game, const Eigen::Ve
     out.status = "ipopt initialisation failed";
     return out;
   }
-  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new JointTnlp(game, x0, out);
+  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new JointTnlp(game, x0, s.fixed, out);
   const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
   if (Ipopt::IsValid(app->Statistics())) out.iterations = app->Statistics()->IterationCount();
   if (out.x.size() == 0)

@@ -4,10 +4,11 @@
 // with the team's own multipliers. The multipliers of the active constraints and bounds are the
 // least-squares fit of grad F, sign-constrained for inequalities and bounds (Lawson-Hanson):
 //   min | grad F - sum_j lambda_j grad c_j - sum_v nu_v (+-e_v) |,  lambda_ineq >= 0, nu >= 0.
-// The point is a team KKT point when the residual r of that fit is at most
-// tolerance * max(1, |grad F|_inf, max_j |lambda_j| |grad c_j|_inf). Otherwise d = -r moves along
-// every active equality, into every active inequality and bound, and has grad F'd = -|r|^2 < 0:
-// a first-order direction in which the team improves (Farkas).
+// The point is a team KKT point when the residual r of that fit is at most tolerance times the
+// solution's force scale max(1, |grad F|_inf, max_j |y_j| |grad c_j|_inf) (y the equilibrium's
+// multipliers; all variables, so one scale for every restriction below). Otherwise d = -r moves
+// along every active equality, into every active inequality and bound, and has grad F'd = -|r|^2 <
+// 0: a first-order direction in which the team improves (Farkas).
 //
 // `moving` restricts the problem to the directions that move only those variables (the others
 // held fixed): rows of the variables in `moving`, constraints that involve one of them. A point
@@ -30,7 +31,7 @@ struct TeamKktSettings {
 struct TeamKkt {
   bool satisfied = false;
   double residual = 0.0;  // |r|_inf at the fitted multipliers
-  double scale = 1.0;     // the force scale the residual is compared with
+  double scale = 1.0;     // the force scale the residual is compared with (see above)
   // The equilibrium's own multipliers already satisfy the team's conditions (always so in a team
   // game whose private constraints involve only their owner's variables).
   bool equilibrium_multipliers = false;

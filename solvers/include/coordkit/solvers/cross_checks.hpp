@@ -4,6 +4,7 @@
 // compiled game; no exception ever crosses into the C/C++ libraries' callbacks.
 #include <Eigen/Dense>
 #include <string>
+#include <vector>
 
 #include "coordkit/problems/compiled_game.hpp"
 
@@ -27,6 +28,9 @@ struct JointSolveSettings {
   // defaults (push 1e-2, mu 0.1) can leave a vertex solution (as many bounds and constraints
   // active as variables) for another minimum.
   bool polish = false;
+  // Per variable (empty: none): held at its value in x0, e.g. to minimise over the controls of
+  // some stages only.
+  std::vector<char> fixed;
 };
 
 // min sum_k f_k(x) subject to every constraint (shared and private) and the variable bounds.
