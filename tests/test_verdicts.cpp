@@ -39,6 +39,15 @@ double team_optimum(const cp::CompiledGame& g, const Eigen::VectorXd& x0) {
   return r.cost;
 }
 
+// The merge scenario of data/robots from 30 starts (its multipliers start at |N(0, 1)|).
+ci::Analysis analyse_merge(const cp::CompiledGame& g) {
+  ci::AnalysisSettings s;
+  s.multistart.starts = 30;
+  s.multistart.threads = 1;
+  s.multistart.distribution.multiplier_scale = 1;
+  return ci::run_analysis(g, s);
+}
+
 const char* kGeneralSum = R"(
 agents:
   - {name: a, controls: [x]}
@@ -80,11 +89,7 @@ TEST(Verdicts, GeneralSumNashPointIsNotCoordinated) {
 // perturbation reaches a lower team cost: analyze --checks in the regression suite).
 TEST(Verdicts, GeneralSumMergeHasNoCoordinatedEquilibrium) {
   const auto g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
-  ci::AnalysisSettings s;
-  s.multistart.starts = 30;
-  s.multistart.threads = 1;
-  s.multistart.distribution.multiplier_scale = 1;
-  const auto a = ci::run_analysis(g, s);
+  const auto a = analyse_merge(g);
   ASSERT_GE(a.classified.size(), 2u);
   for (const auto& c : a.classified) {
     EXPECT_NE(c.verdict.solution_class, cc::SolutionClass::Coordinated);
@@ -103,11 +108,7 @@ TEST(Verdicts, GeneralSumMergeHasNoCoordinatedEquilibrium) {
 // lower cost.
 TEST(Verdicts, CoordinationOnStagesOfAGeneralSumGameAgreesWithIpopt) {
   const auto g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
-  ci::AnalysisSettings s;
-  s.multistart.starts = 30;
-  s.multistart.threads = 1;
-  s.multistart.distribution.multiplier_scale = 1;
-  const auto a = ci::run_analysis(g, s);
+  const auto a = analyse_merge(g);
   const auto n = static_cast<Eigen::Index>(g.num_variables());
   int members = 0, improved = 0;
   for (size_t id = 0; id < a.classified.size(); ++id) {
