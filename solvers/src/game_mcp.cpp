@@ -130,8 +130,8 @@ std::shared_ptr<const GameMcp::Shared> GameMcp::build() const {
 void GameMcp::evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& F) const {
   std::copy(z.data(), z.data() + n_, x_.begin());
   std::copy(z.data() + n_, z.data() + n_ + m_, y_.begin());
-  game_.evaluate(x_, f_, c_, ws_);
-  game_.first_derivatives(x_, grad_, jac_, ws_);
+  game_.evaluate_with_first_derivatives(x_, f_, c_, grad_, jac_, ws_);
+  x_first_ = x_;  // jacobian() at the same point reuses grad_ and jac_
   F.setZero(n_ + m_);
   const auto& vars = game_.variables();
   const auto& gp = game_.gradient_pattern();
@@ -172,7 +172,11 @@ void GameMcp::jacobian(const Eigen::VectorXd& z, Eigen::SparseMatrix<double>& J)
       if (target[2 * k + 1] >= 0) values[target[2 * k + 1]] += hess_[k];
     }
   }
-  game_.first_derivatives(x_, grad_, jac_, ws_);
+  // Newton solvers ask for J at the point they last evaluated F at: jac_ is current then.
+  if (x_ != x_first_) {
+    game_.first_derivatives(x_, grad_, jac_, ws_);
+    x_first_ = x_;
+  }
   for (size_t k = 0; k < jac_.size(); ++k) {
     values[shared_->jac_to_row_block[k]] += jac_[k];
     if (shared_->jac_to_col_block[k] >= 0) values[shared_->jac_to_col_block[k]] -= jac_[k];

@@ -13,16 +13,22 @@ const char* to_string(LinearSolverKind k) {
 
 namespace {
 
+// Pivots within this ratio of each other: the matrix is far from singular for the 1e-14
+// threshold below (the reciprocal condition number is at most the pivot ratio, and a partial-
+// pivoting LU whose pivots agree this well has not lost 6 orders to growth in practice).
+constexpr double kPivotRatioBeyondDoubt = 1e-6;
+
 class DenseLu final : public LinearSolver {
  public:
   bool factor(const Eigen::SparseMatrix<double>& A) override {
     const Eigen::MatrixXd M(A);
     lu_.compute(M);
     ++stats_.fresh_factorizations;
-    // A zero pivot makes the condition estimate meaningless, so test the pivots first.
+    // A zero pivot makes the condition estimate meaningless, so test the pivots first; the
+    // estimate (several triangular solves) only when the pivots leave the factorisation in doubt.
     const Eigen::VectorXd pivots = lu_.matrixLU().diagonal().cwiseAbs();
-    const double rc =
-        pivots.size() == 0 || !(pivots.minCoeff() > 1e-14 * pivots.maxCoeff()) ? 0.0 : lu_.rcond();
+    const double ratio = pivots.size() == 0 ? 0.0 : pivots.minCoeff() / pivots.maxCoeff();
+    const double rc = !(ratio > 1e-14) ? 0.0 : ratio > kPivotRatioBeyondDoubt ? 1.0 : lu_.rcond();
     if (!(rc > 1e-14)) {
       error_ = "singular matrix (reciprocal condition estimate " + std::to_string(rc) + ")";
       return false;

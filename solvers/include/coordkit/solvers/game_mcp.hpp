@@ -54,7 +54,8 @@ class GameMcp final : public Mcp {
   std::shared_ptr<const Shared> shared_;
   mutable problems::CompiledGame::Workspace ws_;
   mutable std::vector<double> f_, c_, grad_, jac_, hess_, x_, y_;
-  std::vector<double> ones_;  // objective weights of the team Lagrangian
+  mutable std::vector<double> x_first_;  // the x at which grad_ and jac_ were evaluated
+  std::vector<double> ones_;             // objective weights of the team Lagrangian
 };
 
 }  // namespace coordkit::solvers
