@@ -8,3 +8,6 @@ target_compile_definitions(analysis_bench PRIVATE COORDKIT_DATA_DIR="${PROJECT_S
 add_executable(scale_bench scale_bench.cpp)
 target_link_libraries(scale_bench PRIVATE coordkit::coordkit coordkit_warnings)
 target_compile_definitions(scale_bench PRIVATE COORDKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(start_costs start_costs.cpp)
+target_link_libraries(start_costs PRIVATE coordkit::coordkit coordkit_warnings)

@@ -1,0 +1,83 @@
+// What a start costs: every problem given on the command line solved from its first N seeded
+// starts (one thread, the multistart's restart policy), with the time and iterations of each
+// start, split into the starts that converged and those that failed. Prints one JSON object per
+// problem and line (scripts/bench.sh reads them, compares them with bench/baseline.json and pairs
+// two builds).
+//   start_costs [--starts N] FILE...
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/multistart.hpp"
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+double sum(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int starts = 200;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--starts" && i + 1 < argc) {
+      starts = std::atoi(argv[++i]);
+    } else {
+      files.push_back(a);
+    }
+  }
+  if (files.empty() || starts < 1) {
+    std::fprintf(stderr, "usage: start_costs [--starts N] FILE...\n");
+    return 2;
+  }
+  for (const auto& file : files) {
+    const auto game = coordkit::problems::load_game(file);
+    const auto g = coordkit::problems::compile(game);
+    coordkit::solvers::MultistartSettings s;
+    s.seed = game.analysis.seed.value_or(1);
+    if (game.analysis.start_scale) s.distribution.scale = *game.analysis.start_scale;
+    if (game.analysis.multiplier_scale)
+      s.distribution.multiplier_scale = *game.analysis.multiplier_scale;
+    coordkit::solvers::GameMcp mcp(g);
+    std::vector<double> ok_time, failed_time, ok_iterations, failed_iterations;
+    for (int i = 0; i < starts; ++i) {
+      const auto z0 = coordkit::solvers::start_point(g, s, i);
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = coordkit::solvers::solve_with_restarts(mcp, z0, s.newton);
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const bool ok = r.status == coordkit::solvers::SolveStatus::Solved;
+      (ok ? ok_time : failed_time).push_back(t);
+      (ok ? ok_iterations : failed_iterations).push_back(r.iterations);
+    }
+    const double total = sum(ok_time) + sum(failed_time);
+    std::printf(
+        "{\"problem\": \"%s\", \"variables\": %zu, \"starts\": %d, \"converged\": %zu, "
+        "\"seconds_per_start\": %.6g, \"median_seconds_converged\": %.6g, "
+        "\"median_seconds_failed\": %.6g, \"iterations_per_start\": %.4g, "
+        "\"median_iterations_converged\": %.4g, \"median_iterations_failed\": %.4g, "
+        "\"share_of_time_in_failures\": %.4f}\n",
+        file.substr(file.rfind('/') + 1).c_str(), g.num_variables(), starts, ok_time.size(),
+        total / starts, median(ok_time), median(failed_time),
+        (sum(ok_iterations) + sum(failed_iterations)) / starts, median(ok_iterations),
+        median(failed_iterations), total > 0 ? sum(failed_time) / total : 0.0);
+    std::fflush(stdout);
+  }
+  return 0;
+}
