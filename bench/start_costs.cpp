@@ -1,8 +1,8 @@
 // What a start costs: every problem given on the command line solved from its first N seeded
-// starts (one thread, the multistart's restart policy), with the time and iterations of each
-// start, split into the starts that converged and those that failed. Prints one JSON object per
-// problem and line (scripts/bench.sh reads them, compares them with bench/baseline.json and pairs
-// two builds).
+// starts (one thread, the multistart's restart policy and solver set-up), with the time and
+// iterations of each start, split into the starts that converged and those that failed. Prints one
+// JSON object per problem and line (scripts/bench.sh reads them, compares them with
+// bench/baseline.json and pairs two builds).
 //   start_costs [--starts N] FILE...
 #include <algorithm>
 #include <chrono>
@@ -56,11 +56,12 @@ int main(int argc, char** argv) {
     if (game.analysis.multiplier_scale)
       s.distribution.multiplier_scale = *game.analysis.multiplier_scale;
     coordkit::solvers::GameMcp mcp(g);
+    coordkit::solvers::RestartingSolver solver(mcp, s.newton);  // as each multistart thread
     std::vector<double> ok_time, failed_time, ok_iterations, failed_iterations;
     for (int i = 0; i < starts; ++i) {
       const auto z0 = coordkit::solvers::start_point(g, s, i);
       const auto t0 = std::chrono::steady_clock::now();
-      const auto r = coordkit::solvers::solve_with_restarts(mcp, z0, s.newton);
+      const auto r = solver.solve(z0);
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool ok = r.status == coordkit::solvers::SolveStatus::Solved;
       (ok ? ok_time : failed_time).push_back(t);

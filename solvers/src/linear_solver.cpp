@@ -105,6 +105,9 @@ class Klu final : public LinearSolver {
     return klu_solve(symbolic_, numeric_, n_, 1, x.data(), &common_) && x.allFinite();
   }
   LinearSolverKind kind() const override { return LinearSolverKind::Klu; }
+  void forget_numeric() override {
+    if (numeric_) klu_free_numeric(&numeric_, &common_);
+  }
 
  private:
   bool fail(const std::string& why) {

@@ -234,11 +234,12 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
   int done = begin;
   std::mutex progress_mutex;
   auto worker = [&] {
-    GameMcp mcp(g);  // one per thread: it owns the evaluation workspace
+    GameMcp mcp(g);                          // one per thread: it owns the evaluation workspace
+    RestartingSolver solver(mcp, s.newton);  // set up once per thread
+    SemismoothNewtonSolver plain(mcp, s.newton);
     for (int i; (i = next.fetch_add(1)) < end;) {
       const Eigen::VectorXd z0 = start_point(g, s, i);
-      SemismoothNewtonResult r = s.restart_on_failure ? solve_with_restarts(mcp, z0, s.newton)
-                                                      : solve_semismooth_newton(mcp, z0, s.newton);
+      SemismoothNewtonResult r = s.restart_on_failure ? solver.solve(z0) : plain.solve(z0);
       results[static_cast<size_t>(i - begin)] = std::move(r);
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);

@@ -62,23 +62,7 @@ std::string SemismoothNewtonSettings::validate() const {
 
 SemismoothNewtonResult solve_with_restarts(const Mcp& mcp, const Eigen::VectorXd& z0,
                                            const SemismoothNewtonSettings& s) {
-  SemismoothNewtonResult r = solve_semismooth_newton(mcp, z0, s);
-  if (r.status == SolveStatus::Solved) return r;
-  SemismoothNewtonSettings penalized = s, monotone = s;
-  penalized.penalized = true;
-  monotone.nonmonotone_memory = 1;
-  int attempts = 1;
-  for (const auto* other : {&penalized, &monotone}) {
-    SemismoothNewtonResult again = solve_semismooth_newton(mcp, z0, *other);
-    ++attempts;
-    if (again.status != SolveStatus::Solved) continue;
-    again.message += " (after a restart with other settings)";
-    again.restarted = true;
-    again.attempts = attempts;
-    return again;
-  }
-  r.attempts = attempts;
-  return r;
+  return RestartingSolver(mcp, s).solve(z0);
 }
 
 std::vector<std::string> Mcp::component_labels() const {
@@ -138,6 +122,7 @@ class Solver {
 
   SemismoothNewtonResult run(const Eigen::VectorXd& z0) {
     const auto start = std::chrono::steady_clock::now();
+    linear_->forget_numeric();  // every run as from a new solver: results do not depend on reuse
     SemismoothNewtonResult res;
     res.linear_solver = linear_->kind();
     res.condition_names = p_.condition_names();
@@ -432,12 +417,61 @@ class Solver {
 
 }  // namespace
 
+class SemismoothNewtonImpl : public Solver {
+ public:
+  using Solver::Solver;
+};
+
+SemismoothNewtonSolver::SemismoothNewtonSolver(const Mcp& problem,
+                                               const SemismoothNewtonSettings& settings) {
+  if (const std::string err = settings.validate(); !err.empty())
+    throw std::invalid_argument("semismooth Newton settings: " + err);
+  impl_ = std::make_unique<SemismoothNewtonImpl>(problem, settings);
+}
+SemismoothNewtonSolver::~SemismoothNewtonSolver() = default;
+SemismoothNewtonSolver::SemismoothNewtonSolver(SemismoothNewtonSolver&&) noexcept = default;
+
+SemismoothNewtonResult SemismoothNewtonSolver::solve(const Eigen::VectorXd& z0,
+                                                     const Deflation* deflation) {
+  impl_->set_deflation(deflation);
+  return impl_->run(z0);
+}
+
+namespace {
+SemismoothNewtonSettings with(SemismoothNewtonSettings s, bool penalized, int memory) {
+  if (penalized) s.penalized = true;
+  if (memory > 0) s.nonmonotone_memory = memory;
+  return s;
+}
+}  // namespace
+
+RestartingSolver::RestartingSolver(const Mcp& problem, const SemismoothNewtonSettings& s)
+    : problem_(problem), settings_(s), first_(problem, s) {}
+
+SemismoothNewtonResult RestartingSolver::solve(const Eigen::VectorXd& z0) {
+  SemismoothNewtonResult r = first_.solve(z0);
+  if (r.status == SolveStatus::Solved) return r;
+  // The restart solvers are set up on the first failure only.
+  if (!penalized_) penalized_.emplace(problem_, with(settings_, true, 0));
+  if (!monotone_) monotone_.emplace(problem_, with(settings_, false, 1));
+  int attempts = 1;
+  for (auto* other : {&*penalized_, &*monotone_}) {
+    SemismoothNewtonResult again = other->solve(z0);
+    ++attempts;
+    if (again.status != SolveStatus::Solved) continue;
+    again.message += " (after a restart with other settings)";
+    again.restarted = true;
+    again.attempts = attempts;
+    return again;
+  }
+  r.attempts = attempts;
+  return r;
+}
+
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
                                                const SemismoothNewtonSettings& settings,
                                                const Deflation* deflation) {
-  Solver solver(problem, settings);
-  solver.set_deflation(deflation);
-  return solver.run(z0);
+  return SemismoothNewtonSolver(problem, settings).solve(z0, deflation);
 }
 
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,

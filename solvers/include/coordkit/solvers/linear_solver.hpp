@@ -27,6 +27,9 @@ class LinearSolver {
   // Solves A x = b with the last factorisation.
   virtual bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
   virtual LinearSolverKind kind() const = 0;
+  // Forgets the numerical factorisation (the next factor() factors afresh) and keeps what depends
+  // only on the pattern (KLU's symbolic analysis): a new solve then does what a new solver does.
+  virtual void forget_numeric() {}
   const std::string& last_error() const { return error_; }
   const FactorStats& stats() const { return stats_; }
 

@@ -10,6 +10,8 @@
 // direction is not a sufficient descent direction, proximal regularisation when the Newton matrix
 // is singular. Convergence is judged by the natural residual.
 #include <chrono>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -92,9 +94,36 @@ SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::
                                                const SemismoothNewtonSettings& settings,
                                                const Deflation* deflation);
 
+// A solver set up once for one problem — the Newton matrix's pattern and maps, the linear
+// solver and its symbolic analysis — and run from many starts (one object per thread). Every
+// solve() is as from a new solver (the numerical factorisation is not carried over), so results
+// do not depend on reuse. Throws std::invalid_argument for settings that do not validate.
+class SemismoothNewtonImpl;
+class SemismoothNewtonSolver {
+ public:
+  SemismoothNewtonSolver(const Mcp& problem, const SemismoothNewtonSettings& settings);
+  ~SemismoothNewtonSolver();
+  SemismoothNewtonSolver(SemismoothNewtonSolver&&) noexcept;
+  SemismoothNewtonResult solve(const Eigen::VectorXd& z0, const Deflation* deflation = nullptr);
+
+ private:
+  std::unique_ptr<SemismoothNewtonImpl> impl_;
+};
+
 // The solve, and after a failure the same start again with the penalised FB function, then with
 // the monotone line search (the first that succeeds is returned, marked `restarted`; when all
 // fail, the first failure). Measured on the robot swap and the paper's T = 10 game (issue notes).
+class RestartingSolver {
+ public:
+  RestartingSolver(const Mcp& problem, const SemismoothNewtonSettings& settings);
+  SemismoothNewtonResult solve(const Eigen::VectorXd& z0);
+
+ private:
+  const Mcp& problem_;
+  SemismoothNewtonSettings settings_;
+  SemismoothNewtonSolver first_;
+  std::optional<SemismoothNewtonSolver> penalized_, monotone_;
+};
 SemismoothNewtonResult solve_with_restarts(const Mcp& mcp, const Eigen::VectorXd& z0,
                                            const SemismoothNewtonSettings& s);
 SemismoothNewtonResult solve_semismooth_newton(const Mcp& problem, const Eigen::VectorXd& z0,
