@@ -10,7 +10,8 @@
 #                                                 another commit, configured with
 #                                                 -DCOORDKIT_BUILD_BENCH=ON) run alternately R
 #                                                 times (default 3): the median ratio per problem
-# The machine is shared: quote ratios and medians, not absolute times.
+# The machine is shared: single runs differ by up to +-40 % here, so the plain mode takes the
+# median of three runs and only --paired (alternating builds) gives ratios worth quoting.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 starts=200 update=0 paired="" rounds=3
@@ -58,12 +59,14 @@ PY
   exit 0
 fi
 
-"$BENCH_DIR/bench/start_costs" --starts "$starts" "${problems[@]}" >"$tmp/now.jsonl"
+# Three runs; per problem the run with the median time per start.
+for r in 1 2 3; do "$BENCH_DIR/bench/start_costs" --starts "$starts" "${problems[@]}" >"$tmp/now$r.jsonl"; done
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-python3 - "$tmp/now.jsonl" bench/baseline.json "$update" "$commit" "$starts" <<'PY'
+python3 - "$tmp" bench/baseline.json "$update" "$commit" "$starts" <<'PY'
 import json, os, sys
-now_file, base_file, update, commit, starts = sys.argv[1:6]
-now = {j["problem"]: j for j in map(json.loads, open(now_file))}
+tmp, base_file, update, commit, starts = sys.argv[1:6]
+runs = [{j["problem"]: j for j in map(json.loads, open(f"{tmp}/now{r}.jsonl"))} for r in (1, 2, 3)]
+now = {p: sorted((run[p] for run in runs), key=lambda j: j["seconds_per_start"])[1] for p in runs[0]}
 base = json.load(open(base_file)) if os.path.exists(base_file) else None
 print(f"{'problem':32} {'vars':>6} {'conv':>9} {'s/start':>10} {'iter/start':>10} {'fail share':>10} {'vs base':>8}")
 for p, j in now.items():
