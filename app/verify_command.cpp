@@ -137,6 +137,11 @@ int run_verify(const std::vector<std::string>& args) {
   settings.coordination.family =
       contiguous ? interval::Family::Contiguous : interval::Family::AllSubsets;
   const double tol = vm["tol"].as<double>(), cost_tol = vm["cost-tol"].as<double>();
+  // A NaN tolerance would pass every comparison: tolerances are finite and >= 0.
+  for (const auto& [name, v] : {std::pair{"--tol", tol}, std::pair{"--cost-tol", cost_tol}})
+    if (!(v >= 0) || !std::isfinite(v))
+      throw UsageError(std::string(name) + " must be a finite number >= 0, got " +
+                       std::to_string(v));
   const json& sols = r.at(doc, "solutions", "report");
   const int n = static_cast<int>(g.num_variables());
   int failures = 0;

@@ -322,6 +322,34 @@ TEST(CliVerify, WrongSchemaMissingFieldOrOtherProblemAreClearErrors) {
   EXPECT_NE(c.out.find("does not match the problem"), std::string::npos) << c.out;
 }
 
+// Non-finite numbers never run silently: a NaN or infinite parameter (in the file or on the
+// command line), an infinite tolerance, a NaN verify tolerance (which would pass every check).
+TEST(Cli, NonFiniteNumbersAreErrors) {
+  const std::string nan_param =
+      temp_file("nan_param.yaml",
+                "parameters: {tau: 1 / 0}\nagents:\n  - {name: a, controls: [x]}\n"
+                "objective: [{expr: \"tau * a.x^2\"}]\n");
+  const CliRun a = run("check " + nan_param);
+  EXPECT_EQ(a.exit_code, 1) << a.out;
+  EXPECT_NE(a.out.find("nan_param.yaml:1:19: error: parameter 'tau' is inf"), std::string::npos)
+      << a.out;
+  const CliRun b =
+      run("check " + coordkit::test::data_path("paper/static.yaml") + " --param tau=nan");
+  EXPECT_EQ(b.exit_code, 1) << b.out;
+  EXPECT_NE(b.out.find("expected a finite number"), std::string::npos) << b.out;
+  const std::string inf_tol =
+      temp_file("inf_tol.yaml",
+                "agents:\n  - {name: a, controls: [x]}\nobjective: [{expr: \"a.x^2\"}]\n"
+                "analysis: {tolerance: .inf}\n");
+  const CliRun c = run("check " + inf_tol);
+  EXPECT_EQ(c.exit_code, 1) << c.out;
+  EXPECT_NE(c.out.find("finite positive number for tolerance"), std::string::npos) << c.out;
+  const auto report = t6_report("nan_tol");
+  const CliRun d = run("verify " + report.string() + " --tol nan");
+  EXPECT_EQ(d.exit_code, 2) << d.out;
+  EXPECT_NE(d.out.find("--tol must be a finite number"), std::string::npos) << d.out;
+}
+
 TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
   // An expected outcome is only written from a report whose cross-checks passed.
   const auto unchecked = t6_report("regress_unchecked");

@@ -38,6 +38,10 @@ class Compiler {
       if (!params_.count(n))
         throw InputError(SourceLocation::named("parameter override"), -1,
                          "unknown parameter '" + n + "'");
+      if (!std::isfinite(v))
+        throw InputError(
+            SourceLocation::named("parameter override"), -1,
+            "parameter '" + n + "' = " + std::to_string(v) + ": expected a finite number");
       params_[n] = v;
     }
   }

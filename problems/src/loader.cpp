@@ -287,6 +287,9 @@ class Loader {
       if (name == "t" || name == "T")
         throw error_at(kv.first, "'" + name + "' is reserved for the stage index");
       const double v = constant(kv.second, "the value of parameter '" + name + "'");
+      if (!std::isfinite(v))
+        throw error_at(kv.second, "parameter '" + name + "' is " + std::to_string(v) +
+                                      ": expected a finite number");
       params_[name] = v;
       g.parameters.emplace_back(name, v);
     }
@@ -626,8 +629,8 @@ class Loader {
     auto positive = [&](const char* key, std::optional<double>& out) {
       if (!n[key]) return;
       out = constant(n[key], std::string("a positive number for ") + key);
-      if (!(*out > 0.0))
-        throw error_at(n[key], std::string("expected a positive number for ") + key);
+      if (!(*out > 0.0) || !std::isfinite(*out))
+        throw error_at(n[key], std::string("expected a finite positive number for ") + key);
     };
     positive("scale", a.start_scale);
     if (n["scale_overrides"]) load_scale_overrides(n["scale_overrides"], a);
