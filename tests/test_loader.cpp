@@ -220,3 +220,10 @@ TEST(LoaderErrors, StartSolutionsAndConeSettings) {
   t = std::string(kValid) + "analysis: {start_states: simulated}\n";
   expect_error(t, "simulated", 0, "for start_states");
 }
+
+// Integers that would wrap around an int are errors at their place, not T = 1 or a huge count.
+TEST(LoaderErrors, IntegersThatWouldWrap) {
+  expect_error(with("horizon: 3", "horizon: 4294967297"), "4294967297", 0, "beyond 2147483647");
+  expect_error(with("horizon: 3", "horizon: 99999999999999999999"), "99999999999999999999", 0,
+               "beyond");
+}

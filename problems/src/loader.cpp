@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -218,10 +219,16 @@ class Loader {
     if (!n.IsScalar()) throw error_at(n, "expected " + what + ", got " + type_name(n));
     return n.Scalar();
   }
-  long long integer(const YAML::Node& n, const std::string& what) const {
+  // An integer in [-limit, limit]: the default keeps it within an int, so that no count, stage
+  // or horizon wraps around (4294967297 is not read as 1).
+  long long integer(const YAML::Node& n, const std::string& what,
+                    long long limit = std::numeric_limits<int>::max()) const {
     const std::string s = scalar(n, what);
     long long v = 0;
     const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (r.ec == std::errc::result_out_of_range ||
+        (r.ec == std::errc() && (v > limit || v < -limit)))
+      throw error_at(n, "expected " + what + ", got '" + s + "', beyond " + std::to_string(limit));
     if (r.ec != std::errc() || r.ptr != s.data() + s.size())
       throw error_at(n, "expected " + what + ", got '" + s + "'");
     return v;
@@ -616,7 +623,8 @@ class Loader {
       if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
     }
     if (n["seed"]) {
-      const long long s = integer(n["seed"], "a seed (a non-negative integer)");
+      const long long s = integer(n["seed"], "a seed (a non-negative integer)",
+                                  std::numeric_limits<long long>::max());
       if (s < 0) throw error_at(n["seed"], "expected a non-negative seed");
       a.seed = static_cast<unsigned long long>(s);
     }
