@@ -92,6 +92,9 @@ TEST(SemismoothNewton, BadSettingsOrStartSizeAreCallErrors) {
   bad.tolerance = -1;
   EXPECT_THROW(cs::solve_semismooth_newton(p, Eigen::VectorXd::Ones(4), bad),
                std::invalid_argument);
+  cs::SemismoothNewtonSettings bad_stagnation;
+  bad_stagnation.stagnation_decrease = 1.5;
+  EXPECT_NE(bad_stagnation.validate().find("stagnation_decrease"), std::string::npos);
   try {
     cs::solve_semismooth_newton(p, Eigen::VectorXd::Ones(3));
     FAIL() << "a start of 3 entries for 4 variables was solved";
@@ -212,6 +215,57 @@ TEST(SemismoothNewton, FailureSaysWhy) {
   EXPECT_NE(r.status, cs::SolveStatus::Solved);
   EXPECT_FALSE(r.message.empty());
   EXPECT_GT(r.natural_residual, 0.5);
+}
+
+// F = z^2 + 1 on a free variable has no root; its merit (z^2 + 1)^2 / 2 has a stationary point
+// at z = 0 with F = 1, where the Newton matrix 2z is singular.
+DenseMcp no_root(double lower) {
+  return DenseMcp(Eigen::VectorXd::Constant(1, lower), Eigen::VectorXd::Constant(1, kInf),
+                  [lower](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
+                    const double sign = std::isfinite(lower) ? -1.0 : 1.0;  // bounded: -(z^2+1)
+                    F = Eigen::VectorXd::Constant(1, sign * (z(0) * z(0) + 1));
+                    if (J) *J = Eigen::MatrixXd::Constant(1, 1, sign * 2 * z(0));
+                  });
+}
+
+TEST(SemismoothNewton, StagnationStopsEarlyWithItsOwnStatus) {
+  const DenseMcp p = no_root(-kInf);
+  cs::SemismoothNewtonSettings s;
+  // The test watches monotone steps (here from the start; by default after the watchdog, which
+  // this chaotic Newton map -- new best merits by ever smaller margins -- never triggers).
+  s.nonmonotone_memory = 1;
+  const auto r = cs::solve_semismooth_newton(p, Eigen::VectorXd::Constant(1, 2.0), s);
+  EXPECT_EQ(r.status, cs::SolveStatus::Stagnated) << r.message;
+  EXPECT_NE(r.message.find("monotone steps"), std::string::npos) << r.message;
+  EXPECT_LT(r.iterations, s.max_iterations / 4);
+  EXPECT_LT(std::abs(r.z(0)), 0.1);  // stopped near the stationary point of the merit
+  EXPECT_GT(r.natural_residual, 0.5);
+  // Without the step test the iterates reach z = 0 (to rounding), where H' Phi = 0.
+  s.stagnation_iterations = 0;
+  const auto stationary = cs::solve_semismooth_newton(p, Eigen::VectorXd::Constant(1, 2.0), s);
+  EXPECT_EQ(stationary.status, cs::SolveStatus::Stagnated) << stationary.message;
+  EXPECT_NE(stationary.message.find("stationary point"), std::string::npos) << stationary.message;
+  EXPECT_LT(std::abs(stationary.z(0)), 1e-12);
+  EXPECT_LT(stationary.iterations, 20);
+  // Without either test the same solve runs to the iteration limit (or stalls in the line search).
+  s.stagnation_gradient = 0;
+  const auto slow = cs::solve_semismooth_newton(p, Eigen::VectorXd::Constant(1, 2.0), s);
+  EXPECT_NE(slow.status, cs::SolveStatus::Stagnated);
+  EXPECT_NE(slow.status, cs::SolveStatus::Solved);
+  EXPECT_GT(slow.iterations, r.iterations);
+}
+
+TEST(SemismoothNewton, PenalizedRestartOnlyWhenSomethingIsBounded) {
+  // Free components: Phi = -F under either function, so only the monotone restart is run.
+  const DenseMcp free_problem = no_root(-kInf);
+  const auto a = cs::RestartingSolver(free_problem, {}).solve(Eigen::VectorXd::Constant(1, 2.0));
+  EXPECT_NE(a.status, cs::SolveStatus::Solved);
+  EXPECT_EQ(a.attempts, 2);
+  // z >= 0 with F = -(z^2 + 1) < 0: no solution either, and all three attempts are run.
+  const DenseMcp bounded = no_root(0.0);
+  const auto b = cs::RestartingSolver(bounded, {}).solve(Eigen::VectorXd::Constant(1, 2.0));
+  EXPECT_NE(b.status, cs::SolveStatus::Solved);
+  EXPECT_EQ(b.attempts, 3);
 }
 
 TEST(SemismoothNewton, DenseAndKluGiveTheSameSolution) {

@@ -22,6 +22,8 @@ const char* to_string(SolveStatus s) {
       return "line search stalled";
     case SolveStatus::NumericalFailure:
       return "numerical failure";
+    case SolveStatus::Stagnated:
+      return "stagnated";
   }
   return "?";
 }
@@ -57,6 +59,13 @@ std::string SemismoothNewtonSettings::validate() const {
   if (!(penalty_lambda > 0 && penalty_lambda < 1))
     return bad("penalty_lambda", penalty_lambda, "in (0, 1)");
   if (dense_threshold < 0) return bad("dense_threshold", dense_threshold, ">= 0");
+  if (!(stagnation_gradient >= 0 && stagnation_gradient < 1))
+    return bad("stagnation_gradient", stagnation_gradient, "in [0, 1)");
+  if (stagnation_iterations < 0) return bad("stagnation_iterations", stagnation_iterations, ">= 0");
+  if (!(stagnation_decrease > 0 && stagnation_decrease < 1))
+    return bad("stagnation_decrease", stagnation_decrease, "in (0, 1)");
+  if (!(stagnation_step > 0 && stagnation_step <= 1))
+    return bad("stagnation_step", stagnation_step, "in (0, 1]");
   return {};
 }
 
@@ -165,7 +174,8 @@ class Solver {
     Eigen::VectorXd d, grad, z_trial, F_trial, Phi_trial;
     // Watchdog: when the nonmonotone search has not improved on the best point for M iterations,
     // go back to the best point and continue with the monotone rule.
-    int memory = s_.nonmonotone_memory, since_best = 0;
+    int memory = s_.nonmonotone_memory, since_best = 0, stalled = 0;
+    double previous_step = 1.0;
     double best_merit = merit_;
     Eigen::VectorXd best_z = z_, best_F = F_, best_Phi = Phi_;
     for (;;) {
@@ -215,12 +225,22 @@ class Solver {
           if (newton) d *= tau;
         }
       }
+      // A stationary point of the merit that is not a solution: H' Phi = 0 with Phi != 0 (then
+      // d = -grad = 0 passes the Armijo test forever).
+      if (s_.stagnation_gradient > 0 &&
+          grad.lpNorm<Eigen::Infinity>() <=
+              s_.stagnation_gradient * Phi_.lpNorm<Eigen::Infinity>() * newton_matrix_scale())
+        return finish(SolveStatus::Stagnated,
+                      "stationary point of the merit function: |grad| = " +
+                          std::to_string(grad.lpNorm<Eigen::Infinity>()) +
+                          " with |Phi| = " + std::to_string(Phi_.lpNorm<Eigen::Infinity>()));
       if (newton) {
         const double slope = grad.dot(d);
         newton =
             std::isfinite(slope) && slope <= -s_.descent_rho * std::pow(d.norm(), s_.descent_p);
       }
       if (!newton) d = -grad;
+      const double merit_before_step = merit_;
       const double reference = *std::max_element(history.begin(), history.end());
       double t = 1.0;
       bool accepted = false;
@@ -253,6 +273,7 @@ class Solver {
       z_.swap(z_trial);
       F_.swap(F_trial);
       Phi_.swap(Phi_trial);
+      const bool monotone_step = memory == 1;
       if (merit_ < best_merit) {
         best_merit = merit_;
         best_z = z_;
@@ -267,7 +288,21 @@ class Solver {
         memory = 1;
         ++res.watchdog_restarts;
         history.clear();
+        stalled = 0;
       }
+      if (monotone_step && s_.stagnation_iterations > 0) {
+        // A step length that grows again means the iterates are leaving the bad region.
+        const bool no_progress = merit_ > (1 - s_.stagnation_decrease) * merit_before_step &&
+                                 t < s_.stagnation_step && t <= previous_step;
+        stalled = no_progress ? stalled + 1 : 0;
+        if (stalled >= s_.stagnation_iterations)
+          return finish(SolveStatus::Stagnated,
+                        std::to_string(stalled) +
+                            " monotone steps each reduced the merit by less than " +
+                            std::to_string(s_.stagnation_decrease) + " (step lengths below " +
+                            std::to_string(s_.stagnation_step) + ")");
+      }
+      previous_step = t;
       history.push_back(merit_);
       while (static_cast<int>(history.size()) > memory) history.pop_front();
     }
@@ -371,6 +406,12 @@ class Solver {
     for (int i = 0; i < n_; ++i) h[diag_[static_cast<size_t>(i)]] += Da_(i);
   }
 
+  // max(1, max |H_ij|): the scale against which H' Phi counts as zero.
+  double newton_matrix_scale() const {
+    const Eigen::Map<const Eigen::VectorXd> h(H_.valuePtr(), H_.nonZeros());
+    return std::max(1.0, h.size() ? h.lpNorm<Eigen::Infinity>() : 0.0);
+  }
+
   bool solve_newton(Eigen::VectorXd& d, SemismoothNewtonResult& res) {
     if (linear_->factor(H_) && linear_->solve(-Phi_, d) && d.allFinite()) return true;
     // Singular: proximal shifts H + delta I with growing delta.
@@ -446,17 +487,22 @@ SemismoothNewtonSettings with(SemismoothNewtonSettings s, bool penalized, int me
 }  // namespace
 
 RestartingSolver::RestartingSolver(const Mcp& problem, const SemismoothNewtonSettings& s)
-    : problem_(problem), settings_(s), first_(problem, s) {}
+    : problem_(problem), settings_(s), first_(problem, s) {
+  // Without a finite bound every Phi_i is -F_i under either function: the penalised restart
+  // would repeat the first solve step for step.
+  bounded_ = problem.lower().array().isFinite().any() || problem.upper().array().isFinite().any();
+}
 
 SemismoothNewtonResult RestartingSolver::solve(const Eigen::VectorXd& z0) {
   SemismoothNewtonResult r = first_.solve(z0);
   if (r.status == SolveStatus::Solved) return r;
   // The restart solvers are set up on the first failure only.
-  if (!penalized_) penalized_.emplace(problem_, with(settings_, true, 0));
+  if (!penalized_ && bounded_) penalized_.emplace(problem_, with(settings_, true, 0));
   if (!monotone_) monotone_.emplace(problem_, with(settings_, false, 1));
   int attempts = 1;
-  for (auto* other : {&*penalized_, &*monotone_}) {
-    SemismoothNewtonResult again = other->solve(z0);
+  for (auto* other : {&penalized_, &monotone_}) {
+    if (!*other) continue;
+    SemismoothNewtonResult again = (*other)->solve(z0);
     ++attempts;
     if (again.status != SolveStatus::Solved) continue;
     again.message += " (after a restart with other settings)";
