@@ -84,7 +84,10 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
      << " (lower triangle)\n";
   os << "compiled: " << cg.stats().graph_nodes << " graph nodes; tape instructions: values "
      << cg.stats().value_instructions << ", first order " << cg.stats().first_order_instructions
-     << ", Hessian " << cg.stats().hessian_instructions << '\n';
+     << ", Hessian " << cg.stats().hessian_instructions << "; the MCP: F "
+     << cg.stats().mcp_function_instructions << ", its Jacobian "
+     << cg.stats().mcp_jacobian_instructions << " more (" << cg.mcp_jacobian_pattern().nnz()
+     << " nonzeros)\n";
   os << "non-smooth functions:";
   if (cg.nonsmooth_functions().empty()) os << " none";
   for (const auto& f : cg.nonsmooth_functions()) os << ' ' << f << nonsmooth_where(f);

@@ -93,7 +93,9 @@ TEST(Deflation, PaperT10CombinationFindsEverythingPlainStartsFindWithFewerSolves
   const auto a = ci::run_analysis(g, plain);
   ci::AnalysisSettings both;
   both.search = ci::Search::Both;
-  both.multistart.starts = 400;
+  // 600 starts: with 400 the set depended on rounding (a change of the arithmetic that left the
+  // 2000-start set intact lost one rare mirror pair from it).
+  both.multistart.starts = 600;
   both.deflation.starts = 60;
   const auto b = ci::run_analysis(g, both);
   const int n = static_cast<int>(g.num_variables());

@@ -103,6 +103,78 @@ INSTANTIATE_TEST_SUITE_P(Data, DataFileDerivatives,
                                            "paper/dynamic_T10.yaml", "paper/remark_quadratic.yaml",
                                            "robots/swap_2d.yaml"));
 
+// The compiled MCP tape against F and J assembled from the separate tapes (each agent's objective
+// gradient, the constraint Jacobian, each agent's Lagrangian Hessian): two code paths, one answer.
+class CompiledMcp : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CompiledMcp, MatchesTheAgentsDerivatives) {
+  const cp::CompiledGame g = cp::compile(cp::load_game(coordkit::test::data_path(GetParam())));
+  auto ws = g.make_workspace();
+  const long n = static_cast<long>(g.num_variables()), m = static_cast<long>(g.num_constraints());
+  const auto& pattern = g.mcp_jacobian_pattern();
+  ASSERT_EQ(pattern.rows, n + m);
+  for (unsigned seed : {1u, 2u}) {
+    auto x = coordkit::test::random_point(static_cast<size_t>(n), seed);
+    for (size_t i = 0; i < x.size(); ++i) {  // inside the bounds (q^1.8 needs q >= 0)
+      const auto& b = g.variables()[i].bounds;
+      if (std::isfinite(b.lower)) x[i] = b.lower + 1 + std::abs(x[i]);
+      if (std::isfinite(b.upper)) x[i] = std::min(x[i], b.upper - 0.5);
+    }
+    const auto yv = coordkit::test::random_point(static_cast<size_t>(m), seed + 100);
+    const Derivatives d = at(g, x, ws);
+    Eigen::VectorXd F_ref(n + m);
+    Eigen::MatrixXd J_ref = Eigen::MatrixXd::Zero(n + m, n + m);
+    std::vector<Eigen::MatrixXd> H(g.num_agents());
+    for (int a = 0; a < static_cast<int>(g.num_agents()); ++a) {
+      std::vector<double> hv(g.hessian_pattern().nnz());
+      g.lagrangian_hessian(a, x, yv, hv, ws);
+      H[static_cast<size_t>(a)] = cp::to_dense(g.hessian_pattern(), hv, true);
+    }
+    for (long v = 0; v < n; ++v) {
+      const int a = g.variables()[static_cast<size_t>(v)].agent;
+      F_ref(v) = d.grad(g.objective_of(a), v);
+      for (long j = 0; j < m; ++j) {
+        if (!g.in_lagrangian(a, static_cast<int>(j))) continue;
+        F_ref(v) -= yv[static_cast<size_t>(j)] * d.jac(j, v);
+        J_ref(v, n + j) = -d.jac(j, v);
+      }
+      J_ref.row(v).head(n) = H[static_cast<size_t>(a)].row(v);
+    }
+    for (long j = 0; j < m; ++j) {
+      F_ref(n + j) = d.c[static_cast<size_t>(j)];
+      J_ref.row(n + j).head(n) = d.jac.row(j);
+    }
+    std::vector<double> z(x);
+    z.insert(z.end(), yv.begin(), yv.end());
+    std::vector<double> F(static_cast<size_t>(n + m)), J(pattern.nnz());
+    // J first (at a point F has not seen), then F, then J again at F's point.
+    g.mcp_jacobian(z, J, ws);
+    const std::vector<double> J_cold = J;
+    g.mcp_function(z, F, ws);
+    g.mcp_jacobian(z, J, ws);
+    EXPECT_EQ(J, J_cold);
+    Eigen::MatrixXd J_tape = Eigen::MatrixXd::Zero(n + m, n + m);
+    for (long c = 0; c < n + m; ++c)
+      for (int k = pattern.col_start[static_cast<size_t>(c)];
+           k < pattern.col_start[static_cast<size_t>(c) + 1]; ++k)
+        J_tape(pattern.row[static_cast<size_t>(k)], c) = J[static_cast<size_t>(k)];
+    const double scale = std::max(1.0, J_ref.lpNorm<Eigen::Infinity>());
+    for (long r = 0; r < n + m; ++r) {
+      ASSERT_NEAR(F[static_cast<size_t>(r)], F_ref(r), 1e-12 * std::max(1.0, std::abs(F_ref(r))))
+          << "F row " << r;
+      for (long c = 0; c < n + m; ++c)
+        ASSERT_NEAR(J_tape(r, c), J_ref(r, c), 1e-12 * scale) << "J(" << r << ", " << c << ")";
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Data, CompiledMcp,
+                         ::testing::Values("paper/static.yaml", "paper/dynamic_T10.yaml",
+                                           "robots/three_robots.yaml",
+                                           "robots/merge_general_sum.yaml", "gnep/harker.yaml",
+                                           "gnep/river_basin.yaml", "gnep/nash_cournot.yaml",
+                                           "mcp/hs071.yaml"));
+
 // The substituted Hessian in the controls equals the reduced Hessian of the constrained
 // formulation's Lagrangian, Z' H_L Z with Z = [I; dz/du], at multipliers that make the
 // Lagrangian stationary in the states.

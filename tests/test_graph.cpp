@@ -172,3 +172,36 @@ TEST(Graph, StructuralZerosAreDropped) {
   ASSERT_EQ(row_x.size(), 1u);
   EXPECT_EQ(row_x[0].first, 1);
 }
+
+TEST(Tape, GroupsContinueFromTheRegistersOfTheGroupsBefore) {
+  cp::Graph g;
+  const auto x = g.input(0), y = g.input(1);
+  // F = (exp(x y), x + y); the second group's outputs share exp(x y) with the first.
+  const auto e = g.unary(cp::Op::Exp, g.mul(x, y));
+  const auto F0 = e, F1 = g.add(x, y);
+  const auto J00 = g.mul(e, y), J01 = g.mul(e, x);
+  const cp::Tape whole(g, {F0, F1, J00, J01});
+  const cp::Tape grouped = cp::Tape::grouped(g, {{F0, F1}, {J00, J01}});
+  EXPECT_EQ(grouped.num_groups(), 2u);
+  EXPECT_EQ(grouped.num_instructions(), whole.num_instructions());
+  EXPECT_EQ(grouped.num_instructions(1), 2u);  // only the two products: exp(x y) is group 0's
+  auto ws = grouped.make_workspace();
+  std::array<double, 2> F, J;
+  // Group 1 before group 0 would read stale registers: an error, not a wrong answer.
+  EXPECT_THROW(grouped.evaluate_group(1, {}, J, ws), std::logic_error);
+  for (const auto& in : {std::array<double, 2>{0.3, -1.2}, std::array<double, 2>{2.0, 0.5}}) {
+    grouped.evaluate_group(0, in, F, ws);
+    grouped.evaluate_group(1, {}, J, ws);
+    std::array<double, 4> all;
+    auto ws_whole = whole.make_workspace();
+    whole.evaluate(in, all, ws_whole);
+    const double ex = std::exp(in[0] * in[1]);
+    EXPECT_EQ(F[0], all[0]);
+    EXPECT_EQ(F[1], all[1]);
+    EXPECT_EQ(J[0], all[2]);
+    EXPECT_EQ(J[1], all[3]);
+    EXPECT_DOUBLE_EQ(F[0], ex);
+    EXPECT_DOUBLE_EQ(J[0], ex * in[1]);
+    EXPECT_DOUBLE_EQ(J[1], ex * in[0]);
+  }
+}

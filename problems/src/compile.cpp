@@ -373,6 +373,63 @@ class Compiler {
       for (const auto& s : a.states) scan(s.next);
   }
 
+  using Row = std::vector<std::pair<int, NodeId>>;  // (input slot, derivative node)
+
+  // The MCP of the game (see CompiledGame::mcp_function) as one tape in two groups, F and its
+  // Jacobian; the multipliers are graph inputs n..n+m-1 after the variables.
+  void build_mcp(Differentiator& diff, const std::vector<Row>& objective_rows,
+                 const std::vector<Row>& constraint_rows) {
+    const int n = static_cast<int>(out_.variables_.size());
+    const int m = static_cast<int>(constraint_nodes_.size());
+    auto owner = [&](int v) { return out_.variables_[static_cast<size_t>(v)].agent; };
+    std::vector<NodeId> own_gradient(static_cast<size_t>(n), graph_.zero());
+    for (size_t k = 0; k < objective_rows.size(); ++k)
+      for (const auto& [v, node] : objective_rows[k])
+        if (v < n && out_.objective_of(owner(v)) == static_cast<int>(k))
+          own_gradient[static_cast<size_t>(v)] = node;
+    std::vector<std::vector<NodeId>> forces(static_cast<size_t>(n));
+    for (int j = 0; j < m; ++j)
+      for (const auto& [v, node] : constraint_rows[static_cast<size_t>(j)])
+        if (v < n && out_.in_lagrangian(owner(v), j))
+          forces[static_cast<size_t>(v)].push_back(graph_.mul(graph_.input(n + j), node));
+    std::vector<NodeId> F(static_cast<size_t>(n + m));
+    for (int v = 0; v < n; ++v)
+      F[static_cast<size_t>(v)] = graph_.sub(own_gradient[static_cast<size_t>(v)],
+                                             graph_.sum(std::move(forces[static_cast<size_t>(v)])));
+    for (int j = 0; j < m; ++j)
+      F[static_cast<size_t>(n + j)] = constraint_nodes_[static_cast<size_t>(j)];
+
+    // Jacobian entries (row, column, node), then in compressed-column order.
+    struct Entry {
+      int row, col;
+      NodeId node;
+    };
+    std::vector<Entry> entries;
+    for (int v = 0; v < n; ++v)
+      for (const auto& [slot, node] : diff.gradient(F[static_cast<size_t>(v)]))
+        if (slot < n + m) entries.push_back({v, slot, node});
+    for (int j = 0; j < m; ++j)
+      for (const auto& [v, node] : constraint_rows[static_cast<size_t>(j)])
+        if (v < n) entries.push_back({n + j, v, node});
+    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+      return a.col != b.col ? a.col < b.col : a.row < b.row;
+    });
+    ColumnPattern& p = out_.mcp_pattern_;
+    p.rows = p.cols = n + m;
+    p.col_start.assign(static_cast<size_t>(n + m) + 1, 0);
+    std::vector<NodeId> jacobian;
+    for (const Entry& e : entries) {
+      p.row.push_back(e.row);
+      ++p.col_start[static_cast<size_t>(e.col) + 1];
+      jacobian.push_back(e.node);
+    }
+    for (int c = 0; c < n + m; ++c)
+      p.col_start[static_cast<size_t>(c) + 1] += p.col_start[static_cast<size_t>(c)];
+    out_.mcp_ = std::make_shared<const Tape>(Tape::grouped(graph_, {F, jacobian}));
+    out_.stats_.mcp_function_instructions = out_.mcp_->num_instructions(0);
+    out_.stats_.mcp_jacobian_instructions = out_.mcp_->num_instructions(1);
+  }
+
   static void append_row(SparsePattern& p, const std::vector<std::pair<int, NodeId>>& entries,
                          std::vector<NodeId>& nodes, int max_col) {
     for (const auto& [col, node] : entries) {
@@ -392,13 +449,17 @@ class Compiler {
 
     // First derivatives, and the owner of each constraint whose sharing is automatic.
     std::vector<NodeId> first_nodes;
+    std::vector<Row> objective_rows, constraint_rows;
     out_.gradient_pattern_.cols = n;
-    for (NodeId f : objective_nodes_)
-      append_row(out_.gradient_pattern_, diff.gradient(f), first_nodes, n - 1);
+    for (NodeId f : objective_nodes_) {
+      objective_rows.push_back(diff.gradient(f));
+      append_row(out_.gradient_pattern_, objective_rows.back(), first_nodes, n - 1);
+    }
     out_.jacobian_pattern_.cols = n;
     size_t user_index = 0;
     for (int j = 0; j < m; ++j) {
-      const auto row = diff.gradient(constraint_nodes_[static_cast<size_t>(j)]);
+      constraint_rows.push_back(diff.gradient(constraint_nodes_[static_cast<size_t>(j)]));
+      const Row& row = constraint_rows.back();
       append_row(out_.jacobian_pattern_, row, first_nodes, n - 1);
       ConstraintInfo& info = out_.constraints_[static_cast<size_t>(j)];
       if (info.origin != ConstraintOrigin::User) continue;
@@ -437,6 +498,7 @@ class Compiler {
     out_.values_and_first_ = std::make_shared<const Tape>(graph_, value_and_first_nodes);
     out_.hessian_ = std::make_shared<const Tape>(graph_, hessian_nodes);
     out_.states_tape_ = std::make_shared<const Tape>(graph_, state_outputs_);
+    build_mcp(diff, objective_rows, constraint_rows);
     out_.stats_.graph_nodes = graph_.size();
     out_.stats_.value_instructions = out_.values_->num_instructions();
     out_.stats_.first_order_instructions = out_.first_->num_instructions();

@@ -21,6 +21,8 @@ CompiledGame::Workspace CompiledGame::make_workspace() const {
   ws.values_and_first = values_and_first_->make_workspace();
   ws.hessian = hessian_->make_workspace();
   ws.states = states_tape_->make_workspace();
+  ws.mcp = mcp_->make_workspace();
+  ws.mcp_F.assign(mcp_dimension(), 0.0);
   ws.inputs.assign(num_variables() + num_objectives() + num_constraints(), 0.0);
   ws.outputs.assign(std::max({values_->num_outputs(), first_->num_outputs(),
                               values_and_first_->num_outputs(), states_tape_->num_outputs()}),
@@ -106,6 +108,23 @@ void CompiledGame::lagrangian_hessian(int agent, std::span<const double> x,
   for (size_t j = 0; j < num_constraints(); ++j)
     *in++ = in_lagrangian(agent, static_cast<int>(j)) ? multipliers[j] : 0.0;
   hessian_->evaluate(ws.inputs, values, ws.hessian);
+}
+
+void CompiledGame::mcp_function(std::span<const double> z, std::span<double> F,
+                                Workspace& ws) const {
+  require_size(z, mcp_dimension(), "z");
+  require_size(F, mcp_dimension(), "F");
+  mcp_->evaluate_group(0, z, F, ws.mcp);
+  ws.mcp_z.assign(z.begin(), z.end());
+}
+
+void CompiledGame::mcp_jacobian(std::span<const double> z, std::span<double> values,
+                                Workspace& ws) const {
+  require_size(z, mcp_dimension(), "z");
+  require_size(values, mcp_pattern_.nnz(), "MCP Jacobian values");
+  if (!std::equal(z.begin(), z.end(), ws.mcp_z.begin(), ws.mcp_z.end()))
+    mcp_function(z, ws.mcp_F, ws);
+  mcp_->evaluate_group(1, {}, values, ws.mcp);
 }
 
 void CompiledGame::state_trajectory(std::span<const double> x, std::span<double> values,

@@ -18,17 +18,37 @@ namespace {
 // pivoting LU whose pivots agree this well has not lost 6 orders to growth in practice).
 constexpr double kPivotRatioBeyondDoubt = 1e-6;
 
+// Dense LU with partial pivoting on storage kept between calls. Small systems (the paper's games,
+// n <= kUnblockedLimit) use a plain right-looking loop, which beats Eigen's blocked LU there by
+// avoiding its packing and kernel dispatch; larger ones use Eigen's blocked PartialPivLU.
 class DenseLu final : public LinearSolver {
  public:
   bool factor(const Eigen::SparseMatrix<double>& A) override {
-    const Eigen::MatrixXd M(A);
-    lu_.compute(M);
     ++stats_.fresh_factorizations;
+    load(A);
+    const Eigen::Index n = a_.rows();
+    using_eigen_ = n > kUnblockedLimit || !factor_small();
+    if (using_eigen_) {
+      if (n <= kUnblockedLimit) load(A);  // the small loop stopped on a zero pivot midway
+      lu_.compute(a_);
+    }
     // A zero pivot makes the condition estimate meaningless, so test the pivots first; the
     // estimate (several triangular solves) only when the pivots leave the factorisation in doubt.
-    const Eigen::VectorXd pivots = lu_.matrixLU().diagonal().cwiseAbs();
+    const Eigen::VectorXd pivots = using_eigen_
+                                       ? Eigen::VectorXd(lu_.matrixLU().diagonal().cwiseAbs())
+                                       : Eigen::VectorXd(a_.diagonal().cwiseAbs());
     const double ratio = pivots.size() == 0 ? 0.0 : pivots.minCoeff() / pivots.maxCoeff();
-    const double rc = !(ratio > 1e-14) ? 0.0 : ratio > kPivotRatioBeyondDoubt ? 1.0 : lu_.rcond();
+    double rc = 1.0;
+    if (!(ratio > 1e-14)) {
+      rc = 0.0;
+    } else if (!(ratio > kPivotRatioBeyondDoubt)) {
+      if (!using_eigen_) {  // Eigen's estimator needs its own factorisation of A
+        load(A);
+        lu_.compute(a_);
+        using_eigen_ = true;
+      }
+      rc = lu_.rcond();
+    }
     if (!(rc > 1e-14)) {
       error_ = "singular matrix (reciprocal condition estimate " + std::to_string(rc) + ")";
       return false;
@@ -37,12 +57,60 @@ class DenseLu final : public LinearSolver {
     return true;
   }
   bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
-    x = lu_.solve(b);
+    if (using_eigen_) {
+      x = lu_.solve(b);
+      return x.allFinite();
+    }
+    const Eigen::Index n = a_.rows();
+    x = b;
+    for (Eigen::Index k = 0; k < n; ++k) std::swap(x(k), x(pivot_[static_cast<size_t>(k)]));
+    for (Eigen::Index c = 0; c < n; ++c) {  // L y = P b, L unit lower
+      const double v = x(c);
+      if (v != 0.0) x.tail(n - c - 1) -= v * a_.col(c).tail(n - c - 1);
+    }
+    for (Eigen::Index c = n - 1; c >= 0; --c) {  // U x = y
+      x(c) /= a_(c, c);
+      const double v = x(c);
+      if (v != 0.0) x.head(c) -= v * a_.col(c).head(c);
+    }
     return x.allFinite();
   }
   LinearSolverKind kind() const override { return LinearSolverKind::DenseLu; }
 
  private:
+  static constexpr Eigen::Index kUnblockedLimit = 64;
+
+  void load(const Eigen::SparseMatrix<double>& A) {
+    a_.setZero(A.rows(), A.cols());
+    for (Eigen::Index c = 0; c < A.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
+        a_(it.row(), c) = it.value();
+  }
+
+  // In place: L below the diagonal (unit diagonal implied), U on and above; false on an exact
+  // zero pivot.
+  bool factor_small() {
+    const Eigen::Index n = a_.rows();
+    pivot_.resize(static_cast<size_t>(n));
+    for (Eigen::Index k = 0; k < n; ++k) {
+      Eigen::Index p;
+      a_.col(k).tail(n - k).cwiseAbs().maxCoeff(&p);
+      p += k;
+      pivot_[static_cast<size_t>(k)] = p;
+      if (a_(p, k) == 0.0) return false;
+      if (p != k) a_.row(k).swap(a_.row(p));
+      a_.col(k).tail(n - k - 1) /= a_(k, k);
+      for (Eigen::Index c = k + 1; c < n; ++c) {
+        const double v = a_(k, c);
+        if (v != 0.0) a_.col(c).tail(n - k - 1) -= v * a_.col(k).tail(n - k - 1);
+      }
+    }
+    return true;
+  }
+
+  Eigen::MatrixXd a_;
+  std::vector<Eigen::Index> pivot_;
+  bool using_eigen_ = false;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
 };
 

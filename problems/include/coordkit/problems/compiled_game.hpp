@@ -56,6 +56,7 @@ struct CompileOptions {
 struct CompileStats {
   size_t graph_nodes = 0;
   size_t value_instructions = 0, first_order_instructions = 0, hessian_instructions = 0;
+  size_t mcp_function_instructions = 0, mcp_jacobian_instructions = 0;
   size_t constant_constraints_dropped = 0;  // instances that depend on no decision variable
 };
 
@@ -67,8 +68,9 @@ class CompiledGame {
 
    private:
     friend class CompiledGame;
-    TapeWorkspace values, first, values_and_first, hessian, states;
+    TapeWorkspace values, first, values_and_first, hessian, states, mcp;
     std::vector<double> inputs, outputs;
+    std::vector<double> mcp_z, mcp_F;  // the z of the last F evaluation, scratch for F
   };
 
   Workspace make_workspace() const;
@@ -132,6 +134,19 @@ class CompiledGame {
                           std::span<double> values, Workspace& ws) const;
   const SparsePattern& hessian_pattern() const { return hessian_pattern_; }
 
+  // The game's mixed complementarity problem (solvers/game_mcp.hpp) compiled: z = (x, y) with one
+  // multiplier per constraint, F(z) = (grad_{x_i} L_i for each agent's variables, c(x)) with
+  //   L_i = f_{objective_of(i)} - sum over constraints j in L_i of y_j c_j,
+  // and its Jacobian, from one tape: the Jacobian at the z of the last mcp_function() call reuses
+  // every subexpression F computed. One code path for team and general-sum games and for
+  // constraints owned by one agent.
+  size_t mcp_dimension() const { return num_variables() + num_constraints(); }
+  void mcp_function(std::span<const double> z, std::span<double> F, Workspace& ws) const;
+  // Values in the order of mcp_jacobian_pattern() (compressed columns, as Eigen stores them).
+  void mcp_jacobian(std::span<const double> z, std::span<double> values, Workspace& ws) const;
+  const ColumnPattern& mcp_jacobian_pattern() const { return mcp_pattern_; }
+  const Tape& mcp_tape() const { return *mcp_; }
+
   // Every state at every stage (states() order): the trajectory that x produces.
   void state_trajectory(std::span<const double> x, std::span<double> values, Workspace& ws) const;
 
@@ -151,8 +166,9 @@ class CompiledGame {
   std::set<std::string> nonsmooth_;
   CompileStats stats_;
   SparsePattern gradient_pattern_, jacobian_pattern_, hessian_pattern_;
+  ColumnPattern mcp_pattern_;
   // Shared so that copies of a CompiledGame are cheap; tapes are immutable after compile().
-  std::shared_ptr<const Tape> values_, first_, values_and_first_, hessian_, states_tape_;
+  std::shared_ptr<const Tape> values_, first_, values_and_first_, hessian_, states_tape_, mcp_;
 };
 
 // Validates `game`, resolves every reference at every stage and compiles it. Throws InputError

@@ -15,6 +15,15 @@ struct SparsePattern {
   int find(int r, int c) const;
 };
 
+// Compressed-column pattern: the storage order of Eigen's default (column-major) sparse matrix,
+// so that values in this order are that matrix's value array.
+struct ColumnPattern {
+  int rows = 0, cols = 0;
+  std::vector<int> col_start{0};  // size cols + 1
+  std::vector<int> row;           // row of each entry, ascending within a column
+  size_t nnz() const { return row.size(); }
+};
+
 // Dense copy of a pattern's values; `symmetric_lower` mirrors a lower triangle.
 Eigen::MatrixXd to_dense(const SparsePattern& p, std::span<const double> values,
                          bool symmetric_lower = false);

@@ -4,7 +4,9 @@
 //   F = ( grad_{x_i} L_i  for the variables of each agent i ,  c_j(x) for each constraint j )
 //   L_i = f_{objective of i} - sum over j shared or private to i of y_j c_j,
 // x within its variable bounds, y_j in [0, inf) for inequalities and free for equalities. For a
-// team game without constraints this is exactly F = grad f.
+// team game without constraints this is exactly F = grad f. F and J come from the game's compiled
+// MCP tape (CompiledGame::mcp_function), J at the last F's point at the cost of what F has not
+// computed.
 #include <memory>
 
 #include "coordkit/problems/compiled_game.hpp"
@@ -34,17 +36,11 @@ class GameMcp final : public Mcp {
   int num_multipliers() const { return m_; }
 
  private:
-  // What every copy for another thread can share: the pattern and the scatter maps.
+  // What every copy for another thread can share.
   struct Shared {
-    Eigen::SparseMatrix<double> pattern;
+    Eigen::SparseMatrix<double> pattern;  // of J, column-major: the tape writes its values
     std::vector<std::string> condition_names;
     std::vector<int> condition;
-    // Hessian lower-triangle entry k goes to values[to_upper[k]] and values[to_lower[k]]
-    // (-1 when that side is taken from another agent's Lagrangian or is the same diagonal entry).
-    std::vector<std::vector<int>>
-        hess_target;              // per Hessian evaluation: target per entry, two each
-    std::vector<int> hess_agent;  // which agent's Lagrangian each evaluation uses
-    std::vector<int> jac_to_row_block, jac_to_col_block;  // per Jacobian entry, -1 if none
   };
   std::shared_ptr<const Shared> build() const;
 
@@ -53,9 +49,6 @@ class GameMcp final : public Mcp {
   Eigen::VectorXd lower_, upper_;
   std::shared_ptr<const Shared> shared_;
   mutable problems::CompiledGame::Workspace ws_;
-  mutable std::vector<double> f_, c_, grad_, jac_, hess_, x_, y_;
-  mutable std::vector<double> x_first_;  // the x at which grad_ and jac_ were evaluated
-  std::vector<double> ones_;             // objective weights of the team Lagrangian
 };
 
 }  // namespace coordkit::solvers

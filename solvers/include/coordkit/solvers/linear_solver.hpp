@@ -1,5 +1,5 @@
 #pragma once
-// Square linear systems behind one small interface: dense LU (Eigen) for small systems and
+// Square linear systems behind one small interface: dense LU for small systems and
 // SuiteSparse KLU for large sparse ones. KLU analyses the pattern once and refactors numerically
 // afterwards; it factors afresh when the reciprocal pivot growth degrades.
 #include <Eigen/Dense>
