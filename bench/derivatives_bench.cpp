@@ -204,6 +204,52 @@ void BM_HandConstrained(benchmark::State& state) {
   }
 }
 
+// What the Newton solver evaluates per iteration: the compiled MCP's F(z) (here the gradient, with
+// the multipliers' terms in the constrained form) and its Jacobian (the Hessian and the
+// constraint Jacobian), from one tape in two groups.
+struct McpFixture {
+  cp::CompiledGame game;
+  std::vector<double> z, F, J;
+  cp::CompiledGame::Workspace ws;
+  explicit McpFixture(cp::CompiledGame g) : game(std::move(g)), ws(game.make_workspace()) {
+    Fixture f(game);  // the same point as the other benchmarks
+    z = f.x;
+    z.insert(z.end(), f.y.begin(), f.y.end());
+    F.resize(game.mcp_dimension());
+    J.resize(game.mcp_jacobian_pattern().nnz());
+  }
+  void run() {
+    game.mcp_function(z, F, ws);
+    game.mcp_jacobian(z, J, ws);
+  }
+};
+
+void BM_McpSubstituted(benchmark::State& state) {
+  McpFixture m(
+      cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Substituted)));
+  // F is the gradient of the team objective: the same numbers as the separate tapes.
+  Fixture f(m.game);
+  f.tape();
+  m.run();
+  for (size_t k = 0; k < f.grad.size(); ++k)
+    if (std::abs(m.F[k] - f.grad[k]) > 1e-12) throw std::logic_error("MCP F differs");
+  for (auto _ : state) {
+    m.run();
+    benchmark::DoNotOptimize(m.J.data());
+  }
+}
+
+void BM_McpConstrained(benchmark::State& state) {
+  McpFixture m(
+      cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Constrained)));
+  for (auto _ : state) {
+    m.run();
+    benchmark::DoNotOptimize(m.J.data());
+  }
+}
+
+BENCHMARK(BM_McpSubstituted)->Arg(10)->Arg(100);
+BENCHMARK(BM_McpConstrained)->Arg(1000);
 BENCHMARK(BM_TapeSubstituted)->Arg(10)->Arg(100);
 BENCHMARK(BM_HandSubstituted)->Arg(10)->Arg(100);
 BENCHMARK(BM_TapeConstrained)->Arg(1000);
@@ -225,17 +271,21 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  std::printf("\nratio tape / hand-written (gradient + Hessian, same process):\n");
-  for (const char* form : {"Substituted", "Constrained"}) {
-    for (const auto& [name, t] : reporter.ns) {
-      const std::string prefix = std::string("BM_Tape") + form + "/";
-      if (name.rfind(prefix, 0) != 0) continue;
-      const std::string arg = name.substr(prefix.size());
-      const auto hand = reporter.ns.find(std::string("BM_Hand") + form + "/" + arg);
-      if (hand == reporter.ns.end()) continue;
-      std::printf("  %-12s T = %-5s  tape %10.1f ns  hand %10.1f ns  ratio %.2f\n", form,
-                  arg.c_str(), t, hand->second, t / hand->second);
+  std::printf(
+      "\nratio tape / hand-written (gradient + Hessian, same process); Mcp: the compiled MCP's F "
+      "and J in one tape (what the solver evaluates), Tape: the separate gradient and Hessian "
+      "tapes:\n");
+  for (const char* kind : {"Mcp", "Tape"})
+    for (const char* form : {"Substituted", "Constrained"}) {
+      for (const auto& [name, t] : reporter.ns) {
+        const std::string prefix = std::string("BM_") + kind + form + "/";
+        if (name.rfind(prefix, 0) != 0) continue;
+        const std::string arg = name.substr(prefix.size());
+        const auto hand = reporter.ns.find(std::string("BM_Hand") + form + "/" + arg);
+        if (hand == reporter.ns.end()) continue;
+        std::printf("  %-4s %-12s T = %-5s  tape %10.1f ns  hand %10.1f ns  ratio %.2f\n", kind,
+                    form, arg.c_str(), t, hand->second, t / hand->second);
+      }
     }
-  }
   return 0;
 }

@@ -41,11 +41,14 @@ Definiteness definiteness_on_basis(const Eigen::MatrixXd& H, const Eigen::Matrix
 Eigen::MatrixXd null_space_basis(const Eigen::MatrixXd& A, double rank_tolerance) {
   const Eigen::Index n = A.cols();
   if (A.rows() == 0) return Eigen::MatrixXd::Identity(n, n);
-  Eigen::FullPivHouseholderQR<Eigen::MatrixXd> qr(A.transpose());
+  // Column pivoting reveals the rank as reliably here and costs a fraction of full pivoting; only
+  // the last n - r columns of Q are formed, from the r reflectors that span range(A').
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A.transpose());
   qr.setThreshold(rank_tolerance);
   const Eigen::Index r = qr.rank();
-  const Eigen::MatrixXd Q = qr.matrixQ();
-  return Q.rightCols(n - r);
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(n, n).rightCols(n - r);
+  Z.applyOnTheLeft(qr.householderQ().setLength(r));
+  return Z;
 }
 
 }  // namespace coordkit::classify

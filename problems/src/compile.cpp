@@ -399,15 +399,38 @@ class Compiler {
     for (int j = 0; j < m; ++j)
       F[static_cast<size_t>(n + j)] = constraint_nodes_[static_cast<size_t>(j)];
 
-    // Jacobian entries (row, column, node), then in compressed-column order.
+    // Jacobian entries (row, column, node), then in compressed-column order. The x-block is each
+    // agent's Lagrangian Hessian row; where rows v and w come from the same Lagrangian, entry
+    // (v, w) with w > v is entry (w, v): the upper triangle costs no instruction then.
+    bool one_lagrangian = out_.is_team_game();  // unless a private constraint crosses owners
+    for (int j = 0; j < m && one_lagrangian; ++j) {
+      const int o = out_.constraints_[static_cast<size_t>(j)].owner;
+      if (o >= 0)
+        for (const auto& [v, node] : constraint_rows[static_cast<size_t>(j)])
+          if (v < n && owner(v) != o) one_lagrangian = false;
+    }
+    auto symmetric = [&](int v, int w) { return one_lagrangian || owner(v) == owner(w); };
     struct Entry {
       int row, col;
       NodeId node;
     };
+    std::vector<Row> rows(static_cast<size_t>(n));
+    for (int v = 0; v < n; ++v)
+      rows[static_cast<size_t>(v)] = diff.gradient(F[static_cast<size_t>(v)]);
     std::vector<Entry> entries;
     for (int v = 0; v < n; ++v)
-      for (const auto& [slot, node] : diff.gradient(F[static_cast<size_t>(v)]))
-        if (slot < n + m) entries.push_back({v, slot, node});
+      for (const auto& [slot, node] : rows[static_cast<size_t>(v)]) {
+        if (slot >= n + m) continue;
+        if (slot < n && slot > v && symmetric(v, slot)) {
+          const Row& mirror = rows[static_cast<size_t>(slot)];
+          const auto it =
+              std::lower_bound(mirror.begin(), mirror.end(), std::make_pair(v, NodeId{-1}));
+          // An entry (w, v) that simplified to 0 is 0 here too: a structural zero then.
+          if (it != mirror.end() && it->first == v) entries.push_back({v, slot, it->second});
+          continue;
+        }
+        entries.push_back({v, slot, node});
+      }
     for (int j = 0; j < m; ++j)
       for (const auto& [v, node] : constraint_rows[static_cast<size_t>(j)])
         if (v < n) entries.push_back({n + j, v, node});
