@@ -3,6 +3,9 @@
 #include <iostream>
 #include <string>
 #include <vector>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "cli.hpp"
 #include "command_failure.hpp"
@@ -28,8 +31,23 @@ const char* kMainUsage =
     "            3 a computation or check failed, 4 internal error";
 }
 
+namespace {
+// Classification allocates and frees many dense matrices of a few hundred kB. glibc maps each above
+// its mmap threshold and unmaps it on free, and the page faults of that churn took half of
+// `analyze` on the robot problems (three_robots: 0.83-1.06 s against 0.49-0.59 s with the memory
+// kept in the heap). A CLI run is short-lived: keep freed memory for reuse.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_TOP_PAD, 64 << 20);
+#endif
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace coordkit::app;
+  keep_freed_memory();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << kMainUsage << '\n';
