@@ -4,6 +4,7 @@
 #include <cstring>
 #include <thread>
 
+#include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "test_support.hpp"
@@ -18,8 +19,12 @@ std::vector<double> everything(const cp::CompiledGame& g, const std::vector<doub
   g.evaluate(x, f, c, ws);
   g.first_derivatives(x, gv, jv, ws);
   g.lagrangian_hessian(0, x, y, hv, ws);
+  std::vector<double> z(x), F(g.mcp_dimension()), J(g.mcp_jacobian_pattern().nnz());
+  z.insert(z.end(), y.begin(), y.end());
+  g.mcp_function(z, F, ws);
+  g.mcp_jacobian(z, J, ws);
   std::vector<double> out = f;
-  for (const auto* v : {&c, &gv, &jv, &hv}) out.insert(out.end(), v->begin(), v->end());
+  for (const auto* v : {&c, &gv, &jv, &hv, &F, &J}) out.insert(out.end(), v->begin(), v->end());
   return out;
 }
 }  // namespace
@@ -52,4 +57,28 @@ TEST(ThreadSafety, ManyThreadsGiveBitIdenticalResults) {
     for (auto& th : threads) th.join();
     for (int m : mismatches) EXPECT_EQ(m, 0);
   }
+}
+
+// The analysis classifies its solutions on the multistart's threads: the verdicts, their evidence
+// and p* are bit-identical for 1 and 4 threads.
+TEST(ThreadSafety, ClassificationDoesNotDependOnTheThreadCount) {
+  const cp::CompiledGame g =
+      cp::compile(cp::load_game(coordkit::test::data_path("robots/merge_general_sum.yaml")));
+  coordkit::interval::AnalysisSettings one, four;
+  one.multistart.starts = four.multistart.starts = 40;
+  one.multistart.threads = 1;
+  four.multistart.threads = 4;
+  const auto a = coordkit::interval::run_analysis(g, one);
+  const auto b = coordkit::interval::run_analysis(g, four);
+  ASSERT_GE(a.classified.size(), 2u);
+  ASSERT_EQ(a.classified.size(), b.classified.size());
+  for (size_t k = 0; k < a.classified.size(); ++k) {
+    const auto &x = a.classified[k], &y = b.classified[k];
+    EXPECT_EQ(x.verdict.solution_class, y.verdict.solution_class) << "solution " << k;
+    EXPECT_EQ(x.verdict.full.min_eigenvalue, y.verdict.full.min_eigenvalue) << "solution " << k;
+    EXPECT_EQ(x.maximal_sets, y.maximal_sets) << "solution " << k;
+    EXPECT_EQ(x.maximal_min_eigenvalues, y.maximal_min_eigenvalues) << "solution " << k;
+  }
+  ASSERT_EQ(a.intervals.size(), b.intervals.size());
+  for (size_t k = 0; k < a.intervals.size(); ++k) EXPECT_EQ(a.intervals[k].p, b.intervals[k].p);
 }

@@ -1,9 +1,12 @@
 #include "coordkit/interval/analysis.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
 namespace coordkit::interval {
 
@@ -67,6 +70,39 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
   return classify::classify_solution(game, z, settings.classification());
 }
 
+namespace {
+
+// Every solution classified, on `threads` threads: the solutions are independent and each result
+// goes to its solution's index, so the outcome does not depend on the thread count. The first
+// exception (in solution order) is rethrown.
+std::vector<ClassifiedSolution> classify_all(const problems::CompiledGame& game,
+                                             const std::vector<solvers::DistinctSolution>& sols,
+                                             const classify::ClassificationSettings& cls,
+                                             int threads) {
+  std::vector<ClassifiedSolution> out(sols.size());
+  std::vector<std::exception_ptr> errors(sols.size());
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < sols.size();) {
+      try {
+        out[i] = classify::classify_solution(game, sols[i].z, cls);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, static_cast<int>(sols.size())); ++t)
+    pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return out;
+}
+
+}  // namespace
+
 Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings& settings,
                       const std::function<void(int, int)>& progress) {
   if (const std::string e = settings.validate(game.horizon()); !e.empty())
@@ -90,9 +126,11 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   int inexact = 0, degenerate = 0;
   std::string reason;
   const classify::ClassificationSettings cls = settings.classification();
-  for (const auto& sol : a.multistart.solutions) {
-    a.classified.push_back(classify::classify_solution(game, sol.z, cls));
-    const auto& c = a.classified.back();
+  const int threads = settings.multistart.threads > 0
+                          ? settings.multistart.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  a.classified = classify_all(game, a.multistart.solutions, cls, threads);
+  for (const auto& c : a.classified) {
     degenerate += c.active.degenerate() ? 1 : 0;
     if (!c.exact) {
       ++inexact;
