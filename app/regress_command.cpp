@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <tuple>
 
 #include "cli.hpp"
 #include "command_failure.hpp"
@@ -22,6 +23,7 @@ constexpr int kLeadingIntervals = 5;
 
 struct Outcome {
   std::vector<std::pair<std::string, double>> solutions;     // (class, cost), sorted
+  std::vector<int> hits;                                     // of each, in the same order
   std::vector<std::pair<std::vector<int>, double>> leading;  // intervals with the most mass
   std::vector<std::pair<std::vector<int>, double>> all;      // every interval, by mass
   double worst_residual = 0;
@@ -31,18 +33,25 @@ struct Outcome {
 Outcome outcome_of(const ReportReader& r) {
   Outcome o;
   const json& doc = r.document();
+  std::vector<std::tuple<std::string, double, int>> found;
   for (const json& s : r.at(doc, "solutions", "report")) {
-    o.solutions.emplace_back(r.get<std::string>(s, "class", "solutions"),
-                             r.get<double>(s, "team_cost", "solutions"));
+    found.emplace_back(r.get<std::string>(s, "class", "solutions"),
+                       r.get<double>(s, "team_cost", "solutions"),
+                       r.get<int>(s, "hits", "solutions"));
     const json& solve = r.at(s, "solve", "solutions");
     o.worst_residual =
         std::max(o.worst_residual, r.get<double>(solve, "natural_residual", "solutions.solve"));
     o.most_iterations =
         std::max(o.most_iterations, r.get<int>(solve, "iterations", "solutions.solve"));
   }
-  std::sort(o.solutions.begin(), o.solutions.end(), [](const auto& a, const auto& b) {
-    return a.second < b.second || (a.second == b.second && a.first < b.first);
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
+    return std::get<1>(a) < std::get<1>(b) ||
+           (std::get<1>(a) == std::get<1>(b) && std::get<0>(a) < std::get<0>(b));
   });
+  for (const auto& [cls, cost, hits] : found) {
+    o.solutions.emplace_back(cls, cost);
+    o.hits.push_back(hits);
+  }
   std::vector<std::pair<std::vector<int>, double>> all;
   for (const json& I : r.at(doc, "intervals", "report")) {
     std::vector<int> stages;
@@ -85,7 +94,8 @@ int run_regress(const std::vector<std::string>& args) {
           args, d, pos,
           "usage: coordkit regress REPORT.json EXPECTED.json [--update]\n"
           "Compares the distinct solutions (class and cost), p* on the leading intervals,\n"
-          "the worst natural residual and the most iterations with the expected outcome.\n"
+          "the worst natural residual and the most iterations with the expected outcome\n"
+          "(a file marked sampled: only the solutions found at least robust_hits times).\n"
           "Exit code 3 on any difference beyond the stored tolerances.",
           vm))
     return kOk;
@@ -108,7 +118,31 @@ int run_regress(const std::vector<std::string>& args) {
   if (!have_expected) expected = json::object();
   const double cost_tol = expected.value("cost_tolerance", 1e-6),
                p_tol = expected.value("p_tolerance", 1e-6);
-  if (have_expected) {
+  // A sampled problem has more solutions than its starts find (three_robots: 139 distinct from
+  // 1000 starts, most found once), so the rarely found ones and p* change with any change of the
+  // arithmetic. Only the solutions found at least `robust_hits` times are compared then: each must
+  // be found again with its class and cost; p* is not compared.
+  const bool sampled = expected.value("sampled", false);
+  const int robust_hits = expected.value("robust_hits", 3);
+  auto same = [&](const std::string& cls, double cost, size_t k) {
+    return cls == now.solutions[k].first &&
+           std::abs(cost - now.solutions[k].second) <= cost_tol * std::max(1.0, std::abs(cost));
+  };
+  if (have_expected && sampled) {
+    for (const auto& e : expected.value("solutions", json::array())) {
+      if (e.value("hits", 0) < robust_hits) continue;
+      const std::string cls = e.value("class", "");
+      const double cost = e.value("team_cost", 0.0);
+      bool found = false;
+      for (size_t k = 0; k < now.solutions.size() && !found; ++k) found = same(cls, cost, k);
+      if (!found) {
+        char b[200];
+        std::snprintf(b, sizeof b, "the %s solution of cost %.9f (found %d times) is missing",
+                      cls.c_str(), cost, e.value("hits", 0));
+        problems.push_back(b);
+      }
+    }
+  } else if (have_expected) {
     const auto sols = expected.value("solutions", json::array());
     if (sols.size() != now.solutions.size())
       problems.push_back(std::to_string(now.solutions.size()) + " distinct solutions, expected " +
@@ -116,8 +150,7 @@ int run_regress(const std::vector<std::string>& args) {
     for (size_t k = 0; k < std::min(sols.size(), now.solutions.size()); ++k) {
       const std::string cls = sols[k].value("class", "");
       const double cost = sols[k].value("team_cost", 0.0);
-      if (cls != now.solutions[k].first ||
-          std::abs(cost - now.solutions[k].second) > cost_tol * std::max(1.0, std::abs(cost))) {
+      if (!same(cls, cost, k)) {
         char b[200];
         std::snprintf(b, sizeof b, "solution %zu (by cost): %s %.9f, expected %s %.9f", k,
                       now.solutions[k].first.c_str(), now.solutions[k].second, cls.c_str(), cost);
@@ -142,6 +175,8 @@ int run_regress(const std::vector<std::string>& args) {
         problems.push_back(b);
       }
     }
+  }
+  if (have_expected) {
     if (now.worst_residual > expected.value("residual_bound", 1e-9))
       problems.push_back("natural residual " + std::to_string(now.worst_residual) +
                          " above the bound");
@@ -165,13 +200,19 @@ int run_regress(const std::vector<std::string>& args) {
     e["schema_version"] = 1;
     e["problem"] = report.get<std::string>(report.at(report.document(), "problem", "report"),
                                            "file", "problem");
+    if (sampled) {
+      e["sampled"] = true;
+      e["robust_hits"] = robust_hits;
+    }
     e["cost_tolerance"] = cost_tol;
     e["p_tolerance"] = p_tol;
     e["residual_bound"] = 1e-9;
     e["iteration_ceiling"] = std::max(20, 2 * now.most_iterations);
     ojson sols = ojson::array();
-    for (const auto& [cls, cost] : now.solutions)
-      sols.push_back({{"class", cls}, {"team_cost", cost}});
+    for (size_t k = 0; k < now.solutions.size(); ++k)
+      sols.push_back({{"class", now.solutions[k].first},
+                      {"team_cost", now.solutions[k].second},
+                      {"hits", now.hits[k]}});
     e["solutions"] = sols;
     ojson lead = ojson::array();
     for (const auto& [stages, p] : now.leading) lead.push_back({{"stages", stages}, {"p", p}});

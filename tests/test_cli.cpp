@@ -382,6 +382,30 @@ TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
   EXPECT_EQ(run("regress " + report.string() + " " + expected).exit_code, 0);
 }
 
+// A sampled expected outcome compares only the solutions found at least robust_hits times:
+// a rarely found one may be missing, a frequently found one may not.
+TEST(CliRegress, SampledOutcomesCompareTheFrequentlyFoundSolutions) {
+  const auto report = t6_report("regress_sampled", " --checks");
+  const auto expected = (report.parent_path() / "expected.json").string();
+  ASSERT_EQ(run("regress " + report.string() + " " + expected + " --update").exit_code, 0);
+  auto e = nlohmann::json::parse(std::ifstream(expected));
+  e["sampled"] = true;
+  e["robust_hits"] = 3;
+  e["leading_intervals"][0]["p"] = 0.5;  // not compared for a sampled problem
+  auto& sols = e["solutions"];
+  ASSERT_GE(sols.size(), 2u);
+  sols[0]["hits"] = 1;  // rare: its absence is no difference
+  sols[0]["team_cost"] = sols[0]["team_cost"].get<double>() + 1.0;
+  std::ofstream(expected) << e.dump();
+  const CliRun rare = run("regress " + report.string() + " " + expected);
+  EXPECT_EQ(rare.exit_code, 0) << rare.out;
+  sols[0]["hits"] = 5;  // frequent: it must be found
+  std::ofstream(expected) << e.dump();
+  const CliRun frequent = run("regress " + report.string() + " " + expected);
+  EXPECT_EQ(frequent.exit_code, 3) << frequent.out;
+  EXPECT_NE(frequent.out.find("(found 5 times) is missing"), std::string::npos) << frequent.out;
+}
+
 // Mirror images and deflation roots have no hits: weighted by hits, a mirror carries its twin's
 // and a deflation root counts once (it used to divide 0 by 0 and exit 4).
 TEST(CliAnalyze, WeightByHitsWithDeflationOnlySolutions) {

@@ -332,3 +332,33 @@ TEST(GameMcp, JacobianMatchesFiniteDifferencesWithConstraints) {
     ASSERT_LT((fd - D.col(c)).lpNorm<Eigen::Infinity>(), 1e-6) << "column " << c;
   }
 }
+
+// A KLU refactorisation keeps the pivot order of the first factorisation. When that order has
+// become poor (a tiny pivot first, growth 1e6 in U) the solve's residual shows it and the system
+// is factored afresh: the answer is as accurate as a fresh factorisation's.
+TEST(LinearSolver, KluRefactorisationWithPoorPivotsIsRedoneFromScratch) {
+  auto matrix = [](double a00, double off) {
+    Eigen::SparseMatrix<double> A(2, 2);
+    A.insert(0, 0) = a00;
+    A.insert(0, 1) = 1.0;
+    A.insert(1, 0) = off;
+    A.insert(1, 1) = 1.0;
+    A.makeCompressed();
+    return A;
+  };
+  auto klu = cs::make_linear_solver(cs::LinearSolverKind::Klu);
+  const Eigen::SparseMatrix<double> first = matrix(1.0, 1e-3);  // pivots on the diagonal
+  ASSERT_TRUE(klu->factor(first));
+  const Eigen::SparseMatrix<double> second = matrix(1e-6, 1.0);  // the diagonal pivot is poor now
+  ASSERT_TRUE(klu->factor(second)) << klu->last_error();
+  EXPECT_EQ(klu->stats().refactorizations, 1);
+  const Eigen::Vector2d b(1.0, 2.0);
+  Eigen::VectorXd x;
+  ASSERT_TRUE(klu->solve(b, x));
+  EXPECT_EQ(klu->stats().residual_refactorizations, 1);
+  EXPECT_LT((second * x - b).lpNorm<Eigen::Infinity>(), 1e-14);
+  // A well-pivoted refactorisation is kept.
+  ASSERT_TRUE(klu->factor(matrix(1.0, 0.5)));
+  ASSERT_TRUE(klu->solve(b, x));
+  EXPECT_EQ(klu->stats().residual_refactorizations, 1);
+}

@@ -128,9 +128,10 @@ Eigen::MatrixXd extreme_rays(const Eigen::MatrixXd& M, int cap) {
 class DenseRoute {
  public:
   DenseRoute(const Cone& c, double tau) : tau_(tau) {
-    const Eigen::MatrixXd H = Eigen::MatrixXd(c.H);
     Z_ = null_space_basis(Eigen::MatrixXd(c.A));
-    Hr_ = Z_.transpose() * H * Z_;
+    // H is sparse: H Z costs nnz(H) columns-of-Z operations, not n^2.
+    const Eigen::MatrixXd HZ = c.H * Z_;
+    Hr_ = Z_.transpose() * HZ;
     Hr_ = (0.5 * (Hr_ + Hr_.transpose())).eval();  // eval: the right side reads Hr_'s transpose
     Hr_.diagonal().array() -= tau;
     Br_ = Eigen::MatrixXd(c.B) * Z_;

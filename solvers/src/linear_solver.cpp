@@ -146,29 +146,35 @@ class Klu final : public LinearSolver {
       ++stats_.symbolic_analyses;
       if (!symbolic_) return fail("KLU symbolic analysis failed");
     }
-    auto* ax = const_cast<double*>(A.valuePtr());
+    // A copy of the values (O(nnz), small against a refactorisation): the residual check in
+    // solve() must not depend on the caller keeping A alive.
+    ax_.assign(A.valuePtr(), A.valuePtr() + A.nonZeros());
+    double* ax = ax_.data();
+    refactored_ = false;
     if (numeric_ && klu_refactor(ap_.data(), ai_.data(), ax, symbolic_, numeric_, &common_)) {
       ++stats_.refactorizations;
-      // Refactoring keeps the old pivot order; factor afresh when it has become poor.
-      if (klu_rgrowth(ap_.data(), ai_.data(), ax, symbolic_, numeric_, &common_) &&
-          common_.rgrowth > 1e-10 && klu_rcond(symbolic_, numeric_, &common_) &&
-          common_.rcond > 1e-14) {
+      // Refactoring keeps the old pivot order. Its pivots are checked here (O(n)); whether the
+      // order has become poor shows in the solve's residual (one product with A, cheaper than
+      // KLU's pivot-growth diagnostic, which took 9 % of a T = 100 swap analysis), and solve()
+      // factors afresh then.
+      if (klu_rcond(symbolic_, numeric_, &common_) && common_.rcond > 1e-14) {
+        refactored_ = true;
         error_.clear();
         return true;
       }
     }
-    if (numeric_) klu_free_numeric(&numeric_, &common_);
-    numeric_ = klu_factor(ap_.data(), ai_.data(), ax, symbolic_, &common_);
-    ++stats_.fresh_factorizations;
-    if (!numeric_ || common_.status == KLU_SINGULAR) return fail("singular matrix (KLU)");
-    if (klu_rcond(symbolic_, numeric_, &common_) && !(common_.rcond > 1e-14))
-      return fail("singular matrix (KLU reciprocal condition " + std::to_string(common_.rcond) +
-                  ")");
-    error_.clear();
-    return true;
+    return factor_fresh();
   }
   bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
     if (!numeric_) return false;
+    x = b;
+    if (!klu_solve(symbolic_, numeric_, n_, 1, x.data(), &common_) || !x.allFinite()) {
+      if (!refactored_) return false;
+    } else if (!refactored_ || accurate(b, x)) {
+      return true;
+    }
+    ++stats_.residual_refactorizations;
+    if (!factor_fresh()) return false;
     x = b;
     return klu_solve(symbolic_, numeric_, n_, 1, x.data(), &common_) && x.allFinite();
   }
@@ -178,6 +184,31 @@ class Klu final : public LinearSolver {
   }
 
  private:
+  // |A x - b|_inf <= 1e-12 (|A|_inf |x|_inf + |b|_inf): a backward-stable solve achieves ~n eps;
+  // a refactorisation whose stale pivots grew the factors misses it by orders of magnitude.
+  bool accurate(const Eigen::VectorXd& b, const Eigen::VectorXd& x) const {
+    const Eigen::Map<const Eigen::SparseMatrix<double>> A(
+        n_, n_, static_cast<Eigen::Index>(ax_.size()), ap_.data(), ai_.data(), ax_.data());
+    const Eigen::VectorXd r = A * x - b;
+    double norm_a = 0.0;
+    for (const double v : ax_) norm_a = std::max(norm_a, std::abs(v));
+    return r.lpNorm<Eigen::Infinity>() <=
+           1e-12 * (norm_a * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
+  }
+
+  bool factor_fresh() {
+    refactored_ = false;
+    if (numeric_) klu_free_numeric(&numeric_, &common_);
+    numeric_ = klu_factor(ap_.data(), ai_.data(), ax_.data(), symbolic_, &common_);
+    ++stats_.fresh_factorizations;
+    if (!numeric_ || common_.status == KLU_SINGULAR) return fail("singular matrix (KLU)");
+    if (klu_rcond(symbolic_, numeric_, &common_) && !(common_.rcond > 1e-14))
+      return fail("singular matrix (KLU reciprocal condition " + std::to_string(common_.rcond) +
+                  ")");
+    error_.clear();
+    return true;
+  }
+
   bool fail(const std::string& why) {
     error_ = why;
     if (numeric_) klu_free_numeric(&numeric_, &common_);
@@ -192,6 +223,8 @@ class Klu final : public LinearSolver {
   klu_numeric* numeric_ = nullptr;
   int n_ = 0;
   std::vector<int> ap_, ai_;
+  std::vector<double> ax_;   // the values of the last factor()'s A
+  bool refactored_ = false;  // the numeric factorisation reuses an older pivot order
 };
 
 }  // namespace

@@ -1,7 +1,7 @@
 #pragma once
 // Square linear systems behind one small interface: dense LU for small systems and
 // SuiteSparse KLU for large sparse ones. KLU analyses the pattern once and refactors numerically
-// afterwards; it factors afresh when the reciprocal pivot growth degrades.
+// afterwards; it factors afresh when a refactorisation's pivots or its solve's residual are poor.
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <memory>
@@ -16,6 +16,7 @@ struct FactorStats {
   int symbolic_analyses = 0;
   int fresh_factorizations = 0;
   int refactorizations = 0;
+  int residual_refactorizations = 0;  // KLU: refactorisations redone afresh for a poor residual
 };
 
 class LinearSolver {
