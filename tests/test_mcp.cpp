@@ -268,6 +268,21 @@ TEST(SemismoothNewton, PenalizedRestartOnlyWhenSomethingIsBounded) {
   EXPECT_EQ(b.attempts, 3);
 }
 
+TEST(SemismoothNewton, NonFiniteJacobianIsANumericalFailure) {
+  // F = (z - 1)^3 + (z - 1), finite everywhere; its Jacobian is NaN away from the start z = 5.
+  DenseMcp p(Eigen::VectorXd::Constant(1, -kInf), Eigen::VectorXd::Constant(1, kInf),
+             [](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
+               const double e = z(0) - 1;
+               F = Eigen::VectorXd::Constant(1, e * e * e + e);
+               if (J)
+                 *J = Eigen::MatrixXd::Constant(1, 1, z(0) == 5.0 ? 3 * e * e + 1 : std::nan(""));
+             });
+  const auto r = cs::solve_semismooth_newton(p, Eigen::VectorXd::Constant(1, 5.0));
+  EXPECT_EQ(r.status, cs::SolveStatus::NumericalFailure);
+  EXPECT_NE(r.message.find("Jacobian is not finite"), std::string::npos) << r.message;
+  EXPECT_EQ(r.iterations, 2);  // the first step used the finite Jacobian at the start
+}
+
 TEST(SemismoothNewton, DenseAndKluGiveTheSameSolution) {
   const cp::CompiledGame g =
       cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T10.yaml")));

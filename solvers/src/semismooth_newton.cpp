@@ -207,12 +207,15 @@ class Solver {
       ++res.iterations;
       if (!jacobian_current) {
         ++res.jacobian_evaluations;
-        if (!jacobian_finite(z_))
-          return finish(SolveStatus::NumericalFailure, "the Jacobian is not finite");
+        p_.jacobian(z_, J_);
       }
       jacobian_current = false;
       newton_matrix();
       grad = H_.transpose() * Phi_;
+      // Every entry of H meets a component of Phi (finite here) in H' Phi: a non-finite
+      // Jacobian shows in n numbers, without a pass over its nonzeros per iteration.
+      if (!grad.allFinite())
+        return finish(SolveStatus::NumericalFailure, "the Jacobian is not finite");
       bool newton = solve_newton(d, res);
       if (deflation_) {
         // Merit m^2 |Phi|^2 / 2: gradient m^2 (H' Phi + |Phi|^2 grad log m); step d / (1 - g'd).
