@@ -10,6 +10,7 @@
 
 #include "coordkit/classify/cone.hpp"
 #include "coordkit/classify/definiteness.hpp"
+#include "coordkit/classify/null_space.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/parse.hpp"
@@ -303,4 +304,52 @@ TEST(CriticalCone, FixedVariableIsAnEqualityEvenWithZeroReducedGradient) {
   EXPECT_EQ(c.active.bounds_strong.size(), 1u);
   EXPECT_TRUE(c.active.bounds_weak.empty());
   EXPECT_EQ(c.verdict.solution_class, cc::SolutionClass::Coordinated);
+}
+
+// The condensed null space (singleton columns solved from their rows, the rest by QR) spans the
+// same subspace as a QR of all rows, with an orthonormal basis: on a dynamics chain with active
+// inequalities, with a dependent row, with a pivot too small to take, and on a dense matrix.
+TEST(NullSpace, CondensedBasisSpansTheSameSubspaceAsTheQr) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> N;
+  auto check = [](const Eigen::MatrixXd& A, const char* what) {
+    SCOPED_TRACE(what);
+    const Eigen::SparseMatrix<double> S = A.sparseView();
+    const Eigen::MatrixXd Zq = cc::null_space_basis(A);
+    const Eigen::MatrixXd Zc = cc::condensed_null_space_basis(S);
+    ASSERT_EQ(Zc.cols(), Zq.cols());
+    const Eigen::Index k = Zc.cols();
+    EXPECT_LT((Zc.transpose() * Zc - Eigen::MatrixXd::Identity(k, k)).lpNorm<Eigen::Infinity>(),
+              1e-12);
+    if (A.rows()) {
+      EXPECT_LT((A * Zc).lpNorm<Eigen::Infinity>(), 1e-12 * A.lpNorm<Eigen::Infinity>());
+    }
+    EXPECT_LT((Zc * Zc.transpose() - Zq * Zq.transpose()).lpNorm<Eigen::Infinity>(), 1e-10);
+  };
+  // Two agents, T = 6: states z[2..7] and controls u[1..6] each, z[t+1] - z[t] - u[t] = 0, and
+  // two active inequalities coupling the agents' states.
+  const int T = 6, per = 2 * T;  // variables per agent: u[1..T], z[2..T+1]
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * T + 2, 2 * per);
+  for (int a = 0; a < 2; ++a)
+    for (int t = 1; t <= T; ++t) {
+      const int row = a * T + t - 1, u = a * per + t - 1, z_next = a * per + T + t - 1;
+      A(row, z_next) = 1.0;
+      if (t >= 2) A(row, z_next - 1) = -1.0;
+      A(row, u) = -(1.0 + 0.1 * N(rng));
+    }
+  A(2 * T, T + 2) = 1.0;  // z_a[4] - z_b[4]
+  A(2 * T, per + T + 2) = -1.0;
+  A(2 * T + 1, 2 * T - 1) = 0.5;  // on both agents' last states
+  A(2 * T + 1, per + 2 * T - 1) = 2.0;
+  check(A, "dynamics chain with active inequalities");
+  Eigen::MatrixXd dependent(A.rows() + 1, A.cols());
+  dependent << A, A.row(2 * T) + 2 * A.row(2 * T + 1);
+  check(dependent, "a dependent row");
+  Eigen::MatrixXd small = A;
+  small(0, 0) = 1e-3;  // a.u[1], a singleton column, with too small a pivot in its row
+  check(small, "a pivot below the threshold");
+  Eigen::MatrixXd dense(5, 9);
+  for (int i = 0; i < dense.size(); ++i) dense(i) = N(rng);
+  check(dense, "dense");
+  check(Eigen::MatrixXd(0, 4), "no rows");
 }

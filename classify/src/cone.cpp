@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "coordkit/classify/definiteness.hpp"
+#include "coordkit/classify/null_space.hpp"
 
 namespace coordkit::classify {
 
@@ -128,7 +129,7 @@ Eigen::MatrixXd extreme_rays(const Eigen::MatrixXd& M, int cap) {
 class DenseRoute {
  public:
   DenseRoute(const Cone& c, double tau) : tau_(tau) {
-    Z_ = null_space_basis(Eigen::MatrixXd(c.A));
+    Z_ = condensed_null_space_basis(c.A);
     // H is sparse: H Z costs nnz(H) columns-of-Z operations, not n^2.
     const Eigen::MatrixXd HZ = c.H * Z_;
     Hr_ = Z_.transpose() * HZ;
