@@ -349,9 +349,9 @@ TEST(GameMcp, JacobianMatchesFiniteDifferencesWithConstraints) {
 }
 
 // A KLU refactorisation keeps the pivot order of the first factorisation. When that order has
-// become poor (a tiny pivot first, growth 1e6 in U) the solve's residual shows it and the system
-// is factored afresh: the answer is as accurate as a fresh factorisation's.
-TEST(LinearSolver, KluRefactorisationWithPoorPivotsIsRedoneFromScratch) {
+// become poor (a tiny pivot first, growth 1e6 in U) the solve's residual shows it, and a step of
+// iterative refinement makes the answer as accurate as a fresh factorisation's.
+TEST(LinearSolver, KluRefactorisationWithPoorPivotsIsRefined) {
   auto matrix = [](double a00, double off) {
     Eigen::SparseMatrix<double> A(2, 2);
     A.insert(0, 0) = a00;
@@ -370,10 +370,11 @@ TEST(LinearSolver, KluRefactorisationWithPoorPivotsIsRedoneFromScratch) {
   const Eigen::Vector2d b(1.0, 2.0);
   Eigen::VectorXd x;
   ASSERT_TRUE(klu->solve(b, x));
-  EXPECT_EQ(klu->stats().residual_refactorizations, 1);
+  EXPECT_EQ(klu->stats().refinements, 1);
+  EXPECT_EQ(klu->stats().residual_refactorizations, 0);  // the refinement sufficed
   EXPECT_LT((second * x - b).lpNorm<Eigen::Infinity>(), 1e-14);
-  // A well-pivoted refactorisation is kept.
+  // A well-pivoted refactorisation is used as it is.
   ASSERT_TRUE(klu->factor(matrix(1.0, 0.5)));
   ASSERT_TRUE(klu->solve(b, x));
-  EXPECT_EQ(klu->stats().residual_refactorizations, 1);
+  EXPECT_EQ(klu->stats().refinements, 1);
 }

@@ -172,6 +172,15 @@ class Klu final : public LinearSolver {
       if (!refactored_) return false;
     } else if (!refactored_ || accurate(b, x)) {
       return true;
+    } else {
+      // One step of iterative refinement (a solve and a product) usually recovers what the stale
+      // pivots lost; a fresh factorisation (several times a refactorisation) only when it does not.
+      Eigen::VectorXd r = b - matrix() * x;
+      if (klu_solve(symbolic_, numeric_, n_, 1, r.data(), &common_) && r.allFinite()) {
+        x += r;
+        ++stats_.refinements;
+        if (accurate(b, x)) return true;
+      }
     }
     ++stats_.residual_refactorizations;
     if (!factor_fresh()) return false;
@@ -186,10 +195,11 @@ class Klu final : public LinearSolver {
  private:
   // |A x - b|_inf <= 1e-12 (|A|_inf |x|_inf + |b|_inf): a backward-stable solve achieves ~n eps;
   // a refactorisation whose stale pivots grew the factors misses it by orders of magnitude.
+  Eigen::Map<const Eigen::SparseMatrix<double>> matrix() const {
+    return {n_, n_, static_cast<Eigen::Index>(ax_.size()), ap_.data(), ai_.data(), ax_.data()};
+  }
   bool accurate(const Eigen::VectorXd& b, const Eigen::VectorXd& x) const {
-    const Eigen::Map<const Eigen::SparseMatrix<double>> A(
-        n_, n_, static_cast<Eigen::Index>(ax_.size()), ap_.data(), ai_.data(), ax_.data());
-    const Eigen::VectorXd r = A * x - b;
+    const Eigen::VectorXd r = matrix() * x - b;
     double norm_a = 0.0;
     for (const double v : ax_) norm_a = std::max(norm_a, std::abs(v));
     return r.lpNorm<Eigen::Infinity>() <=

@@ -16,6 +16,7 @@ struct FactorStats {
   int symbolic_analyses = 0;
   int fresh_factorizations = 0;
   int refactorizations = 0;
+  int refinements = 0;  // KLU: refinement steps after a refactorisation's poor residual
   int residual_refactorizations = 0;  // KLU: refactorisations redone afresh for a poor residual
 };
 
