@@ -47,7 +47,11 @@ json settings_json(const interval::AnalysisSettings& s) {
                  {"nonmonotone_memory", n.nonmonotone_memory},
                  {"penalized", n.penalized},
                  {"linear_solver", to_string(n.linear_solver)},
-                 {"dense_threshold", n.dense_threshold}};
+                 {"dense_threshold", n.dense_threshold},
+                 {"stagnation_gradient", n.stagnation_gradient},
+                 {"stagnation_iterations", n.stagnation_iterations},
+                 {"stagnation_decrease", n.stagnation_decrease},
+                 {"stagnation_step", n.stagnation_step}};
   j["second_order"] = {{"relative_tolerance", s.second_order.relative_tolerance},
                        {"activity_tolerance", s.activity.activity_tolerance},
                        {"multiplier_tolerance", s.activity.multiplier_tolerance},
