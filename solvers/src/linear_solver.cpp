@@ -18,6 +18,54 @@ namespace {
 // pivoting LU whose pivots agree this well has not lost 6 orders to growth in practice).
 constexpr double kPivotRatioBeyondDoubt = 1e-6;
 
+// The small dense LU's loops on column-major storage, also compiled for AVX2 and chosen at load
+// time. No FMA in either clone, so both round every operation alike: the same results on every
+// machine. In place: L below the diagonal (unit diagonal implied), U on and above; false on an
+// exact zero pivot.
+__attribute__((target_clones("avx2", "default"))) bool lu_in_place(double* a, Eigen::Index n,
+                                                                   Eigen::Index* pivot) {
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double* ck = a + k * n;
+    Eigen::Index p = k;
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      if (std::abs(ck[i]) > std::abs(ck[p])) p = i;
+    pivot[k] = p;
+    if (ck[p] == 0.0) return false;
+    if (p != k)
+      for (Eigen::Index c = 0; c < n; ++c) std::swap(a[c * n + k], a[c * n + p]);
+    const double d = ck[k];
+    for (Eigen::Index i = k + 1; i < n; ++i) ck[i] /= d;
+    for (Eigen::Index c = k + 1; c < n; ++c) {
+      double* cc = a + c * n;
+      const double v = cc[k];
+      if (v != 0.0)
+        for (Eigen::Index i = k + 1; i < n; ++i) cc[i] -= v * ck[i];
+    }
+  }
+  return true;
+}
+
+// Solves with lu_in_place's factors: x = P b on entry, the solution on return.
+__attribute__((target_clones("avx2", "default"))) void lu_solve_in_place(const double* a,
+                                                                         Eigen::Index n,
+                                                                         const Eigen::Index* pivot,
+                                                                         double* x) {
+  for (Eigen::Index k = 0; k < n; ++k) std::swap(x[k], x[pivot[k]]);
+  for (Eigen::Index c = 0; c < n; ++c) {  // L y = P b, L unit lower
+    const double v = x[c];
+    const double* col = a + c * n;
+    if (v != 0.0)
+      for (Eigen::Index i = c + 1; i < n; ++i) x[i] -= v * col[i];
+  }
+  for (Eigen::Index c = n - 1; c >= 0; --c) {  // U x = y
+    const double* col = a + c * n;
+    x[c] /= col[c];
+    const double v = x[c];
+    if (v != 0.0)
+      for (Eigen::Index i = 0; i < c; ++i) x[i] -= v * col[i];
+  }
+}
+
 // Dense LU with partial pivoting on storage kept between calls. Small systems (the paper's games,
 // n <= kUnblockedLimit) use a plain right-looking loop, which beats Eigen's blocked LU there by
 // avoiding its packing and kernel dispatch; larger ones use Eigen's blocked PartialPivLU.
@@ -61,18 +109,8 @@ class DenseLu final : public LinearSolver {
       x = lu_.solve(b);
       return x.allFinite();
     }
-    const Eigen::Index n = a_.rows();
     x = b;
-    for (Eigen::Index k = 0; k < n; ++k) std::swap(x(k), x(pivot_[static_cast<size_t>(k)]));
-    for (Eigen::Index c = 0; c < n; ++c) {  // L y = P b, L unit lower
-      const double v = x(c);
-      if (v != 0.0) x.tail(n - c - 1) -= v * a_.col(c).tail(n - c - 1);
-    }
-    for (Eigen::Index c = n - 1; c >= 0; --c) {  // U x = y
-      x(c) /= a_(c, c);
-      const double v = x(c);
-      if (v != 0.0) x.head(c) -= v * a_.col(c).head(c);
-    }
+    lu_solve_in_place(a_.data(), a_.rows(), pivot_.data(), x.data());
     return x.allFinite();
   }
   LinearSolverKind kind() const override { return LinearSolverKind::DenseLu; }
@@ -87,25 +125,9 @@ class DenseLu final : public LinearSolver {
         a_(it.row(), c) = it.value();
   }
 
-  // In place: L below the diagonal (unit diagonal implied), U on and above; false on an exact
-  // zero pivot.
   bool factor_small() {
-    const Eigen::Index n = a_.rows();
-    pivot_.resize(static_cast<size_t>(n));
-    for (Eigen::Index k = 0; k < n; ++k) {
-      Eigen::Index p;
-      a_.col(k).tail(n - k).cwiseAbs().maxCoeff(&p);
-      p += k;
-      pivot_[static_cast<size_t>(k)] = p;
-      if (a_(p, k) == 0.0) return false;
-      if (p != k) a_.row(k).swap(a_.row(p));
-      a_.col(k).tail(n - k - 1) /= a_(k, k);
-      for (Eigen::Index c = k + 1; c < n; ++c) {
-        const double v = a_(k, c);
-        if (v != 0.0) a_.col(c).tail(n - k - 1) -= v * a_.col(k).tail(n - k - 1);
-      }
-    }
-    return true;
+    pivot_.resize(static_cast<size_t>(a_.rows()));
+    return lu_in_place(a_.data(), a_.rows(), pivot_.data());
   }
 
   Eigen::MatrixXd a_;
