@@ -67,7 +67,7 @@ interval::AnalysisSettings settings_from(const problems::Game& game, int horizon
   if (vm.count("until-stable")) m.until_stable = true;
   if (vm.count("max-starts")) m.max_starts = vm["max-starts"].as<int>();
   if (vm.count("starts")) m.starts = vm["starts"].as<int>();
-  if (vm.count("seed")) m.seed = vm["seed"].as<unsigned long long>();
+  if (vm.count("seed")) m.seed = parse_seed(vm["seed"].as<std::string>(), "--seed");
   if (vm.count("threads")) m.threads = vm["threads"].as<int>();
   if (vm.count("scale")) m.distribution.scale = vm["scale"].as<double>();
   if (vm.count("distribution")) {
@@ -113,8 +113,7 @@ int run_analyze(const std::vector<std::string>& args) {
   po::options_description d("coordkit analyze options");
   d.add_options()("file", po::value<std::string>()->required(), "problem file")(
       "starts", po::value<int>(), "number of random starts (file: analysis.starts; default 1000)")(
-      "seed", po::value<unsigned long long>(),
-      "seed of the starts (file: analysis.seed; default 1)")(
+      "seed", po::value<std::string>(), "seed of the starts (file: analysis.seed; default 1)")(
       "threads", po::value<int>(),
       "threads (default: all cores); the report does not depend on it")(
       "scale", po::value<double>(), "scale of the start distribution (default 1)")(

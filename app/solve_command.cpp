@@ -69,6 +69,7 @@ problems::NamedPoint parse_start(const std::string& text) {
     const double v = eq == std::string::npos ? 0.0 : std::strtod(item.c_str() + eq + 1, &end);
     if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0')
       throw UsageError("--start: expected name=value, got '" + item + "'");
+    if (!std::isfinite(v)) throw UsageError("--start " + item + ": expected a finite number");
     p.names.push_back(item.substr(0, eq));
     p.values.push_back(v);
     p.where.push_back(problems::SourceLocation::named("--start " + item.substr(0, eq)));
@@ -92,7 +93,7 @@ int run_solve(const std::vector<std::string>& args) {
       "start", po::value<std::string>(),
       "standard (the file's start:, the default when it has one), none, or name=value,...")(
       "starts", po::value<int>(), "random starts (file: analysis.starts; default 100)")(
-      "seed", po::value<unsigned long long>(), "seed of the starts (default 1)")(
+      "seed", po::value<std::string>(), "seed of the starts (default 1)")(
       "scale", po::value<double>(), "standard deviation of the starts (default 1)")(
       "deflation-starts", po::value<int>(), "deflated searches from the first starts (default 0)")(
       "check", "exit 3 unless every given start solves and every known solution is found")(
@@ -122,7 +123,7 @@ int run_solve(const std::vector<std::string>& args) {
   if (a.max_iterations) s.newton.max_iterations = *a.max_iterations;
   if (a.duplicate_tolerance) s.duplicate_tolerance = *a.duplicate_tolerance;
   if (vm.count("starts")) s.starts = vm["starts"].as<int>();
-  if (vm.count("seed")) s.seed = vm["seed"].as<unsigned long long>();
+  if (vm.count("seed")) s.seed = parse_seed(vm["seed"].as<std::string>(), "--seed");
   if (vm.count("scale")) s.scale = vm["scale"].as<double>();
   if (vm.count("deflation-starts")) s.deflation_starts = vm["deflation-starts"].as<int>();
   if (s.starts < 0 || s.deflation_starts < 0 || !(s.scale > 0))

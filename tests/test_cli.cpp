@@ -350,6 +350,24 @@ TEST(Cli, NonFiniteNumbersAreErrors) {
   EXPECT_NE(d.out.find("--tol must be a finite number"), std::string::npos) << d.out;
 }
 
+// A seed outside [0, 2^64 - 1] ("-1" used to wrap to 2^64 - 1) and a non-finite start are
+// command-line errors, not a run with another seed or a start of NaN.
+TEST(Cli, SeedsAndStartsAreChecked) {
+  const std::string file = coordkit::test::data_path("paper/static.yaml");
+  for (const char* seed : {"-1", "18446744073709551616", "12x"}) {
+    const CliRun r = run("analyze " + file + " --quiet --seed " + seed + " --out " +
+                         (std::filesystem::temp_directory_path() / "coordkit_cli_seed").string());
+    EXPECT_EQ(r.exit_code, 2) << seed << ": " << r.out;
+    EXPECT_NE(r.out.find("expected an integer from 0 to 18446744073709551615"), std::string::npos)
+        << r.out;
+  }
+  const CliRun nan_start =
+      run("solve " + coordkit::test::data_path("mcp/kojima_shindo_mcp.yaml") + " --start z1=nan");
+  EXPECT_EQ(nan_start.exit_code, 2) << nan_start.out;
+  EXPECT_NE(nan_start.out.find("--start z1=nan: expected a finite number"), std::string::npos)
+      << nan_start.out;
+}
+
 TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
   // An expected outcome is only written from a report whose cross-checks passed.
   const auto unchecked = t6_report("regress_unchecked");
