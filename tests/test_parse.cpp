@@ -55,3 +55,38 @@ TEST(Parse, SyntaxErrorsPointAtTheirColumn) {
   EXPECT_EQ(error_offset("x > 1", true), 2);  // single '>'
   EXPECT_EQ(error_offset("2 3"), 2);
 }
+
+// Hostile nesting is an error at its place, not a stack overflow (200 000 parentheses used to
+// crash `check`); a long sum is fine: past 256 terms it is built as a balanced tree.
+TEST(Parse, DeepNestingIsAnErrorAndLongSumsAreBalanced) {
+  auto error_of = [](const std::string& text) -> std::string {
+    try {
+      cp::parse_expression(text);
+    } catch (const cp::ExprSyntaxError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string parens = std::string(100000, '(') + "x" + std::string(100000, ')');
+  EXPECT_NE(error_of(parens).find("nested more than 400 levels"), std::string::npos);
+  EXPECT_NE(error_of(std::string(100000, '-') + "x").find("nested more than 400"),
+            std::string::npos);
+  std::string product = "x";
+  for (int k = 0; k < 600; ++k) product += "*x";
+  EXPECT_NE(error_of(product).find("factors in a row"), std::string::npos);
+  // 300 levels parse.
+  EXPECT_EQ(error_of(std::string(300, '(') + "x" + std::string(300, ')')), "");
+  std::string sum = "x1";
+  for (int k = 2; k <= 100000; ++k) sum += (k % 3 ? " + x" : " - x") + std::to_string(k);
+  const cp::Expr e = cp::parse_expression(sum);
+  EXPECT_LE(e->depth, 20);  // log2(100 000) + a negation and a leaf
+  // Short sums keep their left-leaning chain (the same rounding as before).
+  EXPECT_EQ(cp::to_string(cp::parse_expression("a + b - c + d")), "(((a + b) - c) + d)");
+  int terms = 0, negated = 0;
+  cp::for_each_node(e, [&](const cp::ExprNode& n) {
+    terms += n.kind == cp::ExprNode::Kind::Symbol;
+    negated += n.kind == cp::ExprNode::Kind::Apply && n.op == cp::Op::Neg;
+  });
+  EXPECT_EQ(terms, 100000);
+  EXPECT_EQ(negated, 33333);  // the terms k with k % 3 == 0
+}

@@ -1,5 +1,6 @@
 #include "coordkit/problems/expr.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -125,6 +126,7 @@ Expr apply(Op op, std::vector<Expr> args, int pos) {
   n.op = op;
   n.args = std::move(args);
   n.pos = pos;
+  for (const Expr& a : n.args) n.depth = std::max(n.depth, a ? a->depth + 1 : 1);
   return make(std::move(n));
 }
 

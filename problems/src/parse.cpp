@@ -55,6 +55,7 @@ class Parser {
   [[noreturn]] void fail(const std::string& what) const {
     throw ExprSyntaxError(static_cast<int>(i_), what);
   }
+  int recursion_ = 0;
   [[noreturn]] void fail_at(size_t pos, const std::string& what) const {
     throw ExprSyntaxError(static_cast<int>(pos), what);
   }
@@ -86,23 +87,50 @@ class Parser {
     }
   }
 
+  // Up to kLongSum terms a sum is the usual left-leaning chain; a longer one is built as a
+  // balanced tree of (negated) terms, so that its depth grows as log2 of its length.
+  static constexpr size_t kLongSum = 256;
+
   Expr sum() {
-    Expr e = product();
+    const size_t start = i_;
+    std::vector<Expr> terms{product()};
+    std::vector<std::pair<bool, int>> ops;  // (minus, position) before each further term
     for (;;) {
       skip_space();
       const size_t pos = i_;
       if (accept('+')) {
-        e = apply(Op::Add, {e, product()}, static_cast<int>(pos));
+        ops.emplace_back(false, static_cast<int>(pos));
       } else if (peek('-')) {
         ++i_;
-        e = apply(Op::Sub, {e, product()}, static_cast<int>(pos));
+        ops.emplace_back(true, static_cast<int>(pos));
       } else {
-        return e;
+        break;
       }
+      terms.push_back(product());
     }
+    Expr e;
+    if (terms.size() <= kLongSum) {
+      e = terms[0];
+      for (size_t k = 1; k < terms.size(); ++k)
+        e = apply(ops[k - 1].first ? Op::Sub : Op::Add, {e, terms[k]}, ops[k - 1].second);
+    } else {
+      for (size_t k = 1; k < terms.size(); ++k)
+        if (ops[k - 1].first) terms[k] = apply(Op::Neg, {terms[k]}, ops[k - 1].second);
+      while (terms.size() > 1) {
+        std::vector<Expr> next;
+        for (size_t k = 0; k + 1 < terms.size(); k += 2)
+          next.push_back(apply(Op::Add, {terms[k], terms[k + 1]}, terms[k + 1]->pos));
+        if (terms.size() % 2) next.push_back(terms.back());
+        terms.swap(next);
+      }
+      e = terms[0];
+    }
+    check_depth(e, start);
+    return e;
   }
 
   Expr product() {
+    const size_t start = i_;
     Expr e = unary();
     for (;;) {
       skip_space();
@@ -114,10 +142,29 @@ class Parser {
       } else {
         return e;
       }
+      check_depth(e, start);
     }
   }
 
+  // Later passes over the tree recurse: a tree deeper than kMaxDepth is an error here, not a
+  // stack overflow there.
+  static constexpr int kMaxDepth = 400;
+  void check_depth(const Expr& e, size_t start) const {
+    if (e->depth > kMaxDepth)
+      fail_at(start, "the expression is nested more than " + std::to_string(kMaxDepth) +
+                         " levels deep (factors in a row, parentheses, signs or powers): split it");
+  }
+
   Expr unary() {
+    // The parser recurses once per level of parentheses, signs and powers.
+    struct Level {
+      int& depth;
+      explicit Level(int& d) : depth(++d) {}
+      ~Level() { --depth; }
+    } level(recursion_);
+    if (recursion_ > kMaxDepth)
+      fail("the expression is nested more than " + std::to_string(kMaxDepth) +
+           " levels deep (parentheses, signs or powers): split it");
     skip_space();
     const size_t pos = i_;
     if (accept('-')) return apply(Op::Neg, {unary()}, static_cast<int>(pos));
@@ -184,8 +231,14 @@ class Parser {
     if (i_ >= s_.size()) fail("expected a number, a name or '(' but the expression ended");
     const char c = s_[i_];
     if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') {
+      // strtod needs a terminated string: copy only the characters a number can have (copying
+      // the rest of the text for every number made long expressions quadratic).
+      size_t span = i_;
+      while (span < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[span])) ||
+                                  s_[span] == '.' || s_[span] == '+' || s_[span] == '-'))
+        ++span;
       char* end = nullptr;
-      const std::string copy(s_.substr(i_));
+      const std::string copy(s_.substr(i_, span - i_));
       const double v = std::strtod(copy.c_str(), &end);
       const size_t used = static_cast<size_t>(end - copy.c_str());
       if (used == 0) fail("malformed number");

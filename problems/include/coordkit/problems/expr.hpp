@@ -88,6 +88,7 @@ class ExprNode {
   Op op = Op::Const;  // Apply only
   std::vector<Expr> args;
   int pos = -1;
+  int depth = 1;  // levels of the tree from this node down (1 for a leaf)
 };
 
 // Leaf and node factories.
