@@ -222,6 +222,23 @@ TEST(LoaderErrors, StartSolutionsAndConeSettings) {
 }
 
 // Integers that would wrap around an int are errors at their place, not T = 1 or a huge count.
+// Hostile files: each is an error at its place (they used to be read silently as something else
+// or to run until killed).
+TEST(LoaderErrors, HostileStagesHorizonsDocumentsAndBytes) {
+  // a.u[t+99999999999]: from_chars left the offset at 0, so it was a.u[t].
+  expect_error(with("tau * (a.u^2", "tau * (a.u[t+99999999999]^2"), "99999999999", 0,
+               "a stage offset of 99999999999");
+  expect_error(with("horizon: 3", "horizon: 2000000000"), "2000000000", 0,
+               "at most 1000000 are supported");
+  // A second document was ignored.
+  expect_error(std::string(kValid) + "---\nagents: []\n", "agents: []", 0,
+               "a second YAML document");
+  // A NUL byte inside an expression: named by its code (printed raw it cut the message short).
+  const std::string nul = with("a.z - b.z >= 0.1", std::string("a.z - b.z >= 0.1") + '\0');
+  const Failure f = load_and_compile(nul);
+  EXPECT_NE(f.message.find("unexpected byte 0"), std::string::npos) << f.what;
+}
+
 TEST(LoaderErrors, IntegersThatWouldWrap) {
   expect_error(with("horizon: 3", "horizon: 4294967297"), "4294967297", 0, "beyond 2147483647");
   expect_error(with("horizon: 3", "horizon: 99999999999999999999"), "99999999999999999999", 0,

@@ -29,9 +29,10 @@ class Compiler {
   Compiler(const Game& game, const CompileOptions& options) : game_(game) {
     game.validate();
     T_ = options.horizon.value_or(game.horizon);
-    if (T_ < 1)
+    if (T_ < 1 || T_ > kMaxHorizon)
       throw InputError(SourceLocation::named("horizon override"), -1,
-                       "the horizon must be at least 1, got " + std::to_string(T_));
+                       "the horizon must be from 1 to " + std::to_string(kMaxHorizon) + ", got " +
+                           std::to_string(T_));
     formulation_ = options.formulation.value_or(game.formulation);
     for (const auto& [n, v] : game.parameters) params_[n] = v;
     for (const auto& [n, v] : options.parameters) {

@@ -26,13 +26,7 @@ class Loader {
   }
 
   Game load() {
-    YAML::Node root;
-    try {
-      root = YAML::Load(text_);
-    } catch (const YAML::ParserException& e) {
-      throw InputError(file_, e.mark.line + 1, e.mark.column + 1, line_text(e.mark.line + 1),
-                       "YAML syntax: " + e.msg);
-    }
+    const YAML::Node root = parse();
     if (!root.IsDefined() || root.IsNull())
       throw error_at(root, "the file is empty: expected a mapping with 'agents' and an objective");
     expect_map(root, "the problem (a mapping)");
@@ -46,6 +40,10 @@ class Loader {
     if (root["name"]) g.name = scalar(root["name"], "a name (string)");
     g.horizon = root["horizon"] ? integer(root["horizon"], "the horizon T (an integer >= 1)") : 1;
     if (g.horizon < 1) throw error_at(root["horizon"], "expected the horizon T to be at least 1");
+    if (g.horizon > kMaxHorizon)
+      throw error_at(root["horizon"], "a horizon of " + std::to_string(g.horizon) +
+                                          " stages: at most " + std::to_string(kMaxHorizon) +
+                                          " are supported");
     horizon_ = g.horizon;
     if (root["formulation"]) {
       const auto f = formulation_from_string(scalar(root["formulation"], "a formulation"));
@@ -144,13 +142,20 @@ class Loader {
       solutions.push_back(named_point(item, "known solution " + std::to_string(++k)));
   }
 
+  // The file's one YAML document; a second one ('---') would be ignored silently otherwise.
   YAML::Node parse() const {
+    std::vector<YAML::Node> docs;
     try {
-      return YAML::Load(text_);
+      docs = YAML::LoadAll(text_);
     } catch (const YAML::ParserException& e) {
       throw InputError(file_, e.mark.line + 1, e.mark.column + 1, line_text(e.mark.line + 1),
                        "YAML syntax: " + e.msg);
     }
+    if (docs.size() > 1)
+      throw error_at(docs[1],
+                     "a second YAML document: a problem file holds one (remove the '---' "
+                     "line that starts another)");
+    return docs.empty() ? YAML::Node() : docs[0];
   }
 
   std::string line_text(int line) const {

@@ -52,6 +52,12 @@ class Parser {
   }
 
  private:
+  // A character for a message: itself when printable, else its code (a NUL byte printed raw
+  // cut the message short).
+  static std::string shown(char c) {
+    if (std::isprint(static_cast<unsigned char>(c))) return "'" + std::string(1, c) + "'";
+    return "byte " + std::to_string(static_cast<unsigned char>(c));
+  }
   [[noreturn]] void fail(const std::string& what) const {
     throw ExprSyntaxError(static_cast<int>(i_), what);
   }
@@ -81,9 +87,8 @@ class Parser {
     skip_space();
     if (i_ < s_.size()) {
       if (s_[i_] == '>' || s_[i_] == '<' || s_[i_] == '=')
-        fail("expected '>=', '<=' or '==' (a single '" + std::string(1, s_[i_]) +
-             "' is not an operator)");
-      fail("unexpected '" + std::string(1, s_[i_]) + "': expected an operator or the end");
+        fail("expected '>=', '<=' or '==' (a single " + shown(s_[i_]) + " is not an operator)");
+      fail("unexpected " + shown(s_[i_]) + ": expected an operator or the end");
     }
   }
 
@@ -149,6 +154,7 @@ class Parser {
   // Later passes over the tree recurse: a tree deeper than kMaxDepth is an error here, not a
   // stack overflow there.
   static constexpr int kMaxDepth = 400;
+  static constexpr int kMaxStage = 1000000000;  // t + offset stays an int
   void check_depth(const Expr& e, size_t start) const {
     if (e->depth > kMaxDepth)
       fail_at(start, "the expression is nested more than " + std::to_string(kMaxDepth) +
@@ -196,8 +202,12 @@ class Parser {
     const size_t start = i_;
     while (i_ < s_.size() && std::isdigit(static_cast<unsigned char>(s_[i_]))) ++i_;
     if (start == i_) fail("expected an integer");
+    // from_chars leaves the value at 0 when it does not fit: a[t+99999999999] was read as a[t].
     int value = 0;
-    std::from_chars(s_.data() + start, s_.data() + i_, value);
+    const auto [end, ec] = std::from_chars(s_.data() + start, s_.data() + i_, value);
+    if (ec != std::errc() || value > kMaxStage)
+      fail_at(start, "a stage offset of " + std::string(s_.substr(start, i_ - start)) +
+                         ": at most " + std::to_string(kMaxStage));
     return value;
   }
 
@@ -250,8 +260,7 @@ class Parser {
       if (!accept(')')) fail("expected ')'");
       return e;
     }
-    if (!ident_start(c))
-      fail("unexpected '" + std::string(1, c) + "': expected a number, a name or '('");
+    if (!ident_start(c)) fail("unexpected " + shown(c) + ": expected a number, a name or '('");
     std::string name = identifier();
     if (peek('(')) {
       Op op;

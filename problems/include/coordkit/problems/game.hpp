@@ -109,6 +109,10 @@ struct NamedPoint {
 
 // Settings of the analysis section of a problem file; later stages of the pipeline read them.
 // Unset fields mean "use the solver's documented default".
+// The longest horizon a problem may have: beyond it the unrolled graph alone would take more
+// memory than a machine has (a horizon of 2e9 used to run until killed).
+inline constexpr int kMaxHorizon = 1000000;
+
 struct AnalysisSettings {
   std::optional<int> starts;
   std::optional<unsigned long long> seed;
