@@ -33,6 +33,7 @@ interval::AnalysisSettings settings_from(const problems::Game& game, int horizon
   for (const auto& [name, v] : a.scale_overrides) m.distribution.overrides[name] = v;
   if (a.tolerance) m.newton.tolerance = *a.tolerance;
   if (a.max_iterations) m.newton.max_iterations = *a.max_iterations;
+  if (a.stagnation_iterations) solvers::set_fail_fast(m.newton, *a.stagnation_iterations);
   if (a.duplicate_tolerance) m.duplicate_tolerance = *a.duplicate_tolerance;
   if (a.family)
     s.coordination.family =
@@ -66,6 +67,11 @@ interval::AnalysisSettings settings_from(const problems::Game& game, int horizon
   if (vm.count("no-symmetry")) m.symmetry_completion = false;
   if (vm.count("until-stable")) m.until_stable = true;
   if (vm.count("max-starts")) m.max_starts = vm["max-starts"].as<int>();
+  if (vm.count("stagnation-iterations")) {
+    const int k = vm["stagnation-iterations"].as<int>();
+    if (k < 0) throw UsageError("--stagnation-iterations must be 0 (no fail fast) or more");
+    solvers::set_fail_fast(m.newton, k);
+  }
   if (vm.count("starts")) m.starts = vm["starts"].as<int>();
   if (vm.count("seed")) m.seed = parse_seed(vm["seed"].as<std::string>(), "--seed");
   if (vm.count("threads")) m.threads = vm["threads"].as<int>();
@@ -132,6 +138,9 @@ int run_analyze(const std::vector<std::string>& args) {
       "no-symmetry", "do not add the mirror images of the solutions found")(
       "until-stable", "add rounds of --starts starts until a round finds nothing new")(
       "max-starts", po::value<int>(), "cap of --until-stable (default 20000)")(
+      "stagnation-iterations", po::value<int>(),
+      "fail fast: stop a solve after this many monotone steps without progress (file: "
+      "analysis.stagnation_iterations; default 5; 0: never)")(
       "cone-route", po::value<std::string>(),
       "critical-cone tests: auto (default; dense up to analysis.dense_limit variables), dense "
       "or sparse")(

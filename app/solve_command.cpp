@@ -121,6 +121,7 @@ int run_solve(const std::vector<std::string>& args) {
   if (a.deflation_starts) s.deflation_starts = *a.deflation_starts;
   if (a.tolerance) s.newton.tolerance = *a.tolerance;
   if (a.max_iterations) s.newton.max_iterations = *a.max_iterations;
+  if (a.stagnation_iterations) solvers::set_fail_fast(s.newton, *a.stagnation_iterations);
   if (a.duplicate_tolerance) s.duplicate_tolerance = *a.duplicate_tolerance;
   if (vm.count("starts")) s.starts = vm["starts"].as<int>();
   if (vm.count("seed")) s.seed = parse_seed(vm["seed"].as<std::string>(), "--seed");

@@ -368,6 +368,37 @@ TEST(Cli, SeedsAndStartsAreChecked) {
       << nan_start.out;
 }
 
+// Fail fast from the file (analysis.stagnation_iterations) and the command line: 0 turns both
+// stagnation tests off, a positive count restores the gradient test; the report echoes both.
+TEST(CliAnalyze, FailFastFromTheFileAndTheCommandLine) {
+  const std::string file =
+      temp_file("fail_fast.yaml",
+                "agents:\n  - {name: a, controls: [x]}\nobjective: [{expr: \"a.x^2\"}]\n"
+                "analysis: {starts: 3, stagnation_iterations: 0}\n");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_fail_fast";
+  auto newton = [&](const std::string& extra) {
+    std::filesystem::remove_all(dir);
+    const CliRun r = run("analyze " + file + " --quiet --out " + dir.string() + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.out;
+    return nlohmann::json::parse(std::ifstream(dir / "report.json"))["settings"]["newton"];
+  };
+  const auto off = newton("");
+  EXPECT_EQ(off["stagnation_iterations"], 0);
+  EXPECT_EQ(off["stagnation_gradient"], 0.0);
+  const auto on = newton(" --stagnation-iterations 7");
+  EXPECT_EQ(on["stagnation_iterations"], 7);
+  EXPECT_EQ(on["stagnation_gradient"], 1e-12);
+  const std::string bad =
+      temp_file("fail_fast_bad.yaml",
+                "agents:\n  - {name: a, controls: [x]}\nobjective: [{expr: \"a.x^2\"}]\n"
+                "analysis: {stagnation_iterations: -2}\n");
+  const CliRun b = run("check " + bad);
+  EXPECT_EQ(b.exit_code, 1) << b.out;
+  EXPECT_NE(b.out.find("fail_fast_bad.yaml:4:35: error: expected 0 (no fail fast) or more steps"),
+            std::string::npos)
+      << b.out;
+}
+
 TEST(CliRegress, DifferencesFromTheExpectedOutcomeFail) {
   // An expected outcome is only written from a report whose cross-checks passed.
   const auto unchecked = t6_report("regress_unchecked");

@@ -600,6 +600,7 @@ class Loader {
                    "scale",
                    "tolerance",
                    "max_iterations",
+                   "stagnation_iterations",
                    "duplicate_tolerance",
                    "family",
                    "coordination_cost",
@@ -725,6 +726,12 @@ class Loader {
           static_cast<int>(integer(n["max_iterations"], "an iteration limit (an integer >= 1)"));
       if (*a.max_iterations < 1)
         throw error_at(n["max_iterations"], "expected at least one iteration");
+    }
+    if (n["stagnation_iterations"]) {
+      a.stagnation_iterations = static_cast<int>(integer(
+          n["stagnation_iterations"], "a number of steps without progress (an integer >= 0)"));
+      if (*a.stagnation_iterations < 0)
+        throw error_at(n["stagnation_iterations"], "expected 0 (no fail fast) or more steps");
     }
   }
 

@@ -69,6 +69,11 @@ std::string SemismoothNewtonSettings::validate() const {
   return {};
 }
 
+void set_fail_fast(SemismoothNewtonSettings& s, int steps) {
+  s.stagnation_iterations = steps;
+  s.stagnation_gradient = steps == 0 ? 0.0 : SemismoothNewtonSettings{}.stagnation_gradient;
+}
+
 SemismoothNewtonResult solve_with_restarts(const Mcp& mcp, const Eigen::VectorXd& z0,
                                            const SemismoothNewtonSettings& s) {
   return RestartingSolver(mcp, s).solve(z0);

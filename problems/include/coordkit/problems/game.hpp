@@ -122,6 +122,7 @@ struct AnalysisSettings {
   std::vector<std::pair<std::string, double>> scale_overrides;  // "a.u" or "a.u[3]" -> scale
   std::optional<double> tolerance;
   std::optional<int> max_iterations;
+  std::optional<int> stagnation_iterations;  // fail fast (solvers/semismooth_newton.hpp); 0: off
   std::optional<double> duplicate_tolerance;
   std::optional<std::string> family;             // "contiguous" or "all-subsets"
   std::optional<std::string> coordination_cost;  // "length", "constant" or "squared-length"

@@ -75,6 +75,10 @@ struct SemismoothNewtonSettings {
   std::string validate() const;
 };
 
+// Fail fast after `steps` monotone steps without progress (the default 5), or not at all: 0 turns
+// off both stagnation tests. What the problem file's `stagnation_iterations` sets.
+void set_fail_fast(SemismoothNewtonSettings& s, int steps);
+
 struct SemismoothNewtonResult {
   SolveStatus status = SolveStatus::NotRun;
   Eigen::VectorXd z;
