@@ -1,12 +1,12 @@
 #include "coordkit/interval/analysis.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <thread>
+
+#include "coordkit/solvers/parallel_for.hpp"
 
 namespace coordkit::interval {
 
@@ -72,32 +72,15 @@ ClassifiedSolution classify_solution(const problems::CompiledGame& game, const E
 
 namespace {
 
-// Every solution classified, on `threads` threads: the solutions are independent and each result
-// goes to its solution's index, so the outcome does not depend on the thread count. The first
-// exception (in solution order) is rethrown.
+// Every solution classified, on `threads` threads (independent; results by solution index).
 std::vector<ClassifiedSolution> classify_all(const problems::CompiledGame& game,
                                              const std::vector<solvers::DistinctSolution>& sols,
                                              const classify::ClassificationSettings& cls,
                                              int threads) {
   std::vector<ClassifiedSolution> out(sols.size());
-  std::vector<std::exception_ptr> errors(sols.size());
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < sols.size();) {
-      try {
-        out[i] = classify::classify_solution(game, sols[i].z, cls);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, static_cast<int>(sols.size())); ++t)
-    pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  solvers::parallel_for(
+      sols.size(), threads, [] { return 0; },
+      [&](int, size_t i) { out[i] = classify::classify_solution(game, sols[i].z, cls); });
   return out;
 }
 

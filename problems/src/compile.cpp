@@ -516,10 +516,6 @@ class Compiler {
     value_nodes.insert(value_nodes.end(), constraint_nodes_.begin(), constraint_nodes_.end());
     out_.values_ = std::make_shared<const Tape>(graph_, value_nodes);
     out_.first_ = std::make_shared<const Tape>(graph_, first_nodes);
-    std::vector<NodeId> value_and_first_nodes = value_nodes;
-    value_and_first_nodes.insert(value_and_first_nodes.end(), first_nodes.begin(),
-                                 first_nodes.end());
-    out_.values_and_first_ = std::make_shared<const Tape>(graph_, value_and_first_nodes);
     out_.hessian_ = std::make_shared<const Tape>(graph_, hessian_nodes);
     out_.states_tape_ = std::make_shared<const Tape>(graph_, state_outputs_);
     build_mcp(diff, objective_rows, constraint_rows);

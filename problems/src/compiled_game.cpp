@@ -18,15 +18,13 @@ CompiledGame::Workspace CompiledGame::make_workspace() const {
   Workspace ws;
   ws.values = values_->make_workspace();
   ws.first = first_->make_workspace();
-  ws.values_and_first = values_and_first_->make_workspace();
   ws.hessian = hessian_->make_workspace();
   ws.states = states_tape_->make_workspace();
   ws.mcp = mcp_->make_workspace();
   ws.mcp_F.assign(mcp_dimension(), 0.0);
   ws.inputs.assign(num_variables() + num_objectives() + num_constraints(), 0.0);
-  ws.outputs.assign(std::max({values_->num_outputs(), first_->num_outputs(),
-                              values_and_first_->num_outputs(), states_tape_->num_outputs()}),
-                    0.0);
+  ws.outputs.assign(
+      std::max({values_->num_outputs(), first_->num_outputs(), states_tape_->num_outputs()}), 0.0);
   return ws;
 }
 
@@ -51,23 +49,6 @@ void CompiledGame::first_derivatives(std::span<const double> x, std::span<double
   std::copy_n(out.begin(), gradient_values.size(), gradient_values.begin());
   std::copy(out.begin() + static_cast<long>(gradient_values.size()), out.end(),
             jacobian_values.begin());
-}
-
-void CompiledGame::evaluate_with_first_derivatives(
-    std::span<const double> x, std::span<double> objectives, std::span<double> constraints,
-    std::span<double> gradient_values, std::span<double> jacobian_values, Workspace& ws) const {
-  require_size(x, num_variables(), "x");
-  require_size(objectives, num_objectives(), "objectives");
-  require_size(constraints, num_constraints(), "constraints");
-  require_size(gradient_values, gradient_pattern_.nnz(), "gradient values");
-  require_size(jacobian_values, jacobian_pattern_.nnz(), "jacobian values");
-  std::span<double> out(ws.outputs.data(), values_and_first_->num_outputs());
-  values_and_first_->evaluate(x, out, ws.values_and_first);
-  auto it = out.begin();
-  for (auto* part : {&objectives, &constraints, &gradient_values, &jacobian_values}) {
-    std::copy_n(it, part->size(), part->begin());
-    it += static_cast<long>(part->size());
-  }
 }
 
 double CompiledGame::team_cost(std::span<const double> objectives) const {

@@ -171,6 +171,8 @@ class Klu final : public LinearSolver {
     // A copy of the values (O(nnz), small against a refactorisation): the residual check in
     // solve() must not depend on the caller keeping A alive.
     ax_.assign(A.valuePtr(), A.valuePtr() + A.nonZeros());
+    norm_a_ = 0.0;
+    for (const double v : ax_) norm_a_ = std::max(norm_a_, std::abs(v));
     double* ax = ax_.data();
     refactored_ = false;
     if (numeric_ && klu_refactor(ap_.data(), ai_.data(), ax, symbolic_, numeric_, &common_)) {
@@ -222,10 +224,8 @@ class Klu final : public LinearSolver {
   }
   bool accurate(const Eigen::VectorXd& b, const Eigen::VectorXd& x) const {
     const Eigen::VectorXd r = matrix() * x - b;
-    double norm_a = 0.0;
-    for (const double v : ax_) norm_a = std::max(norm_a, std::abs(v));
     return r.lpNorm<Eigen::Infinity>() <=
-           1e-12 * (norm_a * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
+           1e-12 * (norm_a_ * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
   }
 
   bool factor_fresh() {
@@ -256,6 +256,7 @@ class Klu final : public LinearSolver {
   int n_ = 0;
   std::vector<int> ap_, ai_;
   std::vector<double> ax_;   // the values of the last factor()'s A
+  double norm_a_ = 0.0;      // and their largest magnitude
   bool refactored_ = false;  // the numeric factorisation reuses an older pivot order
 };
 

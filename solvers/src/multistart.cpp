@@ -4,11 +4,13 @@
 #include <atomic>
 #include <chrono>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <thread>
 
 #include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/parallel_for.hpp"
 
 namespace coordkit::solvers {
 
@@ -230,27 +232,26 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
                                                  const std::function<void(int, int)>& progress,
                                                  int total) {
   std::vector<SemismoothNewtonResult> results(static_cast<size_t>(end - begin));
-  std::atomic<int> next{begin};
   int done = begin;
   std::mutex progress_mutex;
-  auto worker = [&] {
-    GameMcp mcp(g);                          // one per thread: it owns the evaluation workspace
-    RestartingSolver solver(mcp, s.newton);  // set up once per thread
-    SemismoothNewtonSolver plain(mcp, s.newton);
-    for (int i; (i = next.fetch_add(1)) < end;) {
-      const Eigen::VectorXd z0 = start_point(g, s, i);
-      SemismoothNewtonResult r = s.restart_on_failure ? solver.solve(z0) : plain.solve(z0);
-      results[static_cast<size_t>(i - begin)] = std::move(r);
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(++done, total);
-      }
-    }
+  // Per thread: the MCP (it owns the evaluation workspace) and the solvers, set up once.
+  struct Solvers {
+    explicit Solvers(const problems::CompiledGame& g, const SemismoothNewtonSettings& s)
+        : mcp(g), restarting(mcp, s), plain(mcp, s) {}
+    GameMcp mcp;
+    RestartingSolver restarting;
+    SemismoothNewtonSolver plain;
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, end - begin); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
+  parallel_for(
+      results.size(), threads, [&] { return std::make_unique<Solvers>(g, s.newton); },
+      [&](const std::unique_ptr<Solvers>& t, size_t k) {
+        const Eigen::VectorXd z0 = start_point(g, s, begin + static_cast<int>(k));
+        results[k] = s.restart_on_failure ? t->restarting.solve(z0) : t->plain.solve(z0);
+        if (progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          progress(++done, total);
+        }
+      });
   return results;
 }
 

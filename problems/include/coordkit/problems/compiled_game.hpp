@@ -68,7 +68,7 @@ class CompiledGame {
 
    private:
     friend class CompiledGame;
-    TapeWorkspace values, first, values_and_first, hessian, states, mcp;
+    TapeWorkspace values, first, hessian, states, mcp;
     std::vector<double> inputs, outputs;
     std::vector<double> mcp_z, mcp_F;  // the z of the last F evaluation, scratch for F
   };
@@ -115,12 +115,6 @@ class CompiledGame {
   // in the order of gradient_pattern() and jacobian_pattern().
   void first_derivatives(std::span<const double> x, std::span<double> gradient_values,
                          std::span<double> jacobian_values, Workspace& ws) const;
-  // evaluate() and first_derivatives() in one pass over the shared expression graph (the values
-  // are intermediate results of the derivatives): what a Newton solver needs at each trial point.
-  void evaluate_with_first_derivatives(std::span<const double> x, std::span<double> objectives,
-                                       std::span<double> constraints,
-                                       std::span<double> gradient_values,
-                                       std::span<double> jacobian_values, Workspace& ws) const;
   const SparsePattern& gradient_pattern() const { return gradient_pattern_; }
   const SparsePattern& jacobian_pattern() const { return jacobian_pattern_; }
 
@@ -168,7 +162,7 @@ class CompiledGame {
   SparsePattern gradient_pattern_, jacobian_pattern_, hessian_pattern_;
   ColumnPattern mcp_pattern_;
   // Shared so that copies of a CompiledGame are cheap; tapes are immutable after compile().
-  std::shared_ptr<const Tape> values_, first_, values_and_first_, hessian_, states_tape_, mcp_;
+  std::shared_ptr<const Tape> values_, first_, hessian_, states_tape_, mcp_;
 };
 
 // Validates `game`, resolves every reference at every stage and compiles it. Throws InputError
