@@ -1,12 +1,15 @@
 // One compiled game evaluated from many threads gives bit-identical results.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstring>
+#include <stdexcept>
 #include <thread>
 
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/parallel_for.hpp"
 #include "test_support.hpp"
 
 namespace cp = coordkit::problems;
@@ -81,4 +84,26 @@ TEST(ThreadSafety, ClassificationDoesNotDependOnTheThreadCount) {
   }
   ASSERT_EQ(a.intervals.size(), b.intervals.size());
   for (size_t k = 0; k < a.intervals.size(); ++k) EXPECT_EQ(a.intervals[k].p, b.intervals[k].p);
+}
+
+// The thread pool: every index once, each thread's own state, and an exception from a worker
+// thread rethrown on the caller (the first in index order) instead of terminating the program.
+TEST(ThreadSafety, ParallelForRethrowsAWorkersException) {
+  std::vector<int> seen(100, 0);
+  std::atomic<int> states{0};
+  coordkit::solvers::parallel_for(
+      seen.size(), 4, [&] { return ++states; }, [&](int, size_t i) { ++seen[i]; });
+  for (int v : seen) EXPECT_EQ(v, 1);
+  EXPECT_GE(states.load(), 1);
+  EXPECT_LE(states.load(), 4);
+  try {
+    coordkit::solvers::parallel_for(
+        seen.size(), 4, [] { return 0; },
+        [&](int, size_t i) {
+          if (i == 7 || i == 60) throw std::runtime_error("index " + std::to_string(i));
+        });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "index 7");
+  }
 }
