@@ -11,6 +11,16 @@ const char* to_string(LinearSolverKind k) {
   return k == LinearSolverKind::DenseLu ? "dense-lu" : "klu";
 }
 
+bool LinearSolver::factor(const Eigen::MatrixXd& A) {
+  // Every entry stored, zeros too: the pattern stays fixed from call to call.
+  sparse_copy_.resize(A.rows(), A.cols());
+  sparse_copy_.reserve(Eigen::VectorXi::Constant(A.cols(), static_cast<int>(A.rows())));
+  for (Eigen::Index c = 0; c < A.cols(); ++c)
+    for (Eigen::Index r = 0; r < A.rows(); ++r) sparse_copy_.insert(r, c) = A(r, c);
+  sparse_copy_.makeCompressed();
+  return factor(sparse_copy_);
+}
+
 namespace {
 
 // Pivots within this ratio of each other: the matrix is far from singular for the 1e-14
@@ -72,37 +82,12 @@ __attribute__((target_clones("avx2", "default"))) void lu_solve_in_place(const d
 class DenseLu final : public LinearSolver {
  public:
   bool factor(const Eigen::SparseMatrix<double>& A) override {
-    ++stats_.fresh_factorizations;
     load(A);
-    const Eigen::Index n = a_.rows();
-    using_eigen_ = n > kUnblockedLimit || !factor_small();
-    if (using_eigen_) {
-      if (n <= kUnblockedLimit) load(A);  // the small loop stopped on a zero pivot midway
-      lu_.compute(a_);
-    }
-    // A zero pivot makes the condition estimate meaningless, so test the pivots first; the
-    // estimate (several triangular solves) only when the pivots leave the factorisation in doubt.
-    const Eigen::VectorXd pivots = using_eigen_
-                                       ? Eigen::VectorXd(lu_.matrixLU().diagonal().cwiseAbs())
-                                       : Eigen::VectorXd(a_.diagonal().cwiseAbs());
-    const double ratio = pivots.size() == 0 ? 0.0 : pivots.minCoeff() / pivots.maxCoeff();
-    double rc = 1.0;
-    if (!(ratio > 1e-14)) {
-      rc = 0.0;
-    } else if (!(ratio > kPivotRatioBeyondDoubt)) {
-      if (!using_eigen_) {  // Eigen's estimator needs its own factorisation of A
-        load(A);
-        lu_.compute(a_);
-        using_eigen_ = true;
-      }
-      rc = lu_.rcond();
-    }
-    if (!(rc > 1e-14)) {
-      error_ = "singular matrix (reciprocal condition estimate " + std::to_string(rc) + ")";
-      return false;
-    }
-    error_.clear();
-    return true;
+    return factor_loaded([&] { load(A); });
+  }
+  bool factor(const Eigen::MatrixXd& A) override {
+    a_ = A;
+    return factor_loaded([&] { a_ = A; });
   }
   bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
     if (using_eigen_) {
@@ -117,6 +102,41 @@ class DenseLu final : public LinearSolver {
 
  private:
   static constexpr Eigen::Index kUnblockedLimit = 64;
+
+  // Factors a_ (loaded with A); `reload` loads A into a_ again (the LU overwrites it).
+  template <class Reload>
+  bool factor_loaded(const Reload& reload) {
+    ++stats_.fresh_factorizations;
+    const Eigen::Index n = a_.rows();
+    using_eigen_ = n > kUnblockedLimit || !factor_small();
+    if (using_eigen_) {
+      if (n <= kUnblockedLimit) reload();  // the small loop stopped on a zero pivot midway
+      lu_.compute(a_);
+    }
+    // A zero pivot makes the condition estimate meaningless, so test the pivots first; the
+    // estimate (several triangular solves) only when the pivots leave the factorisation in doubt.
+    const Eigen::VectorXd pivots = using_eigen_
+                                       ? Eigen::VectorXd(lu_.matrixLU().diagonal().cwiseAbs())
+                                       : Eigen::VectorXd(a_.diagonal().cwiseAbs());
+    const double ratio = pivots.size() == 0 ? 0.0 : pivots.minCoeff() / pivots.maxCoeff();
+    double rc = 1.0;
+    if (!(ratio > 1e-14)) {
+      rc = 0.0;
+    } else if (!(ratio > kPivotRatioBeyondDoubt)) {
+      if (!using_eigen_) {  // Eigen's estimator needs its own factorisation of A
+        reload();
+        lu_.compute(a_);
+        using_eigen_ = true;
+      }
+      rc = lu_.rcond();
+    }
+    if (!(rc > 1e-14)) {
+      error_ = "singular matrix (reciprocal condition estimate " + std::to_string(rc) + ")";
+      return false;
+    }
+    error_.clear();
+    return true;
+  }
 
   void load(const Eigen::SparseMatrix<double>& A) {
     a_.setZero(A.rows(), A.cols());
@@ -149,6 +169,7 @@ class Klu final : public LinearSolver {
   ~Klu() override { release(); }
   Klu(const Klu&) = delete;
   Klu& operator=(const Klu&) = delete;
+  using LinearSolver::factor;
 
   bool factor(const Eigen::SparseMatrix<double>& A) override {
     if (!A.isCompressed()) {

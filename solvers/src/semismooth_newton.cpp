@@ -127,11 +127,14 @@ class Solver {
     n_ = p.dimension();
     J_ = p.jacobian_pattern();
     J_.makeCompressed();
-    build_newton_pattern();
-    const bool dense =
-        s.linear_solver == LinearSolverChoice::DenseLu ||
-        (s.linear_solver == LinearSolverChoice::Automatic && n_ <= s.dense_threshold);
-    linear_ = make_linear_solver(dense ? LinearSolverKind::DenseLu : LinearSolverKind::Klu);
+    dense_ = s.linear_solver == LinearSolverChoice::DenseLu ||
+             (s.linear_solver == LinearSolverChoice::Automatic && n_ <= s.dense_threshold);
+    // The dense LU gets H on dense storage: no sparse pattern, scatter map or conversion.
+    if (dense_)
+      Hd_.setZero(n_, n_);
+    else
+      build_newton_pattern();
+    linear_ = make_linear_solver(dense_ ? LinearSolverKind::DenseLu : LinearSolverKind::Klu);
   }
 
   SemismoothNewtonResult run(const Eigen::VectorXd& z0) {
@@ -216,7 +219,10 @@ class Solver {
       }
       jacobian_current = false;
       newton_matrix();
-      grad = H_.transpose() * Phi_;
+      if (dense_)
+        grad.noalias() = Hd_.transpose() * Phi_;
+      else
+        grad = H_.transpose() * Phi_;
       // Every entry of H meets a component of Phi (finite here) in H' Phi: a non-finite
       // Jacobian shows in n numbers, without a pass over its nonzeros per iteration.
       if (!grad.allFinite())
@@ -405,10 +411,26 @@ class Solver {
 
   void newton_matrix() {
     phi_values(z_, F_, Phi_, true);
-    double* h = H_.valuePtr();
-    std::fill(h, h + H_.nonZeros(), 0.0);
     const double* j = J_.valuePtr();
     const int* rows = J_.innerIndexPtr();
+    if (dense_ && J_.nonZeros() == static_cast<Eigen::Index>(n_) * n_) {
+      // A full pattern is J on column-major storage already: one vectorised row scaling.
+      Hd_.noalias() = Db_.asDiagonal() * Eigen::Map<const Eigen::MatrixXd>(j, n_, n_);
+      Hd_.diagonal() += Da_;
+      return;
+    }
+    if (dense_) {
+      Hd_.setZero();
+      const int* outer = J_.outerIndexPtr();
+      for (int c = 0; c < n_; ++c) {
+        double* col = Hd_.col(c).data();
+        for (int k = outer[c]; k < outer[c + 1]; ++k) col[rows[k]] = Db_(rows[k]) * j[k];
+      }
+      Hd_.diagonal() += Da_;
+      return;
+    }
+    double* h = H_.valuePtr();
+    std::fill(h, h + H_.nonZeros(), 0.0);
     for (Eigen::Index k = 0; k < J_.nonZeros(); ++k)
       h[j_to_h_[static_cast<size_t>(k)]] = Db_(rows[k]) * j[k];
     for (int i = 0; i < n_; ++i) h[diag_[static_cast<size_t>(i)]] += Da_(i);
@@ -416,21 +438,30 @@ class Solver {
 
   // max(1, max |H_ij|): the scale against which H' Phi counts as zero.
   double newton_matrix_scale() const {
-    const Eigen::Map<const Eigen::VectorXd> h(H_.valuePtr(), H_.nonZeros());
+    const Eigen::Map<const Eigen::VectorXd> h(dense_ ? Hd_.data() : H_.valuePtr(),
+                                              dense_ ? Hd_.size() : H_.nonZeros());
     return std::max(1.0, h.size() ? h.lpNorm<Eigen::Infinity>() : 0.0);
   }
 
+  double& diagonal_entry(int i) {
+    return dense_ ? Hd_(i, i) : H_.valuePtr()[diag_[static_cast<size_t>(i)]];
+  }
+
+  bool factor_and_solve(Eigen::VectorXd& d) {
+    const bool factored = dense_ ? linear_->factor(Hd_) : linear_->factor(H_);
+    return factored && linear_->solve(-Phi_, d) && d.allFinite();
+  }
+
   bool solve_newton(Eigen::VectorXd& d, SemismoothNewtonResult& res) {
-    if (linear_->factor(H_) && linear_->solve(-Phi_, d) && d.allFinite()) return true;
+    if (factor_and_solve(d)) return true;
     // Singular: proximal shifts H + delta I with growing delta.
     double scale = 1.0;
-    for (int i = 0; i < n_; ++i)
-      scale = std::max(scale, std::abs(H_.valuePtr()[diag_[static_cast<size_t>(i)]]));
+    for (int i = 0; i < n_; ++i) scale = std::max(scale, std::abs(diagonal_entry(i)));
     double delta = s_.regularization * scale;
     for (int k = 0; k < s_.regularization_tries; ++k, delta *= 10) {
-      for (int i = 0; i < n_; ++i) H_.valuePtr()[diag_[static_cast<size_t>(i)]] += delta;
-      const bool ok = linear_->factor(H_) && linear_->solve(-Phi_, d) && d.allFinite();
-      for (int i = 0; i < n_; ++i) H_.valuePtr()[diag_[static_cast<size_t>(i)]] -= delta;
+      for (int i = 0; i < n_; ++i) diagonal_entry(i) += delta;
+      const bool ok = factor_and_solve(d);
+      for (int i = 0; i < n_; ++i) diagonal_entry(i) -= delta;
       if (ok) {
         ++res.regularized_steps;
         return true;
@@ -458,7 +489,9 @@ class Solver {
   int n_ = 0;
   Eigen::VectorXd z_, F_, Phi_, Da_, Db_, r_;
   double merit_ = 0.0;
-  Eigen::SparseMatrix<double> J_, H_;
+  Eigen::SparseMatrix<double> J_, H_;  // H: the sparse path's Newton matrix
+  Eigen::MatrixXd Hd_;                 // the dense path's
+  bool dense_ = false;
   std::vector<int> j_to_h_, diag_;
   std::unique_ptr<LinearSolver> linear_;
   const Deflation* deflation_ = nullptr;

@@ -26,6 +26,8 @@ class LinearSolver {
   // Factors A (square; for KLU the pattern must stay fixed between calls). False when A is
   // numerically singular; `last_error()` says why.
   virtual bool factor(const Eigen::SparseMatrix<double>& A) = 0;
+  // The same from dense storage (the dense LU factors it without a conversion; KLU converts).
+  virtual bool factor(const Eigen::MatrixXd& A);
   // Solves A x = b with the last factorisation.
   virtual bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
   virtual LinearSolverKind kind() const = 0;
@@ -38,6 +40,9 @@ class LinearSolver {
  protected:
   std::string error_;
   FactorStats stats_;
+
+ private:
+  Eigen::SparseMatrix<double> sparse_copy_;  // the dense overload's conversion, for KLU
 };
 
 std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverKind kind);
