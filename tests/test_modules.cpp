@@ -43,6 +43,28 @@ TEST(LinearSolver, DenseAndKluSolveTheSameSystem) {
   }
 }
 
+TEST(LinearSolver, DenseStorageSolvesLikeSparseStorage) {
+  // Both small (the plain LU loop) and above its limit (Eigen's blocked LU), and KLU through its
+  // conversion, which keeps every entry so that a second call refactors on the same pattern.
+  for (const int n : {20, 90}) {
+    const Eigen::SparseMatrix<double> A = random_matrix(n, 5);
+    const Eigen::MatrixXd Ad(A);
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2, 3);
+    for (auto kind : {cs::LinearSolverKind::DenseLu, cs::LinearSolverKind::Klu}) {
+      SCOPED_TRACE(std::string(cs::to_string(kind)) + " n = " + std::to_string(n));
+      auto sparse = cs::make_linear_solver(kind), dense = cs::make_linear_solver(kind);
+      Eigen::VectorXd xs, xd;
+      ASSERT_TRUE(sparse->factor(A) && sparse->solve(b, xs));
+      for (int k = 0; k < 2; ++k) ASSERT_TRUE(dense->factor(Ad) && dense->solve(b, xd));
+      EXPECT_LT((Ad * xd - b).lpNorm<Eigen::Infinity>(), 1e-12);
+      EXPECT_LT((xd - xs).lpNorm<Eigen::Infinity>(), 1e-12);
+      if (kind == cs::LinearSolverKind::Klu) {
+        EXPECT_EQ(dense->stats().symbolic_analyses, 1);
+      }
+    }
+  }
+}
+
 TEST(LinearSolver, KluAnalysesOnceAndRefactorsWithTheSamePattern) {
   auto s = cs::make_linear_solver(cs::LinearSolverKind::Klu);
   auto A = random_matrix(500, 1);
