@@ -11,6 +11,7 @@
 #include "coordkit/classify/cone.hpp"
 #include "coordkit/classify/definiteness.hpp"
 #include "coordkit/classify/null_space.hpp"
+#include "coordkit/classify/spectral_radius.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/parse.hpp"
@@ -352,4 +353,38 @@ TEST(NullSpace, CondensedBasisSpansTheSameSubspaceAsTheQr) {
   for (int i = 0; i < dense.size(); ++i) dense(i) = N(rng);
   check(dense, "dense");
   check(Eigen::MatrixXd(0, 4), "no rows");
+}
+
+TEST(SpectralRadius, LanczosAgreesWithTheDenseEigensolver) {
+  // Sparse symmetric matrices above the dense limit: indefinite banded ones whose largest
+  // |eigenvalue| is at either end of the spectrum, and ones with a repeated extreme eigenvalue and
+  // a large eigenspace (the Krylov space becomes invariant early).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const int n : {65, 120, 300}) {
+    for (const double shift : {-3.0, 0.0, 3.0}) {
+      std::vector<Eigen::Triplet<double>> t;
+      for (int i = 0; i < n; ++i) {
+        t.emplace_back(i, i, shift + u(rng));
+        for (const int off : {1, 7})
+          if (i + off < n) {
+            const double v = u(rng);
+            t.emplace_back(i, i + off, v);
+            t.emplace_back(i + off, i, v);
+          }
+      }
+      Eigen::SparseMatrix<double> H(n, n);
+      H.setFromTriplets(t.begin(), t.end());
+      const double exact = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(H))
+                               .eigenvalues()
+                               .cwiseAbs()
+                               .maxCoeff();
+      EXPECT_NEAR(cc::spectral_radius(H), exact, 1e-11 * exact)
+          << "n = " << n << " shift " << shift;
+    }
+    Eigen::SparseMatrix<double> D(n, n);  // diag(-5, 2, 2, ..., 2)
+    for (int i = 0; i < n; ++i) D.insert(i, i) = i == 0 ? -5.0 : 2.0;
+    EXPECT_NEAR(cc::spectral_radius(D), 5.0, 1e-12);
+  }
+  EXPECT_EQ(cc::spectral_radius(Eigen::SparseMatrix<double>(0, 0)), 0.0);
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "coordkit/classify/definiteness.hpp"
+#include "coordkit/classify/spectral_radius.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
 
 namespace coordkit::classify {
@@ -169,7 +170,7 @@ class ConeClassifier {
       : g_(g), x_(x), y_(y), settings_(settings), c_(c) {
     c.on_subspace = true;
     team_ = team_cone(c.team);
-    const double scale = std::max(1.0, spectral_radius(team_.H, settings.cone.dense_limit));
+    const double scale = std::max(1.0, spectral_radius(team_.H));
     c.verdict.threshold = settings.second_order.relative_tolerance * scale;
   }
 

@@ -316,28 +316,6 @@ bool strictly_copositive(const Eigen::MatrixXd& S, bool* ambiguous) {
   return true;
 }
 
-double spectral_radius(const SparseMatrix& H, int dense_limit) {
-  if (H.rows() == 0) return 0.0;
-  if (H.rows() <= dense_limit)
-    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(H),
-                                                          Eigen::EigenvaluesOnly)
-        .eigenvalues()
-        .cwiseAbs()
-        .maxCoeff();
-  // A fixed, non-special start so that no eigenvector is missed by symmetry.
-  Eigen::VectorXd v(H.rows());
-  for (Eigen::Index i = 0; i < v.size(); ++i) v(i) = 1.0 + 0.5 * std::sin(1.0 + 3.7 * i);
-  v.normalize();
-  double estimate = 0.0;
-  for (int k = 0; k < 100; ++k) {
-    const Eigen::VectorXd Hv = H * v;
-    estimate = Hv.norm();
-    if (estimate == 0.0) break;
-    v = Hv / estimate;
-  }
-  return estimate;
-}
-
 namespace {
 // The same rows scaled to unit length (zero rows dropped): the null space and the cone do not
 // change, and the sparse route's regularisation then means the same for every row.

@@ -77,9 +77,6 @@ Cone restrict_to(const Cone& c, const std::vector<int>& keep);
 
 ConeDecision decide_on_cone(const Cone& c, double threshold, const ConeSettings& s = {});
 
-// Largest |eigenvalue| of a symmetric H: exact (dense) up to `dense_limit` rows, otherwise a
-// power-iteration estimate (a lower bound within a few per cent after 100 steps).
-double spectral_radius(const SparseMatrix& H, int dense_limit);
 
 // v'Sv > 0 for every v >= 0, v != 0 (S symmetric, small): false when a principal submatrix has
 // a positive eigenvector with eigenvalue <= 0 (Kaplan, 2000). `ambiguous` is set when a
