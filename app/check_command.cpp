@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "report.hpp"
 
@@ -117,6 +118,7 @@ int run_check(const std::vector<std::string>& args) {
   for (size_t i = 0; i < files.size(); ++i) {
     if (problems::problem_kind(files[i]) == "mcp") {
       const problems::McpModel model = problems::load_mcp(files[i]);
+      interval::file_settings(model);  // the analysis section's keys, types and ranges
       const problems::CompiledMcpModel m = problems::compile(model);
       size_t bounded = 0;
       std::set<std::string> nonsmooth;
@@ -138,6 +140,7 @@ int run_check(const std::vector<std::string>& args) {
       continue;
     }
     const problems::Game game = problems::load_game(files[i]);
+    interval::file_settings(game);
     const problems::CompiledGame cg = problems::compile(game, options);
     std::cout << (i ? "\n" : "") << "file: " << files[i] << '\n' << describe(game, cg);
   }

@@ -47,18 +47,6 @@ problems::CompileOptions compile_options(const po::variables_map& vm) {
   return o;
 }
 
-unsigned long long parse_seed(const std::string& text, const char* option) {
-  const bool digits = !text.empty() && std::all_of(text.begin(), text.end(),
-                                                   [](char c) { return c >= '0' && c <= '9'; });
-  errno = 0;
-  char* end = nullptr;
-  const unsigned long long v = digits ? std::strtoull(text.c_str(), &end, 10) : 0;
-  if (!digits || errno == ERANGE || *end != '\0')
-    throw UsageError(std::string(option) + " " + text +
-                     ": expected an integer from 0 to 18446744073709551615");
-  return v;
-}
-
 bool parse_command_line(const std::vector<std::string>& args, const po::options_description& d,
                         const po::positional_options_description& pos, const std::string& usage,
                         po::variables_map& vm) {

@@ -37,10 +37,6 @@ bool parse_command_line(const std::vector<std::string>& args, const po::options_
 bool parse_command_line(const std::vector<std::string>& args, const po::options_description& d,
                         const char* positional, const std::string& usage, po::variables_map& vm);
 
-// A seed given as `option` on the command line: an integer in [0, 2^64 - 1] (the option parser
-// would wrap "-1" to 2^64 - 1 silently); a UsageError otherwise.
-unsigned long long parse_seed(const std::string& text, const char* option);
-
 // Creates `dir` (and its parents) or throws an InputError naming it.
 void ensure_directory(const std::string& dir);
 

@@ -6,6 +6,7 @@
 
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
+#include "settings_options.hpp"
 
 namespace coordkit::app {
 
@@ -15,58 +16,6 @@ using json = nlohmann::ordered_json;
 
 // Solutions of games with at most this many decision variables carry their dense Hessian.
 constexpr int kMaxReportedHessian = 64;
-
-json settings_json(const interval::AnalysisSettings& s) {
-  const auto& m = s.multistart;
-  json overrides = json::object();
-  for (const auto& [k, v] : m.distribution.overrides) overrides[k] = v;
-  const auto& n = m.newton;
-  json j;
-  j["multistart"] = {
-      {"starts", m.starts},
-      {"seed", m.seed},
-      {"distribution", to_string(m.distribution.kind)},
-      {"scale", m.distribution.scale},
-      {"scale_overrides", overrides},
-      {"multiplier_scale", m.distribution.multiplier_scale},
-      {"start_states", m.distribution.states_follow_dynamics ? "dynamics" : "random"},
-      {"duplicate_tolerance", m.duplicate_tolerance},
-      {"symmetry_completion", m.symmetry_completion},
-      {"until_stable", m.until_stable},
-      {"max_starts", m.max_starts}};
-  j["search"] = interval::to_string(s.search);
-  j["deflation"] = {
-      {"starts", s.deflation.starts},
-      {"power", s.deflation.power},
-      {"shift", s.deflation.shift},
-      {"max_deflations", s.deflation.max_deflations},
-      {"norm", s.deflation.all_variables ? "all MCP variables" : "decision variables"}};
-  j["newton"] = {{"tolerance", n.tolerance},
-                 {"max_iterations", n.max_iterations},
-                 {"max_seconds", n.max_seconds},
-                 {"nonmonotone_memory", n.nonmonotone_memory},
-                 {"penalized", n.penalized},
-                 {"linear_solver", to_string(n.linear_solver)},
-                 {"dense_threshold", n.dense_threshold},
-                 {"stagnation_gradient", n.stagnation_gradient},
-                 {"stagnation_iterations", n.stagnation_iterations},
-                 {"stagnation_decrease", n.stagnation_decrease},
-                 {"stagnation_step", n.stagnation_step}};
-  j["second_order"] = {{"relative_tolerance", s.second_order.relative_tolerance},
-                       {"activity_tolerance", s.activity.activity_tolerance},
-                       {"multiplier_tolerance", s.activity.multiplier_tolerance},
-                       {"team_kkt_tolerance", s.team_kkt.tolerance},
-                       {"cone_route", classify::to_string(s.cone.route)},
-                       {"dense_limit", s.cone.dense_limit},
-                       {"regularization", s.cone.regularization},
-                       {"max_weak", s.cone.max_weak}};
-  j["coordination"] = {{"family", to_string(s.coordination.family)},
-                       {"cost", to_string(s.coordination.cost)},
-                       {"cost_scale", s.coordination.cost_scale},
-                       {"weight_by_hits", s.coordination.weight_by_hits},
-                       {"q", s.coordination.q ? "given" : "uniform"}};
-  return j;
-}
 
 // The team cost on a grid around the solutions of a two-variable game (the paper's Fig. 1), so
 // that the plots never evaluate the model.
@@ -142,7 +91,9 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                   {"parameters", params},
                   {"variables", vars},
                   {"constraints", cons}};
-  r["settings"] = settings_json(a.settings);
+  interval::RunSettings settings;
+  settings.analysis = a.settings;
+  r["settings"] = settings_json(settings);
   json pairs = json::array();
   for (const auto& [i, j] : a.multistart.interchangeable_agents)
     pairs.push_back({game.agents()[static_cast<size_t>(i)], game.agents()[static_cast<size_t>(j)]});

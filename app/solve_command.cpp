@@ -13,9 +13,11 @@
 
 #include "cli.hpp"
 #include "command_failure.hpp"
+#include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/model_mcp.hpp"
+#include "settings_options.hpp"
 
 namespace coordkit::app {
 
@@ -25,7 +27,7 @@ namespace {
 struct Problem {
   std::string name;
   std::vector<std::string> labels;  // per MCP component
-  problems::AnalysisSettings analysis;
+  interval::RunSettings settings;   // the file's analysis section (interval/settings.hpp)
   std::optional<problems::NamedPoint> start;
   std::vector<problems::NamedPoint> solutions;
   // Owners of what `mcp` refers to.
@@ -33,6 +35,15 @@ struct Problem {
   std::unique_ptr<problems::CompiledGame> game;
   std::unique_ptr<solvers::Mcp> mcp;
 };
+
+// Where solve's defaults differ from an analysis': fewer starts, no deflation.
+interval::RunSettings solve_defaults() {
+  interval::RunSettings s;
+  const solvers::McpSearchSettings search;
+  s.analysis.multistart.starts = search.starts;
+  s.analysis.deflation.starts = search.deflation_starts;
+  return s;
+}
 
 Problem load(const std::string& file) {
   Problem p;
@@ -42,7 +53,8 @@ Problem load(const std::string& file) {
     p.mcp = std::make_unique<solvers::ModelMcp>(*p.model);
     p.name = p.model->name();
     p.labels = p.mcp->component_labels();
-    p.analysis = m.analysis;
+    p.settings = solve_defaults();
+    interval::apply_file_settings(m.analysis, p.settings);
     p.start = m.start;
     p.solutions = m.solutions;
     return p;
@@ -52,7 +64,8 @@ Problem load(const std::string& file) {
   p.mcp = std::make_unique<solvers::GameMcp>(*p.game);
   p.name = g.name;
   p.labels = p.mcp->component_labels();
-  p.analysis = g.analysis;
+  p.settings = solve_defaults();
+  interval::apply_file_settings(g.analysis, p.settings);
   p.start = g.start;
   p.solutions = g.solutions;
   return p;
@@ -92,13 +105,11 @@ int run_solve(const std::vector<std::string>& args) {
                   "a kind: mcp problem file or a game file")(
       "start", po::value<std::string>(),
       "standard (the file's start:, the default when it has one), none, or name=value,...")(
-      "starts", po::value<int>(), "random starts (file: analysis.starts; default 100)")(
-      "seed", po::value<std::string>(), "seed of the starts (default 1)")(
-      "scale", po::value<double>(), "standard deviation of the starts (default 1)")(
-      "deflation-starts", po::value<int>(), "deflated searches from the first starts (default 0)")(
       "check", "exit 3 unless every given start solves and every known solution is found")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
       "quiet,q", "no table");
+  add_setting_options(d, {"starts", "seed", "scale", "deflation_starts", "tolerance",
+                          "max_iterations", "stagnation_iterations"});
   po::variables_map vm;
   if (!parse_command_line(
           args, d, "file",
@@ -114,21 +125,14 @@ int run_solve(const std::vector<std::string>& args) {
   Problem p = load(file);
   const solvers::Mcp& mcp = *p.mcp;
   solvers::McpSearchSettings s;
-  const auto& a = p.analysis;
-  if (a.starts) s.starts = *a.starts;
-  if (a.seed) s.seed = *a.seed;
-  if (a.start_scale) s.scale = *a.start_scale;
-  if (a.deflation_starts) s.deflation_starts = *a.deflation_starts;
-  if (a.tolerance) s.newton.tolerance = *a.tolerance;
-  if (a.max_iterations) s.newton.max_iterations = *a.max_iterations;
-  if (a.stagnation_iterations) solvers::set_fail_fast(s.newton, *a.stagnation_iterations);
-  if (a.duplicate_tolerance) s.duplicate_tolerance = *a.duplicate_tolerance;
-  if (vm.count("starts")) s.starts = vm["starts"].as<int>();
-  if (vm.count("seed")) s.seed = parse_seed(vm["seed"].as<std::string>(), "--seed");
-  if (vm.count("scale")) s.scale = vm["scale"].as<double>();
-  if (vm.count("deflation-starts")) s.deflation_starts = vm["deflation-starts"].as<int>();
-  if (s.starts < 0 || s.deflation_starts < 0 || !(s.scale > 0))
-    throw UsageError("starts and deflation starts must be >= 0, scale > 0");
+  apply_setting_options(vm, p.settings);
+  const auto& m = p.settings.analysis.multistart;
+  s.starts = m.starts;
+  s.seed = m.seed;
+  s.scale = m.distribution.scale;
+  s.deflation_starts = p.settings.analysis.deflation.starts;
+  s.duplicate_tolerance = m.duplicate_tolerance;
+  s.newton = m.newton;
   if (const std::string e = s.newton.validate(); !e.empty()) throw UsageError(e);
   const std::string start_mode = vm.count("start") ? vm["start"].as<std::string>() : "standard";
   const std::vector<double> zeros(p.labels.size(), 0.0);
@@ -204,7 +208,7 @@ int run_solve(const std::vector<std::string>& args) {
                                     std::max(1.0, std::abs(known[k](i))));
       if (dist < best) best = dist, known_match[k] = static_cast<int>(j);
     }
-    const bool found = best <= a.solution_tolerance.value_or(1e-6);
+    const bool found = best <= p.settings.solution_tolerance;
     all_ok = all_ok && found;
     json given_values = json::object();
     for (size_t i = 0; i < p.solutions[k].names.size(); ++i)

@@ -10,6 +10,7 @@
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
 #include "report_reader.hpp"
+#include "settings_options.hpp"
 
 namespace coordkit::app {
 
@@ -109,33 +110,14 @@ int run_verify(const std::vector<std::string>& args) {
       vm.count("problem") ? vm["problem"].as<std::string>()
                           : r.get<std::string>(r.at(doc, "problem", "report"), "file", "problem");
   const problems::CompiledGame g = matching_problem(r, file);
-  interval::AnalysisSettings settings;
+  // The report's echo of every setting, through the same table that wrote it. Reports before
+  // the cone settings existed were classified densely.
   const json& st = r.at(doc, "settings", "report");
-  settings.second_order.relative_tolerance = r.get<double>(
-      r.at(st, "second_order", "settings"), "relative_tolerance", "settings.second_order");
-  // Reports before the cone settings existed were classified densely.
-  settings.cone.route = classify::ConeRoute::Dense;
-  if (const json& so = r.at(st, "second_order", "settings"); so.contains("cone_route")) {
-    const auto route = r.get<std::string>(so, "cone_route", "settings.second_order");
-    settings.cone.route = route == "sparse"  ? classify::ConeRoute::Sparse
-                          : route == "dense" ? classify::ConeRoute::Dense
-                                             : classify::ConeRoute::Auto;
-    settings.cone.dense_limit = r.get<int>(so, "dense_limit", "settings.second_order");
-    settings.cone.regularization = r.get<double>(so, "regularization", "settings.second_order");
-    settings.cone.max_weak = r.get<int>(so, "max_weak", "settings.second_order");
-  }
-  // Reports before the team's first-order test used these defaults.
-  if (const json& so = r.at(st, "second_order", "settings"); so.contains("team_kkt_tolerance")) {
-    settings.activity.activity_tolerance =
-        r.get<double>(so, "activity_tolerance", "settings.second_order");
-    settings.activity.multiplier_tolerance =
-        r.get<double>(so, "multiplier_tolerance", "settings.second_order");
-    settings.team_kkt.tolerance = r.get<double>(so, "team_kkt_tolerance", "settings.second_order");
-  }
-  const bool contiguous = r.get<std::string>(r.at(st, "coordination", "settings"), "family",
-                                             "settings.coordination") == "contiguous";
-  settings.coordination.family =
-      contiguous ? interval::Family::Contiguous : interval::Family::AllSubsets;
+  interval::RunSettings run;
+  run.analysis.cone.route = classify::ConeRoute::Dense;
+  settings_from_json(st, vm["report"].as<std::string>(), run);
+  const interval::AnalysisSettings& settings = run.analysis;
+  const bool contiguous = settings.coordination.family == interval::Family::Contiguous;
   const double tol = vm["tol"].as<double>(), cost_tol = vm["cost-tol"].as<double>();
   // A NaN tolerance would pass every comparison: tolerances are finite and >= 0.
   for (const auto& [name, v] : {std::pair{"--tol", tol}, std::pair{"--cost-tol", cost_tol}})

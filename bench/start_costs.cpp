@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/multistart.hpp"
@@ -50,11 +51,11 @@ int main(int argc, char** argv) {
   for (const auto& file : files) {
     const auto game = coordkit::problems::load_game(file);
     const auto g = coordkit::problems::compile(game);
+    // The file's seed and start distribution; the solver's defaults otherwise.
+    const auto file_multistart = coordkit::interval::file_settings(game).analysis.multistart;
     coordkit::solvers::MultistartSettings s;
-    s.seed = game.analysis.seed.value_or(1);
-    if (game.analysis.start_scale) s.distribution.scale = *game.analysis.start_scale;
-    if (game.analysis.multiplier_scale)
-      s.distribution.multiplier_scale = *game.analysis.multiplier_scale;
+    s.seed = file_multistart.seed;
+    s.distribution = file_multistart.distribution;
     coordkit::solvers::GameMcp mcp(g);
     coordkit::solvers::RestartingSolver solver(mcp, s.newton);  // as each multistart thread
     std::vector<double> ok_time, failed_time, ok_iterations, failed_iterations;

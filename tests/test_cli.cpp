@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -488,7 +489,7 @@ TEST(CliAnalyze, DeflatedSearchFromTheProblemFile) {
   const auto j = nlohmann::json::parse(std::ifstream(dir / "report.json"));
   EXPECT_EQ(j["settings"]["search"], "deflation");
   EXPECT_EQ(j["settings"]["deflation"]["power"].get<double>(), 2.0);
-  EXPECT_EQ(j["settings"]["deflation"]["norm"], "all MCP variables");
+  EXPECT_EQ(j["settings"]["deflation"]["norm"], "all");
   EXPECT_EQ(j["completeness"]["deflation"]["found"].get<int>(), 3);  // x = -1, 0, 1
   EXPECT_TRUE(j["completeness"]["good_turing"].is_null());
   std::set<long> roots;
@@ -549,4 +550,25 @@ TEST(CliAnalyze, HorizonOverrideIsAnalysedAndVerified) {
                 " --horizon 0 --out " + dir.string())
                 .exit_code,
             2);
+}
+
+// A setting from the file reaches the analysis, the report echoes it, and verify reads it back:
+// with relative_tolerance 0.5 the coordinated T = 6 solutions (smallest eigenvalue 1, spectral
+// radius about 2.1) are no longer positive definite, so a verify on the defaults would disagree.
+TEST(CliAnalyze, VerifyReadsEverySettingBackFromTheReport) {
+  std::ifstream in(coordkit::test::data_path("paper/dynamic_T6.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string file =
+      temp_file("strict_tolerance.yaml", text.str() + "  relative_tolerance: 0.5\n");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_settings_echo";
+  std::filesystem::remove_all(dir);
+  const CliRun a = run("analyze " + file + " --starts 100 --quiet --out " + dir.string());
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  EXPECT_EQ(j["settings"]["second_order"]["relative_tolerance"], 0.5);
+  for (const auto& s : j["solutions"]) EXPECT_NE(s["class"], "coordinated");
+  const CliRun v = run("verify " + (dir / "report.json").string());
+  EXPECT_EQ(v.exit_code, 0) << v.out;
+  EXPECT_NE(v.out.find(", 0 failed"), std::string::npos) << v.out;
 }

@@ -4,6 +4,7 @@
 
 #include <sstream>
 
+#include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "test_support.hpp"
@@ -66,7 +67,9 @@ struct Failure {
 
 Failure load_and_compile(const std::string& text) {
   try {
-    cp::compile(cp::load_game_from_string(text, "game.yaml"));
+    const cp::Game game = cp::load_game_from_string(text, "game.yaml");
+    coordkit::interval::file_settings(game);  // the analysis section's values
+    cp::compile(game);
   } catch (const cp::InputError& e) {
     return {e.message(), e.what(), e.line(), e.column()};
   }

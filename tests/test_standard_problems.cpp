@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/model_mcp.hpp"
@@ -22,9 +23,12 @@ ci::Analysis solve(const char* file) {
   const auto g = coordkit::test::compile_data(file);
   ci::AnalysisSettings s;
   const auto game = coordkit::problems::load_game(coordkit::test::data_path(file));
-  s.multistart.starts = game.analysis.starts.value_or(50);
-  if (game.analysis.multiplier_scale)
-    s.multistart.distribution.multiplier_scale = *game.analysis.multiplier_scale;
+  ci::RunSettings from_file;
+  from_file.analysis.multistart.starts = 50;
+  ci::apply_file_settings(game.analysis, from_file);
+  s.multistart.starts = from_file.analysis.multistart.starts;
+  s.multistart.distribution.multiplier_scale =
+      from_file.analysis.multistart.distribution.multiplier_scale;
   return ci::run_analysis(g, s);
 }
 
@@ -99,7 +103,7 @@ TEST_P(StandardStart, SolvesFromTheFilesStartToTheKnownSolution) {
     mcp = std::make_unique<cs::GameMcp>(*game);
     start = g.start;
     known = g.solutions;
-    tolerance = g.analysis.solution_tolerance.value_or(tolerance);
+    tolerance = ci::file_settings(g).solution_tolerance;
   }
   ASSERT_TRUE(start.has_value()) << "no start: in " << file;
   const auto labels = mcp->component_labels();

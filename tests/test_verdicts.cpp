@@ -10,6 +10,7 @@
 
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/cross_checks.hpp"
 #include "test_support.hpp"
@@ -279,9 +280,11 @@ TEST_P(ScaledConstraints, VerdictsAreUnchanged) {
   ci::AnalysisSettings s;
   s.multistart.starts = 20;
   s.multistart.threads = 1;
-  s.multistart.seed = game.analysis.seed.value_or(1);
-  s.multistart.distribution.multiplier_scale = game.analysis.multiplier_scale.value_or(0.0);
-  if (game.analysis.start_scale) s.multistart.distribution.scale = *game.analysis.start_scale;
+  const ci::RunSettings file = ci::file_settings(game);
+  s.multistart.seed = file.analysis.multistart.seed;
+  s.multistart.distribution.multiplier_scale =
+      file.analysis.multistart.distribution.multiplier_scale;
+  s.multistart.distribution.scale = file.analysis.multistart.distribution.scale;
   const auto a = ci::run_analysis(g, s);
   ASSERT_FALSE(a.classified.empty());
   const auto n = static_cast<Eigen::Index>(g.num_variables());

@@ -592,146 +592,29 @@ class Loader {
     }
   }
 
+  // Every entry as written (a scalar), with its value as a constant expression where it is one;
+  // interval/settings.hpp checks keys, types and ranges. Variable scales are checked here, where
+  // the agents are known.
   void load_analysis(const YAML::Node& n, AnalysisSettings& a) const {
     expect_map(n, "a mapping of analysis settings");
-    check_keys(n, {"starts",
-                   "seed",
-                   "distribution",
-                   "scale",
-                   "tolerance",
-                   "max_iterations",
-                   "stagnation_iterations",
-                   "duplicate_tolerance",
-                   "family",
-                   "coordination_cost",
-                   "cost_scale",
-                   "weight_by_hits",
-                   "scale_overrides",
-                   "multiplier_scale",
-                   "search",
-                   "deflation_starts",
-                   "symmetry_completion",
-                   "until_stable",
-                   "deflation_power",
-                   "deflation_shift",
-                   "max_deflations",
-                   "deflation_norm",
-                   "cone_route",
-                   "dense_limit",
-                   "max_weak",
-                   "solution_tolerance",
-                   "start_states",
-                   "activity_tolerance",
-                   "multiplier_tolerance",
-                   "team_kkt_tolerance"});
-    if (n["starts"]) {
-      a.starts = static_cast<int>(integer(n["starts"], "the number of starts (an integer >= 1)"));
-      if (*a.starts < 1) throw error_at(n["starts"], "expected at least one start");
-    }
-    if (n["seed"]) {
-      const long long s = integer(n["seed"], "a seed (a non-negative integer)",
-                                  std::numeric_limits<long long>::max());
-      if (s < 0) throw error_at(n["seed"], "expected a non-negative seed");
-      a.seed = static_cast<unsigned long long>(s);
-    }
-    if (n["distribution"]) {
-      const std::string d = scalar(n["distribution"], "'normal' or 'uniform'");
-      if (d != "normal" && d != "uniform")
-        throw error_at(n["distribution"], "expected 'normal' or 'uniform', got '" + d + "'");
-      a.start_distribution = d;
-    }
-    auto positive = [&](const char* key, std::optional<double>& out) {
-      if (!n[key]) return;
-      out = constant(n[key], std::string("a positive number for ") + key);
-      if (!(*out > 0.0) || !std::isfinite(*out))
-        throw error_at(n[key], std::string("expected a finite positive number for ") + key);
-    };
-    positive("scale", a.start_scale);
-    if (n["scale_overrides"]) load_scale_overrides(n["scale_overrides"], a);
-    positive("tolerance", a.tolerance);
-    positive("duplicate_tolerance", a.duplicate_tolerance);
-    positive("cost_scale", a.cost_scale);
-    positive("multiplier_scale", a.multiplier_scale);
-    positive("solution_tolerance", a.solution_tolerance);
-    // Relative tolerances of the classification: finite and below 1.
-    for (auto [key, out] : {std::pair{"activity_tolerance", &a.activity_tolerance},
-                            std::pair{"multiplier_tolerance", &a.multiplier_tolerance},
-                            std::pair{"team_kkt_tolerance", &a.team_kkt_tolerance}}) {
-      positive(key, *out);
-      if (*out && !(**out < 1.0))
-        throw error_at(n[key], std::string("expected a relative tolerance in (0, 1) for ") + key);
-    }
-    auto one_of = [&](const char* key, std::initializer_list<const char*> allowed,
-                      std::optional<std::string>& out) {
-      if (!n[key]) return;
-      const std::string v = scalar(n[key], std::string("a value for ") + key);
-      std::string list;
-      for (const char* x : allowed) {
-        if (v == x) out = v;
-        list += (list.empty() ? "'" : ", '") + std::string(x) + "'";
+    for (const auto& kv : n) {
+      const std::string key = scalar(kv.first, "the name of an analysis setting");
+      if (key == "scale_overrides") {
+        load_scale_overrides(kv.second, a);
+        continue;
       }
-      if (!out)
-        throw error_at(n[key],
-                       std::string("expected ") + list + " for " + key + ", got '" + v + "'");
-    };
-    one_of("family", {"contiguous", "all-subsets"}, a.family);
-    one_of("coordination_cost", {"length", "constant", "squared-length"}, a.coordination_cost);
-    one_of("search", {"multistart", "deflation", "both"}, a.search);
-    if (n["deflation_starts"]) {
-      a.deflation_starts = static_cast<int>(
-          integer(n["deflation_starts"], "a number of deflation starts (an integer >= 0)"));
-      if (*a.deflation_starts < 0)
-        throw error_at(n["deflation_starts"], "expected at least 0 deflation starts");
-    }
-    positive("deflation_power", a.deflation_power);
-    if (n["deflation_shift"]) {
-      a.deflation_shift = constant(n["deflation_shift"], "a shift >= 0");
-      if (!(*a.deflation_shift >= 0)) throw error_at(n["deflation_shift"], "expected a shift >= 0");
-    }
-    if (n["max_deflations"]) {
-      a.max_deflations = static_cast<int>(
-          integer(n["max_deflations"], "a number of deflations (an integer >= 1)"));
-      if (*a.max_deflations < 1)
-        throw error_at(n["max_deflations"], "expected at least one deflation");
-    }
-    one_of("deflation_norm", {"decision", "all"}, a.deflation_norm);
-    one_of("cone_route", {"auto", "dense", "sparse"}, a.cone_route);
-    one_of("start_states", {"dynamics", "random"}, a.start_states);
-    if (n["dense_limit"]) {
-      a.dense_limit =
-          static_cast<int>(integer(n["dense_limit"], "a number of variables (an integer >= 0)"));
-      if (*a.dense_limit < 0) throw error_at(n["dense_limit"], "expected an integer >= 0");
-    }
-    if (n["max_weak"]) {
-      a.max_weak = static_cast<int>(
-          integer(n["max_weak"], "a number of weakly active constraints (0 to 20)"));
-      if (*a.max_weak < 0 || *a.max_weak > 20)
-        throw error_at(n["max_weak"], "expected an integer from 0 to 20");
-    }
-    for (const char* key : {"symmetry_completion", "until_stable"}) {
-      if (!n[key]) continue;
-      const std::string v = scalar(n[key], "true or false");
-      if (v != "true" && v != "false")
-        throw error_at(n[key], "expected true or false, got '" + v + "'");
-      (std::string(key) == "until_stable" ? a.until_stable : a.symmetry_completion) = v == "true";
-    }
-    if (n["weight_by_hits"]) {
-      const std::string v = scalar(n["weight_by_hits"], "true or false");
-      if (v != "true" && v != "false")
-        throw error_at(n["weight_by_hits"], "expected true or false, got '" + v + "'");
-      a.weight_by_hits = v == "true";
-    }
-    if (n["max_iterations"]) {
-      a.max_iterations =
-          static_cast<int>(integer(n["max_iterations"], "an iteration limit (an integer >= 1)"));
-      if (*a.max_iterations < 1)
-        throw error_at(n["max_iterations"], "expected at least one iteration");
-    }
-    if (n["stagnation_iterations"]) {
-      a.stagnation_iterations = static_cast<int>(integer(
-          n["stagnation_iterations"], "a number of steps without progress (an integer >= 0)"));
-      if (*a.stagnation_iterations < 0)
-        throw error_at(n["stagnation_iterations"], "expected 0 (no fail fast) or more steps");
+      if (a.find(key)) throw error_at(kv.first, "duplicate analysis setting '" + key + "'");
+      SettingEntry e;
+      e.key = key;
+      e.text = scalar(kv.second, "a single value for " + key);
+      e.key_where = where(kv.first, "");
+      e.where = where(kv.second, "");
+      try {
+        e.number = constant(kv.second, "a value for " + key);
+      } catch (const InputError& err) {
+        e.number_error = err;
+      }
+      a.entries.push_back(std::move(e));
     }
   }
 

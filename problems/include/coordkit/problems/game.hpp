@@ -107,40 +107,29 @@ struct NamedPoint {
   std::vector<double> over(const std::vector<std::string>& labels, std::vector<double> fill) const;
 };
 
-// Settings of the analysis section of a problem file; later stages of the pipeline read them.
-// Unset fields mean "use the solver's documented default".
 // The longest horizon a problem may have: beyond it the unrolled graph alone would take more
 // memory than a machine has (a horizon of 2e9 used to run until killed).
 inline constexpr int kMaxHorizon = 1000000;
 
+// One `key: value` of a problem file's analysis section as written. The loader keeps them;
+// interval/settings.hpp (one table of every setting: type, range, default, CLI option, report
+// place) checks and applies them, with errors at these locations.
+struct SettingEntry {
+  std::string key;
+  std::string text;                        // the scalar as written
+  std::optional<double> number;            // its value as a constant expression of the parameters
+  std::optional<InputError> number_error;  // why it is none (an unknown name, a syntax error)
+  SourceLocation key_where, where;         // of the key and of the value
+};
+
 struct AnalysisSettings {
-  std::optional<int> starts;
-  std::optional<unsigned long long> seed;
-  std::optional<std::string> start_distribution;  // "normal" or "uniform"
-  std::optional<double> start_scale;
-  std::optional<double> multiplier_scale;
+  std::vector<SettingEntry> entries;                            // in file order
   std::vector<std::pair<std::string, double>> scale_overrides;  // "a.u" or "a.u[3]" -> scale
-  std::optional<double> tolerance;
-  std::optional<int> max_iterations;
-  std::optional<int> stagnation_iterations;  // fail fast (solvers/semismooth_newton.hpp); 0: off
-  std::optional<double> duplicate_tolerance;
-  std::optional<std::string> family;             // "contiguous" or "all-subsets"
-  std::optional<std::string> coordination_cost;  // "length", "constant" or "squared-length"
-  std::optional<double> cost_scale;
-  std::optional<bool> weight_by_hits;
-  std::optional<std::string> search;  // "multistart", "deflation" or "both"
-  std::optional<int> deflation_starts;
-  std::optional<double> deflation_power, deflation_shift;
-  std::optional<int> max_deflations;
-  std::optional<std::string> deflation_norm;  // "decision" or "all"
-  std::optional<bool> symmetry_completion;
-  std::optional<bool> until_stable;
-  std::optional<std::string> cone_route;  // "auto", "dense" or "sparse"
-  std::optional<int> dense_limit, max_weak;
-  std::optional<double> solution_tolerance;  // relative, for matching known solutions
-  std::optional<std::string> start_states;   // "dynamics" or "random"
-  // Classification (classify/critical_cone.hpp, team_kkt.hpp): relative tolerances.
-  std::optional<double> activity_tolerance, multiplier_tolerance, team_kkt_tolerance;
+  const SettingEntry* find(const std::string& key) const {
+    for (const auto& e : entries)
+      if (e.key == key) return &e;
+    return nullptr;
+  }
 };
 
 class Game {
