@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <tuple>
 
 #include "test_support.hpp"
@@ -22,9 +22,8 @@ struct CliRun {
   std::string out;  // stdout and stderr
 };
 
-CliRun run_with_env(const std::string& env, const std::string& args) {
-  const std::string cmd =
-      (env.empty() ? "" : "env " + env + " ") + std::string(COORDKIT_CLI) + " " + args + " 2>&1";
+// A shell command line's exit code and output.
+CliRun run_shell(const std::string& cmd) {
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -36,7 +35,18 @@ CliRun run_with_env(const std::string& env, const std::string& args) {
   return r;
 }
 
+CliRun run_with_env(const std::string& env, const std::string& args) {
+  return run_shell((env.empty() ? "" : "env " + env + " ") + std::string(COORDKIT_CLI) + " " +
+                   args + " 2>&1");
+}
+
 CliRun run(const std::string& args) { return run_with_env("", args); }
+
+// The CLI under `ulimit -v KB` (the shell's limit on the address space).
+CliRun run_with_memory_limit(long kilobytes, const std::string& args) {
+  return run_shell("ulimit -v " + std::to_string(kilobytes) + "; " + std::string(COORDKIT_CLI) +
+                   " " + args + " 2>&1");
+}
 
 std::string temp_file(const std::string& name, const std::string& content) {
   const auto path = std::filesystem::temp_directory_path() / ("coordkit_cli_" + name);
@@ -571,4 +581,32 @@ TEST(CliAnalyze, VerifyReadsEverySettingBackFromTheReport) {
   const CliRun v = run("verify " + (dir / "report.json").string());
   EXPECT_EQ(v.exit_code, 0) << v.out;
   EXPECT_NE(v.out.find(", 0 failed"), std::string::npos) << v.out;
+}
+
+// Threads the system cannot create (here: 1000 thread stacks in a 400 MB address space) are not
+// used; the analysis runs on those it has, with the same solutions. It used to terminate with
+// "terminate called without an active exception".
+TEST(Cli, ThreadsThatCannotBeCreatedAreNotUsed) {
+  const std::string file = coordkit::test::data_path("paper/dynamic_T6.yaml");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_thread_limit";
+  std::filesystem::remove_all(dir);
+  const CliRun limited = run_with_memory_limit(
+      400000,
+      "analyze " + file + " --starts 1000 --threads 1000 --quiet --out " + (dir / "a").string());
+  ASSERT_EQ(limited.exit_code, 0) << limited.out;
+  const CliRun plain =
+      run("analyze " + file + " --starts 1000 --threads 2 --quiet --out " + (dir / "b").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.out;
+  auto a = nlohmann::json::parse(std::ifstream(dir / "a" / "report.json"));
+  auto b = nlohmann::json::parse(std::ifstream(dir / "b" / "report.json"));
+  const int threads = a["starts"]["threads"];
+  EXPECT_GT(threads, 2);
+  EXPECT_LT(threads, 1000);
+  for (auto* j : {&a, &b}) {
+    (*j)["starts"].erase("threads");
+    (*j)["starts"].erase("seconds");
+  }
+  EXPECT_EQ(a["solutions"], b["solutions"]);
+  EXPECT_EQ(a["starts"], b["starts"]);
+  EXPECT_EQ(a["coordination"], b["coordination"]);
 }

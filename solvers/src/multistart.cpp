@@ -228,7 +228,7 @@ namespace {
 
 std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g,
                                                  const MultistartSettings& s, int begin, int end,
-                                                 int threads,
+                                                 int& threads,
                                                  const std::function<void(int, int)>& progress,
                                                  int total) {
   std::vector<SemismoothNewtonResult> results(static_cast<size_t>(end - begin));
@@ -242,7 +242,7 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
     RestartingSolver restarting;
     SemismoothNewtonSolver plain;
   };
-  parallel_for(
+  threads = parallel_for(
       results.size(), threads, [&] { return std::make_unique<Solvers>(g, s.newton); },
       [&](const std::unique_ptr<Solvers>& t, size_t k) {
         const Eigen::VectorXd z0 = start_point(g, s, begin + static_cast<int>(k));
@@ -287,9 +287,10 @@ void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, in
   const int begin = static_cast<int>(out.solution_of_start.size());
   if (end <= begin) return;
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  out.threads_used =
-      std::max(out.threads_used, std::min(s.threads > 0 ? s.threads : hw, end - begin));
-  auto results = solve_starts(g, s, begin, end, out.threads_used, progress, total);
+  // The threads that ran (fewer when the system could not create them all).
+  int threads = std::max(out.threads_used, std::min(s.threads > 0 ? s.threads : hw, end - begin));
+  auto results = solve_starts(g, s, begin, end, threads, progress, total);
+  out.threads_used = std::max(out.threads_used, threads);
   // Merge in start order: deterministic whatever the scheduling was.
   for (int i = begin; i < end; ++i) {
     SemismoothNewtonResult& r = results[static_cast<size_t>(i - begin)];

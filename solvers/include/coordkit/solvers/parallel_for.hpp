@@ -4,10 +4,13 @@
 // up once, a workspace); results go where the body puts them by index, so the outcome does not
 // depend on the thread count. An exception in any thread is rethrown on the calling thread, the
 // first in index order, after every thread has finished (an exception leaving a std::thread would
-// terminate the program).
+// terminate the program). A thread the system cannot create (a process limit, no memory for its
+// stack) is simply not used: the others do its share, with the same results. Returns the number
+// of threads that ran.
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -15,7 +18,7 @@ namespace coordkit::solvers {
 
 // make_state() -> the thread's state; body(state, i) for each index i.
 template <class MakeState, class Body>
-void parallel_for(size_t count, int threads, const MakeState& make_state, const Body& body) {
+int parallel_for(size_t count, int threads, const MakeState& make_state, const Body& body) {
   std::vector<std::exception_ptr> errors(count);
   std::exception_ptr setup_error;
   std::atomic<size_t> next{0};
@@ -36,12 +39,19 @@ void parallel_for(size_t count, int threads, const MakeState& make_state, const 
   };
   std::vector<std::thread> pool;
   const size_t extra = std::min(count, static_cast<size_t>(std::max(1, threads))) - (count ? 1 : 0);
-  for (size_t t = 0; t < extra; ++t) pool.emplace_back(worker);
+  for (size_t t = 0; t < extra; ++t) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error&) {
+      break;  // fewer threads; a joinable thread left behind would terminate the program
+    }
+  }
   worker();
   for (auto& th : pool) th.join();
   if (setup_error) std::rethrow_exception(setup_error);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  return static_cast<int>(pool.size()) + 1;
 }
 
 }  // namespace coordkit::solvers
