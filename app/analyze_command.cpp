@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "command_failure.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "figures.hpp"
@@ -85,7 +86,16 @@ int run_analyze(const std::vector<std::string>& args) {
     const auto files = plot_report((dir / "report.json").string(), dir.string());
     if (!quiet) std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
   }
-  // The report is written either way; a failed cross-check is a failed computation (exit 3).
+  // The report is written either way; no solution or a failed cross-check is a failed
+  // computation (exit 3).
+  if (analysis.multistart.solutions.empty()) {
+    std::string why;
+    for (const auto& [status, count] : analysis.multistart.failures_by_status)
+      why += (why.empty() ? "" : ", ") + std::to_string(count) + " " + status;
+    throw CommandFailure("no solution: none of the " +
+                         std::to_string(analysis.multistart.solution_of_start.size()) +
+                         " starts converged (" + (why.empty() ? "no starts" : why) + ")");
+  }
   if (checks && !checks->all_passed) return kFailure;
   return kOk;
 }

@@ -3,6 +3,7 @@
 // residual and the file's known solutions (`solutions:`) found or not, in DIR/report.json and a
 // table. A `kind: mcp` file is solved as written; a game file as the KKT system of all agents
 // with shared multipliers (its variational equilibria).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/model_mcp.hpp"
+#include "coordkit/solvers/multistart.hpp"
 #include "settings_options.hpp"
 
 namespace coordkit::app {
@@ -97,6 +99,30 @@ Eigen::VectorXd clamped(const std::vector<double>& v, const solvers::Mcp& mcp) {
   return z;
 }
 
+// A root of a game's KKT system where a cost is not finite is no solution (as in analyze): its
+// starts count as failed with status kNonFiniteCost; given starts that reached it, too.
+void drop_non_finite_costs(const problems::CompiledGame& g, solvers::McpSearch& r) {
+  auto ws = g.make_workspace();
+  std::vector<double> f(g.num_objectives()), c(g.num_constraints());
+  std::vector<int> new_index(r.solutions.size(), -1);
+  std::vector<solvers::McpSolution> kept;
+  for (size_t k = 0; k < r.solutions.size(); ++k) {
+    auto& sol = r.solutions[k];
+    const std::vector<double> x(sol.z.data(), sol.z.data() + g.num_variables());
+    g.evaluate(x, f, c, ws);
+    if (std::all_of(f.begin(), f.end(), [](double v) { return std::isfinite(v); })) {
+      new_index[k] = static_cast<int>(kept.size());
+      kept.push_back(std::move(sol));
+    } else {
+      r.failures_by_status[solvers::kNonFiniteCost] += sol.hits;
+      r.converged -= sol.hits;
+    }
+  }
+  r.solutions = std::move(kept);
+  for (auto& given : r.given)
+    if (given.solution >= 0) given.solution = new_index[static_cast<size_t>(given.solution)];
+}
+
 }  // namespace
 
 int run_solve(const std::vector<std::string>& args) {
@@ -151,7 +177,8 @@ int run_solve(const std::vector<std::string>& args) {
     const auto v = sol.over(p.labels, nan);
     known.push_back(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<long>(v.size())));
   }
-  const solvers::McpSearch r = solvers::search_mcp(mcp, s);
+  solvers::McpSearch r = solvers::search_mcp(mcp, s);
+  if (p.game) drop_non_finite_costs(*p.game, r);
 
   using json = nlohmann::ordered_json;
   auto values_of = [&](const Eigen::VectorXd& z) {
@@ -260,6 +287,10 @@ int run_solve(const std::vector<std::string>& args) {
                   known_json[k]["found"].get<bool>() ? "found" : "NOT found");
     std::printf("report: %s\n", (dir / "report.json").string().c_str());
   }
+  if (r.solutions.empty())
+    throw CommandFailure("no solution: none of the " +
+                         std::to_string(static_cast<size_t>(s.starts) + r.given.size()) +
+                         " starts converged (the report lists the failures by status)");
   if (vm.count("check") && !all_ok)
     throw CommandFailure(
         "check failed: a given start failed or a known solution was not found (see the report)");

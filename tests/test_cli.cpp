@@ -610,3 +610,26 @@ TEST(Cli, ThreadsThatCannotBeCreatedAreNotUsed) {
   EXPECT_EQ(a["starts"], b["starts"]);
   EXPECT_EQ(a["coordination"], b["coordination"]);
 }
+
+// A root of F whose cost is not finite (log of a negative number with a finite derivative) is no
+// solution: the start counts as failed, and a run that finds no solution exits 3 with the report
+// written. One such root used to stop the whole analysis with an internal error (exit 4).
+TEST(Cli, NoSolutionIsAFailedComputationAndNaNCostsAreNoSolutions) {
+  const std::string file = temp_file(
+      "nan_cost.yaml",
+      "agents:\n  - {name: a, controls: [x]}\n"
+      "objective: [{expr: \"(a.x - 2)^2 + 1e-9 * log(a.x - 1e6)\"}]\nanalysis: {starts: 12}\n");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_nan_cost";
+  std::filesystem::remove_all(dir);
+  const CliRun a = run("analyze " + file + " --quiet --out " + dir.string());
+  EXPECT_EQ(a.exit_code, 3) << a.out;
+  EXPECT_NE(a.out.find("no solution: none of the 12 starts converged (12 non-finite cost)"),
+            std::string::npos)
+      << a.out;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  EXPECT_EQ(j["starts"]["failed_by_status"]["non-finite cost"], 12);
+  EXPECT_TRUE(j["solutions"].empty());
+  const CliRun s = run("solve " + file + " --quiet --out " + (dir / "solve").string());
+  EXPECT_EQ(s.exit_code, 3) << s.out;
+  EXPECT_NE(s.out.find("no solution"), std::string::npos) << s.out;
+}

@@ -277,6 +277,11 @@ int add_solution(const problems::CompiledGame& g, const MultistartSettings& s,
   for (size_t a = 0; a < g.num_agents(); ++a)
     sol.agent_costs.push_back(f[static_cast<size_t>(g.objective_of(static_cast<int>(a)))]);
   sol.team_cost = g.team_cost(f);
+  // A root of F where a cost is not finite (log of a negative number whose derivative is finite,
+  // say) is no solution: its cost would poison fbar and the coordination problem.
+  if (!std::isfinite(sol.team_cost) || !std::all_of(sol.agent_costs.begin(), sol.agent_costs.end(),
+                                                    [](double v) { return std::isfinite(v); }))
+    return -1;
   sol.solve = std::move(r);
   out.solutions.push_back(std::move(sol));
   return static_cast<int>(out.solutions.size()) - 1;
@@ -299,10 +304,16 @@ void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, in
       out.solution_of_start.push_back(-1);
       continue;
     }
-    ++out.converged;
-    if (r.restarted) ++out.rescued_by_restart;
+    const bool restarted = r.restarted;
     const size_t before = out.solutions.size();
     const int id = add_solution(g, s, out, std::move(r), "multistart", i);
+    if (id < 0) {
+      ++out.failures_by_status[kNonFiniteCost];
+      out.solution_of_start.push_back(-1);
+      continue;
+    }
+    ++out.converged;
+    if (restarted) ++out.rescued_by_restart;
     ++out.solutions[static_cast<size_t>(id)].hits;
     out.solution_of_start.push_back(id);
     if (out.solutions.size() != before)

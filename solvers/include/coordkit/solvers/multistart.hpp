@@ -104,7 +104,10 @@ Eigen::VectorXd start_point(const problems::CompiledGame& game, const Multistart
 // other one to one (same kind, corresponding owners), checked at seeded random points.
 std::vector<std::pair<int, int>> interchangeable_agents(const problems::CompiledGame& game);
 
-// Adds `r` (a converged solve) as a new distinct solution unless it duplicates one; returns its id.
+// Adds `r` (a converged solve) as a new distinct solution unless it duplicates one; returns its id,
+// or -1 when a cost is not finite there (no solution; the multistart counts the start as failed
+// with status kNonFiniteCost).
+inline constexpr const char* kNonFiniteCost = "non-finite cost";
 int add_solution(const problems::CompiledGame& game, const MultistartSettings& s,
                  MultistartResult& out, SemismoothNewtonResult&& r, const std::string& origin,
                  int start);
