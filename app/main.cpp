@@ -72,6 +72,14 @@ int main(int argc, char** argv) {
     std::cerr << "coordkit " << command << ": " << e.what() << '\n';
     return kFailure;
   } catch (const coordkit::problems::InputError& e) {
+    // Without a file the bad item came from the command line (--param, --start, an empty file
+    // name): a usage error.
+    if (e.file().empty()) {
+      std::string what = e.what();
+      if (what.rfind("error: ", 0) == 0) what.erase(0, 7);
+      std::cerr << "coordkit " << command << ": " << what << '\n';
+      return kUsage;
+    }
     std::cerr << e.what() << '\n';
     return kBadInput;
   } catch (const std::exception& e) {

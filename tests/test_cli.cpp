@@ -346,7 +346,7 @@ TEST(Cli, NonFiniteNumbersAreErrors) {
       << a.out;
   const CliRun b =
       run("check " + coordkit::test::data_path("paper/static.yaml") + " --param tau=nan");
-  EXPECT_EQ(b.exit_code, 1) << b.out;
+  EXPECT_EQ(b.exit_code, 2) << b.out;  // the command line's value
   EXPECT_NE(b.out.find("expected a finite number"), std::string::npos) << b.out;
   const std::string inf_tol =
       temp_file("inf_tol.yaml",
@@ -632,4 +632,27 @@ TEST(Cli, NoSolutionIsAFailedComputationAndNaNCostsAreNoSolutions) {
   const CliRun s = run("solve " + file + " --quiet --out " + (dir / "solve").string());
   EXPECT_EQ(s.exit_code, 3) << s.out;
   EXPECT_NE(s.out.find("no solution"), std::string::npos) << s.out;
+}
+
+// A bad item on the command line is a usage error (exit 2) naming the option, not bad input:
+// an unknown --param name or --start variable, an empty file name.
+TEST(Cli, CommandLineItemsAreUsageErrors) {
+  const CliRun p =
+      run("check " + coordkit::test::data_path("paper/static.yaml") + " --param nosuch=1");
+  EXPECT_EQ(p.exit_code, 2) << p.out;
+  EXPECT_NE(p.out.find("coordkit check: parameter override: unknown parameter 'nosuch'"),
+            std::string::npos)
+      << p.out;
+  const CliRun s = run("solve " + coordkit::test::data_path("mcp/josephy.yaml") +
+                       " --start nosuch=1 --quiet --out /tmp/coordkit_cli_never");
+  EXPECT_EQ(s.exit_code, 2) << s.out;
+  EXPECT_NE(s.out.find("coordkit solve: --start nosuch: unknown variable 'nosuch'"),
+            std::string::npos)
+      << s.out;
+  const CliRun e = run("check ''");
+  EXPECT_EQ(e.exit_code, 2) << e.out;
+  EXPECT_NE(e.out.find("coordkit check: problem file '': the name is empty"), std::string::npos)
+      << e.out;
+  const CliRun missing = run("check /nonexistent/problem.yaml");
+  EXPECT_EQ(missing.exit_code, 1) << missing.out;  // a file that is not there: bad input
 }

@@ -637,6 +637,8 @@ Game load_game_from_string(const std::string& text, const std::string& name) {
 
 namespace {
 std::string read_file(const std::string& path) {
+  if (path.empty())
+    throw InputError(SourceLocation::named("problem file ''"), -1, "the name is empty");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, 0, "", "cannot open the problem file");
   std::ostringstream ss;
@@ -651,12 +653,6 @@ McpModel load_mcp_from_string(const std::string& text, const std::string& name) 
 McpModel load_mcp(const std::string& path) { return load_mcp_from_string(read_file(path), path); }
 std::string problem_kind(const std::string& path) { return Loader(read_file(path), path).kind(); }
 
-Game load_game(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, "", "cannot open the problem file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return load_game_from_string(ss.str(), path);
-}
+Game load_game(const std::string& path) { return load_game_from_string(read_file(path), path); }
 
 }  // namespace coordkit::problems
