@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "command_failure.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "point_file.hpp"
 
@@ -85,6 +86,25 @@ json evaluate(const problems::CompiledGame& cg, const Point& p) {
   return out;
 }
 
+// JSON has no NaN or infinity (nlohmann writes them as null, which reads as "no value"): each is
+// written as the string "nan", "inf" or "-inf" instead, and counted; `first` names the first.
+int mark_non_finite(json& j, const std::string& path, std::string& first) {
+  if (j.is_number_float()) {
+    const double v = j.get<double>();
+    if (std::isfinite(v)) return 0;
+    j = std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+    if (first.empty()) first = path + " = " + j.get<std::string>();
+    return 1;
+  }
+  int count = 0;
+  if (j.is_object())
+    for (auto& [key, value] : j.items()) count += mark_non_finite(value, path + "." + key, first);
+  if (j.is_array())
+    for (size_t i = 0; i < j.size(); ++i)
+      count += mark_non_finite(j[i], path + "[" + std::to_string(i) + "]", first);
+  return count;
+}
+
 }  // namespace
 
 int run_eval(const std::vector<std::string>& args) {
@@ -107,7 +127,15 @@ int run_eval(const std::vector<std::string>& args) {
   const Point p = read_point(vm["at"].as<std::string>(), cg);
   json out = evaluate(cg, p);
   out["problem"] = vm["file"].as<std::string>();
+  std::string first;
+  const int non_finite = mark_non_finite(out, "", first);
   write_output(vm["out"].as<std::string>(), out.dump(2) + "\n");
+  if (non_finite)
+    throw CommandFailure(std::to_string(non_finite) +
+                         (non_finite == 1 ? " value is" : " values are") +
+                         " not finite at this point (written as \"nan\", \"inf\" "
+                         "or \"-inf\"; the first: " +
+                         first.substr(1) + ")");
   return kOk;
 }
 

@@ -656,3 +656,20 @@ TEST(Cli, CommandLineItemsAreUsageErrors) {
   const CliRun missing = run("check /nonexistent/problem.yaml");
   EXPECT_EQ(missing.exit_code, 1) << missing.out;  // a file that is not there: bad input
 }
+
+// eval at a point outside the domain: NaN and infinity are written as strings (JSON has neither;
+// they used to become null) and the command exits 3 naming the first.
+TEST(Cli, EvalMarksNonFiniteValues) {
+  const std::string file = temp_file(
+      "eval_domain.yaml",
+      "agents:\n  - {name: a, controls: [x]}\nobjective: [{expr: \"log(a.x - 2) + a.x^2\"}]\n");
+  const std::string point = temp_file("eval_domain_point.json", "{\"variables\": {\"a.x[1]\": 1}}");
+  const auto out = std::filesystem::temp_directory_path() / "coordkit_cli_eval_domain.json";
+  const CliRun r = run("eval " + file + " --at " + point + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 3) << r.out;
+  EXPECT_NE(r.out.find("1 value is not finite at this point"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("objectives[0].value = nan"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(std::ifstream(out));
+  EXPECT_EQ(j["objectives"][0]["value"], "nan");
+  EXPECT_EQ(j["objectives"][0]["gradient"]["a.x[1]"], 1.0);  // 1/(x - 2) + 2x at x = 1
+}
