@@ -83,6 +83,41 @@ class Reader {
     return at(j, key, where).is_null() ? std::nan("") : get<double>(j, key, where);
   }
 
+  // Indices and stages within what the report declares, before any figure loops over them: a
+  // horizon of 2e9 drew a 2e9 x 2e9 heatmap, a set [1, 2^31 - 1] a bar to nowhere.
+  void check_ranges(const Report& r) const {
+    const int T = r.horizon;
+    if (T < 1 || T > problems::kMaxHorizon)
+      fail("problem.horizon", "a horizon of " + std::to_string(T) + " is outside 1.." +
+                                  std::to_string(problems::kMaxHorizon));
+    if (r.contiguous && !r.intervals.empty() &&
+        r.intervals.size() != static_cast<size_t>(T) * static_cast<size_t>(T + 1) / 2)
+      fail("intervals", std::to_string(r.intervals.size()) +
+                            " contiguous intervals, a horizon of " + std::to_string(T) + " has " +
+                            std::to_string(static_cast<size_t>(T) * (T + 1) / 2));
+    for (size_t k = 0; k < r.intervals.size(); ++k) {
+      const Interval& I = r.intervals[k];
+      if (r.contiguous && (I.start < 1 || I.start > I.end || I.end > T))
+        fail("intervals[" + std::to_string(k) + "]", "[" + std::to_string(I.start) + ", " +
+                                                         std::to_string(I.end) +
+                                                         "] is not within 1.." + std::to_string(T));
+    }
+    for (size_t k = 0; k < r.solutions.size(); ++k) {
+      const std::string w = "solutions[" + std::to_string(k) + "]";
+      for (const auto& set : r.solutions[k].maximal)
+        for (const int t : set)
+          if (t < 1 || t > T)
+            fail(w + ".maximal_coordinated_sets",
+                 "stage " + std::to_string(t) + " is outside 1.." + std::to_string(T));
+      const auto& h = r.solutions[k].hessian;
+      for (const auto& row : h)
+        if (row.size() != h.size()) fail(w + ".hessian", "the Hessian is not square");
+      for (const int m : r.solutions[k].mirrors)
+        if (m < 0 || static_cast<size_t>(m) >= r.solutions.size())
+          fail(w + ".mirrors", "solution " + std::to_string(m) + " does not exist");
+    }
+  }
+
   Report read() const {
     const json& j = r_.document();
     Report r;
@@ -157,6 +192,7 @@ class Reader {
       for (const auto& row : r.grid)
         if (row.size() != pts) fail("landscape", "a grid row does not have 'points' values");
     }
+    check_ranges(r);
     return r;
   }
 

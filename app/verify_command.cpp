@@ -65,17 +65,23 @@ problems::CompiledGame matching_problem(const ReportReader& r, const std::string
   return g;
 }
 
+// The stored sets as stage lists; every stage within 1..horizon (a set [1, 2^31 - 1] would
+// otherwise be expanded stage by stage).
 std::vector<std::vector<int>> stored_sets(const ReportReader& r, const json& s, bool contiguous,
-                                          const std::string& w) {
+                                          int horizon, const std::string& w) {
   std::vector<std::vector<int>> out;
   for (const json& m : r.at(s, "maximal_coordinated_sets", w)) {
     const auto set = r.get<std::vector<int>>(m, "set", w + ".maximal_coordinated_sets");
+    for (const int t : set)
+      if (t < 1 || t > horizon)
+        r.fail(w + ".maximal_coordinated_sets",
+               "stage " + std::to_string(t) + " is outside 1.." + std::to_string(horizon));
     if (!contiguous) {
       out.push_back(set);
       continue;
     }
-    if (set.size() != 2)
-      r.fail(w + ".maximal_coordinated_sets", "a contiguous set is [start, end]");
+    if (set.size() != 2 || set[0] > set[1])
+      r.fail(w + ".maximal_coordinated_sets", "a contiguous set is [start, end], start <= end");
     std::vector<int> full;
     for (int t = set[0]; t <= set[1]; ++t) full.push_back(t);
     out.push_back(full);
@@ -154,7 +160,7 @@ int run_verify(const std::vector<std::string>& args) {
     if (kkt.max() > tol) why.push_back("residual");
     if (cost_diff > cost_tol * std::max(1.0, std::abs(stored_cost))) why.push_back("cost");
     if (stored_class != recomputed) why.push_back("class");
-    if (stored_sets(r, sols[k], contiguous, w) != cls.maximal_sets)
+    if (stored_sets(r, sols[k], contiguous, g.horizon(), w) != cls.maximal_sets)
       why.push_back("coordinated sets");
     std::string verdict = why.empty() ? "ok" : "FAIL:";
     for (const auto& reason : why) verdict += " " + reason;

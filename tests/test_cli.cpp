@@ -333,6 +333,45 @@ TEST(CliVerify, WrongSchemaMissingFieldOrOtherProblemAreClearErrors) {
   EXPECT_NE(c.out.find("does not match the problem"), std::string::npos) << c.out;
 }
 
+// Indices and stages beyond what a report declares are errors naming the field, before anything
+// loops over them: a horizon of 2e9 (plot drew a 2e9 x 2e9 heatmap until killed), a set
+// [1, 2^31 - 1] (verify expanded it stage by stage until killed), a mirror that does not exist.
+TEST(CliVerify, OutOfRangeStagesAndIndicesInAReportAreErrors) {
+  const auto report = t6_report("verify_ranges");
+  const auto original = nlohmann::json::parse(std::ifstream(report));
+  const auto dir = report.parent_path();
+  size_t k = 0;
+  while (original["solutions"][k]["maximal_coordinated_sets"].empty()) ++k;
+  const std::string w = "solutions[" + std::to_string(k) + "]";
+  auto huge_set = original;
+  huge_set["solutions"][k]["maximal_coordinated_sets"][0]["set"] = {1, 2147483647};
+  const auto huge_set_file = write_json(dir / "huge_set.json", huge_set).string();
+  for (const std::string& command :
+       {"verify " + huge_set_file,
+        "plot " + huge_set_file + " --out " + (dir / "plots").string()}) {
+    const CliRun r = run(command);
+    EXPECT_EQ(r.exit_code, 1) << command << r.out;
+    EXPECT_NE(r.out.find(w + ".maximal_coordinated_sets: stage 2147483647 is outside 1..6"),
+              std::string::npos)
+        << r.out;
+  }
+  auto huge_horizon = original;
+  huge_horizon["problem"]["horizon"] = 2000000000;
+  const CliRun h = run("plot " + write_json(dir / "huge_horizon.json", huge_horizon).string() +
+                       " --out " + (dir / "plots").string());
+  EXPECT_EQ(h.exit_code, 1) << h.out;
+  EXPECT_NE(h.out.find("problem.horizon: a horizon of 2000000000 is outside 1..1000000"),
+            std::string::npos)
+      << h.out;
+  auto mirror = original;
+  mirror["solutions"][0]["mirrors"] = {99};
+  const CliRun m = run("plot " + write_json(dir / "mirror.json", mirror).string() + " --out " +
+                       (dir / "plots").string());
+  EXPECT_EQ(m.exit_code, 1) << m.out;
+  EXPECT_NE(m.out.find("solutions[0].mirrors: solution 99 does not exist"), std::string::npos)
+      << m.out;
+}
+
 // Non-finite numbers never run silently: a NaN or infinite parameter (in the file or on the
 // command line), an infinite tolerance, a NaN verify tolerance (which would pass every check).
 TEST(Cli, NonFiniteNumbersAreErrors) {
