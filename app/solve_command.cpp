@@ -99,28 +99,52 @@ Eigen::VectorXd clamped(const std::vector<double>& v, const solvers::Mcp& mcp) {
   return z;
 }
 
-// A root of a game's KKT system where a cost is not finite is no solution (as in analyze): its
-// starts count as failed with status kNonFiniteCost; given starts that reached it, too.
-void drop_non_finite_costs(const problems::CompiledGame& g, solvers::McpSearch& r) {
-  auto ws = g.make_workspace();
-  std::vector<double> f(g.num_objectives()), c(g.num_constraints());
-  std::vector<int> new_index(r.solutions.size(), -1);
-  std::vector<solvers::McpSolution> kept;
-  for (size_t k = 0; k < r.solutions.size(); ++k) {
-    auto& sol = r.solutions[k];
-    const std::vector<double> x(sol.z.data(), sol.z.data() + g.num_variables());
-    g.evaluate(x, f, c, ws);
-    if (std::all_of(f.begin(), f.end(), [](double v) { return std::isfinite(v); })) {
-      new_index[k] = static_cast<int>(kept.size());
-      kept.push_back(std::move(sol));
-    } else {
-      r.failures_by_status[solvers::kNonFiniteCost] += sol.hits;
-      r.converged -= sol.hits;
-    }
+// A game: the analysis' own search (solvers/multistart.hpp) -- starts whose states follow the
+// dynamics, multipliers from the file's multiplier_scale, a solver set up once per thread, the
+// threads, the mirror images, then deflation -- so that solve finds and numbers the solutions as
+// analyze does; the given starts come last (their solutions are matched to those found). A
+// game's MCP solved from plain normal starts converged on 0 of 20 doorway starts that analyze
+// solves.
+solvers::McpSearch search_game(const problems::CompiledGame& g, const solvers::Mcp& mcp,
+                               const interval::RunSettings& rs,
+                               const solvers::McpSearchSettings& s) {
+  solvers::MultistartSettings ms = rs.analysis.multistart;
+  ms.starts = s.starts;
+  ms.seed = s.seed;
+  ms.distribution.scale = s.scale;
+  ms.newton = s.newton;
+  ms.duplicate_tolerance = s.duplicate_tolerance;
+  solvers::MultistartResult out;
+  if (ms.starts > 0) out = solvers::run_multistart(g, ms);
+  solvers::McpSearch r;
+  if (s.deflation_starts > 0) {
+    solvers::DeflationSettings d = rs.analysis.deflation;
+    d.starts = s.deflation_starts;
+    r.solves += solvers::run_deflation(g, ms, d, out).solves;
   }
-  r.solutions = std::move(kept);
-  for (auto& given : r.given)
-    if (given.solution >= 0) given.solution = new_index[static_cast<size_t>(given.solution)];
+  for (const Eigen::VectorXd& z0 : s.given_starts) {
+    solvers::SemismoothNewtonResult one = solvers::solve_with_restarts(mcp, z0, ms.newton);
+    r.solves += one.attempts;
+    solvers::GivenStartOutcome outcome{one, -1};
+    if (one.status == solvers::SolveStatus::Solved) {
+      outcome.solution = solvers::add_solution(g, ms, out, std::move(one), "given start", -1);
+      if (outcome.solution >= 0) {
+        ++out.solutions[static_cast<size_t>(outcome.solution)].hits;
+        ++r.converged;
+      } else {
+        ++r.failures_by_status[solvers::kNonFiniteCost];
+      }
+    } else {
+      ++r.failures_by_status[solvers::to_string(one.status)];
+    }
+    r.given.push_back(std::move(outcome));
+  }
+  r.converged += out.converged;
+  r.solves += static_cast<int>(out.solution_of_start.size()) + out.symmetry_solves;
+  for (const auto& [status, count] : out.failures_by_status) r.failures_by_status[status] += count;
+  for (auto& sol : out.solutions)
+    r.solutions.push_back({sol.z, sol.hits, sol.origin, std::move(sol.solve)});
+  return r;
 }
 
 }  // namespace
@@ -177,8 +201,8 @@ int run_solve(const std::vector<std::string>& args) {
     const auto v = sol.over(p.labels, nan);
     known.push_back(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<long>(v.size())));
   }
-  solvers::McpSearch r = solvers::search_mcp(mcp, s);
-  if (p.game) drop_non_finite_costs(*p.game, r);
+  const solvers::McpSearch r =
+      p.game ? search_game(*p.game, mcp, p.settings, s) : solvers::search_mcp(mcp, s);
 
   using json = nlohmann::ordered_json;
   auto values_of = [&](const Eigen::VectorXd& z) {

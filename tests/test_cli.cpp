@@ -712,3 +712,28 @@ TEST(Cli, EvalMarksNonFiniteValues) {
   EXPECT_EQ(j["objectives"][0]["value"], "nan");
   EXPECT_EQ(j["objectives"][0]["gradient"]["a.x[1]"], 1.0);  // 1/(x - 2) + 2x at x = 1
 }
+
+// solve on a game file runs the analysis' search: the same solutions, numbered and counted as
+// analyze numbers them (it used plain normal starts with random states and found fewer).
+TEST(CliSolve, AGameIsSearchedAsAnalyzeSearchesIt) {
+  const std::string file = coordkit::test::data_path("robots/swap_2d.yaml");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_solve_game";
+  std::filesystem::remove_all(dir);
+  const CliRun s =
+      run("solve " + file + " --start none --starts 30 --quiet --out " + (dir / "solve").string());
+  ASSERT_EQ(s.exit_code, 0) << s.out;
+  const CliRun a =
+      run("analyze " + file + " --starts 30 --quiet --out " + (dir / "analyze").string());
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  const auto js = nlohmann::json::parse(std::ifstream(dir / "solve" / "report.json"));
+  const auto ja = nlohmann::json::parse(std::ifstream(dir / "analyze" / "report.json"));
+  ASSERT_EQ(js["solutions"].size(), ja["solutions"].size());
+  ASSERT_GE(js["solutions"].size(), 2u);
+  EXPECT_EQ(js["starts"]["converged"], ja["starts"]["converged"]);
+  for (size_t k = 0; k < js["solutions"].size(); ++k) {
+    EXPECT_EQ(js["solutions"][k]["hits"], ja["solutions"][k]["hits"]) << k;
+    const auto& u = ja["solutions"][k]["variables"]["b"]["ay"];
+    for (size_t t = 0; t < u.size(); ++t)
+      EXPECT_EQ(js["solutions"][k]["values"]["b.ay[" + std::to_string(t + 1) + "]"], u[t]);
+  }
+}
