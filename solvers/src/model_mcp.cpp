@@ -70,8 +70,12 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     for (int k = 0; k < n; ++k) z(k) = std::clamp(nd(rng), mcp.lower()(k), mcp.upper()(k));
     return z;
   };
+  // Set up once (pattern, maps, symbolic factorisation) for every start; each solve is as from a
+  // new solver.
+  RestartingSolver restarting(mcp, s.newton);
+  SemismoothNewtonSolver plain(mcp, s.newton);
   for (const Eigen::VectorXd& z0 : s.given_starts) {
-    auto r = solve_with_restarts(mcp, z0, s.newton);
+    auto r = restarting.solve(z0);
     out.solves += r.attempts;
     GivenStartOutcome g{r, -1};
     if (r.status != SolveStatus::Solved) ++out.failures_by_status[to_string(r.status)];
@@ -85,7 +89,7 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     out.given.push_back(std::move(g));
   }
   for (int i = 0; i < s.starts; ++i) {
-    auto r = solve_with_restarts(mcp, start(i), s.newton);
+    auto r = restarting.solve(start(i));
     out.solves += r.attempts;
     if (r.status != SolveStatus::Solved) {
       ++out.failures_by_status[to_string(r.status)];
@@ -100,10 +104,10 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     for (int k = 0; k < 50; ++k) {
       d.roots.clear();
       for (const auto& sol : out.solutions) d.roots.push_back(sol.z);
-      auto r = solve_semismooth_newton(mcp, start(i), s.newton, &d);
+      auto r = plain.solve(start(i), &d);
       ++out.solves;
       if (r.status != SolveStatus::Solved) break;
-      auto polished = solve_semismooth_newton(mcp, r.z, s.newton);
+      auto polished = plain.solve(r.z);
       ++out.solves;
       if (polished.status != SolveStatus::Solved || add(std::move(polished), "deflation")) break;
     }
