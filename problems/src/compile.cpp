@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <unordered_map>
 
 #include "coordkit/problems/compiled_game.hpp"
 
@@ -34,6 +35,9 @@ class Compiler {
                        "the horizon must be from 1 to " + std::to_string(kMaxHorizon) + ", got " +
                            std::to_string(T_));
     formulation_ = options.formulation.value_or(game.formulation);
+    // Agents by name for the expressions (a search per variable reference was quadratic).
+    for (size_t i = 0; i < game.agents.size(); ++i)
+      agent_of_name_.emplace(game.agents[i].name, static_cast<int>(i));
     for (const auto& [n, v] : game.parameters) params_[n] = v;
     for (const auto& [n, v] : options.parameters) {
       if (!params_.count(n))
@@ -179,7 +183,7 @@ class Compiler {
         }
         const auto it = params_.find(n.name);
         if (it != params_.end()) return graph_.constant(it->second);
-        if (game_.agent_index(n.name) >= 0)
+        if (agent_of_name_.count(n.name))
           fail(c, n, "'" + n.name + "' is an agent: write " + n.name + ".<variable>");
         fail(c, n,
              "unknown name '" + n.name + "': not a parameter" +
@@ -190,8 +194,9 @@ class Compiler {
       case ExprNode::Kind::Var: {
         int a = c.agent;
         if (!n.agent.empty()) {
-          a = game_.agent_index(n.agent);
-          if (a < 0) fail(c, n, "unknown agent '" + n.agent + "'");
+          const auto it = agent_of_name_.find(n.agent);
+          if (it == agent_of_name_.end()) fail(c, n, "unknown agent '" + n.agent + "'");
+          a = it->second;
         }
         if (a < 0)
           fail(c, n,
@@ -299,7 +304,7 @@ class Compiler {
   void build_constraints() {
     for (size_t j = 0; j < game_.constraints.size(); ++j) {
       const ConstraintSpec& spec = game_.constraints[j];
-      const int owner = spec.sharing == Sharing::Private ? game_.agent_index(spec.owner) : -1;
+      const int owner = spec.sharing == Sharing::Private ? agent_of_name_.at(spec.owner) : -1;
       for (int t : spec.stages.resolve(T_)) {
         Context c{owner >= 0 ? owner : (game_.agents.size() == 1 ? 0 : -1), t, 0, &spec.where};
         const NodeId lhs = instantiate(spec.comparison.lhs, c);
@@ -529,6 +534,7 @@ class Compiler {
   int T_ = 1;
   Formulation formulation_;
   std::map<std::string, double> params_;
+  std::unordered_map<std::string, int> agent_of_name_;
   Graph graph_;
   CompiledGame out_;
   std::vector<std::vector<std::vector<int>>> control_slot_, state_slot_;  // [agent][var][stage]

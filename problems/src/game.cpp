@@ -192,7 +192,7 @@ void Game::validate() const {
   for (const auto& c : constraints) {
     if (!constraint_names.insert(c.name).second)
       throw InputError(c.where, -1, "duplicate constraint name '" + c.name + "'");
-    if (c.sharing == Sharing::Private && agent_index(c.owner) < 0)
+    if (c.sharing == Sharing::Private && !agent_names.count(c.owner))
       throw InputError(c.where, -1, "unknown owner agent '" + c.owner + "'");
   }
   auto check_list = [this](const StageSet& s, const SourceLocation& where) {

@@ -410,7 +410,7 @@ class Loader {
       if (!item["name"]) throw error_at(item, "missing key 'name' of the agent");
       AgentSpec a;
       a.name = scalar(item["name"], "an agent name");
-      if (g.agent_index(a.name) >= 0)
+      if (agent_index_.count(a.name))
         throw error_at(item["name"], "duplicate agent name '" + a.name + "'");
       if (item["type"]) {
         const std::string type = scalar(item["type"], "a type name");
@@ -502,8 +502,9 @@ class Loader {
     std::vector<bool> given(g.agents.size(), false);
     for (const auto& kv : n) {
       const std::string a = scalar(kv.first, "an agent name");
-      const int i = g.agent_index(a);
-      if (i < 0) throw error_at(kv.first, "unknown agent '" + a + "'");
+      const auto it = agent_index_.find(a);
+      if (it == agent_index_.end()) throw error_at(kv.first, "unknown agent '" + a + "'");
+      const int i = it->second;
       given[static_cast<size_t>(i)] = true;
       load_terms(kv.second, g.objectives[static_cast<size_t>(i)], "objective of " + a + ",");
     }
@@ -548,7 +549,7 @@ class Loader {
       }
       if (item["owner"]) {
         c.owner = scalar(item["owner"], "an agent name");
-        if (g.agent_index(c.owner) < 0)
+        if (!agent_index_.count(c.owner))
           throw error_at(item["owner"], "unknown agent '" + c.owner + "'");
         c.sharing = Sharing::Private;
       }
