@@ -9,9 +9,11 @@
 #include "command_failure.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
 #include "figures.hpp"
 #include "report.hpp"
 #include "settings_options.hpp"
+#include "start_option.hpp"
 
 namespace coordkit::app {
 
@@ -36,7 +38,10 @@ int run_analyze(const std::vector<std::string>& args) {
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
       "quiet,q", "no progress bar and no summary")(
       "plots", "also draw the figures into DIR (coordkit plot)")(
-      "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README");
+      "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README")(
+      "start", po::value<std::string>(),
+      "an initial guess solved after the random starts: standard (the file's start:), none "
+      "(default) or NAME=V,... (the rest 0)");
   add_setting_options(d);
   add_compile_options(d);
   po::variables_map vm;
@@ -51,7 +56,12 @@ int run_analyze(const std::vector<std::string>& args) {
   const std::string file = vm["file"].as<std::string>();
   const problems::Game game = problems::load_game(file);
   const problems::CompiledGame cg = problems::compile(game, compile_options(vm));
-  const interval::AnalysisSettings settings = settings_from(game, cg.horizon(), vm);
+  interval::AnalysisSettings settings = settings_from(game, cg.horizon(), vm);
+  if (vm.count("start")) {
+    const solvers::GameMcp mcp(cg);
+    settings.given_starts = given_starts(vm["start"].as<std::string>(), true, game.start,
+                                         mcp.component_labels(), mcp, file);
+  }
   const bool quiet = vm.count("quiet") > 0;
   const bool bar = !quiet && isatty(STDERR_FILENO);
   auto progress = [bar](int done, int total) {

@@ -106,6 +106,15 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                  {"threads", a.multistart.threads_used},
                  {"seconds", a.multistart.seconds},
                  {"interchangeable_agents", pairs}};
+  // Only when there were given starts: reports of random starts alone keep their form.
+  if (!a.given.empty()) {
+    json given = json::array();
+    for (const auto& g : a.given)
+      given.push_back({{"status", g.status},
+                       {"iterations", g.iterations},
+                       {"solution", g.solution >= 0 ? json(g.solution) : json(nullptr)}});
+    r["starts"]["given"] = given;
+  }
   json curve = json::array();
   for (const auto& [starts, distinct] : a.multistart.discovery) curve.push_back({starts, distinct});
   const double gt = a.multistart.good_turing;

@@ -20,6 +20,7 @@
 #include "coordkit/solvers/model_mcp.hpp"
 #include "coordkit/solvers/multistart.hpp"
 #include "settings_options.hpp"
+#include "start_option.hpp"
 
 namespace coordkit::app {
 
@@ -71,32 +72,6 @@ Problem load(const std::string& file) {
   p.start = g.start;
   p.solutions = g.solutions;
   return p;
-}
-
-// "name=value,name=value" into a point (the rest 0, clamped to the bounds later).
-problems::NamedPoint parse_start(const std::string& text) {
-  problems::NamedPoint p;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    const auto eq = item.find('=');
-    char* end = nullptr;
-    const double v = eq == std::string::npos ? 0.0 : std::strtod(item.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0')
-      throw UsageError("--start: expected name=value, got '" + item + "'");
-    if (!std::isfinite(v)) throw UsageError("--start " + item + ": expected a finite number");
-    p.names.push_back(item.substr(0, eq));
-    p.values.push_back(v);
-    p.where.push_back(problems::SourceLocation::named("--start " + item.substr(0, eq)));
-  }
-  return p;
-}
-
-Eigen::VectorXd clamped(const std::vector<double>& v, const solvers::Mcp& mcp) {
-  Eigen::VectorXd z(mcp.dimension());
-  for (int i = 0; i < mcp.dimension(); ++i)
-    z(i) = std::clamp(v[static_cast<size_t>(i)], mcp.lower()(i), mcp.upper()(i));
-  return z;
 }
 
 // A game: the analysis' own search (solvers/multistart.hpp) -- starts whose states follow the
@@ -184,16 +159,8 @@ int run_solve(const std::vector<std::string>& args) {
   s.duplicate_tolerance = m.duplicate_tolerance;
   s.newton = m.newton;
   if (const std::string e = s.newton.validate(); !e.empty()) throw UsageError(e);
-  const std::string start_mode = vm.count("start") ? vm["start"].as<std::string>() : "standard";
-  const std::vector<double> zeros(p.labels.size(), 0.0);
-  if (start_mode == "standard") {
-    if (p.start)
-      s.given_starts.push_back(clamped(p.start->over(p.labels, zeros), mcp));
-    else if (vm.count("start"))
-      throw UsageError(file + " has no start: (see --start)");
-  } else if (start_mode != "none") {
-    s.given_starts.push_back(clamped(parse_start(start_mode).over(p.labels, zeros), mcp));
-  }
+  s.given_starts = given_starts(vm.count("start") ? vm["start"].as<std::string>() : "standard",
+                                vm.count("start") > 0, p.start, p.labels, mcp, file);
   // Known solutions resolved before solving, so that a misspelt name fails fast.
   std::vector<Eigen::VectorXd> known;
   for (const auto& sol : p.solutions) {

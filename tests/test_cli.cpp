@@ -737,3 +737,31 @@ TEST(CliSolve, AGameIsSearchedAsAnalyzeSearchesIt) {
       EXPECT_EQ(js["solutions"][k]["values"]["b.ay[" + std::to_string(t + 1) + "]"], u[t]);
   }
 }
+
+// analyze --start: an initial guess solved after the random starts. From one random start the
+// static game's uncoordinated saddle at the origin is not found; a guess near it adds it (origin
+// "given start"), numbered after the random starts' solutions, and the report says what the
+// guess reached.
+TEST(CliAnalyze, AGivenStartAddsTheSolutionItReaches) {
+  const std::string file = coordkit::test::data_path("paper/static.yaml");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_given_start";
+  std::filesystem::remove_all(dir);
+  const CliRun r = run("analyze " + file +
+                       " --starts 1 --no-symmetry --start a.x=0.05,b.y=-0.03 "
+                       "--quiet --out " +
+                       dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  ASSERT_EQ(j["solutions"].size(), 2u);
+  EXPECT_EQ(j["solutions"][0]["origin"], "multistart");
+  const auto& given = j["solutions"][1];
+  EXPECT_EQ(given["origin"], "given start");
+  EXPECT_EQ(given["class"], "uncoordinated");
+  EXPECT_NEAR(given["variables"]["a"]["x"][0].get<double>(), 0.0, 1e-9);
+  EXPECT_EQ(j["starts"]["given"][0]["status"], "solved");
+  EXPECT_EQ(j["starts"]["given"][0]["solution"], 1);
+  const CliRun none = run("analyze " + coordkit::test::data_path("paper/dynamic_T6.yaml") +
+                          " --start standard --quiet --out " + (dir / "none").string());
+  EXPECT_EQ(none.exit_code, 2) << none.out;
+  EXPECT_NE(none.out.find("has no start:"), std::string::npos) << none.out;
+}

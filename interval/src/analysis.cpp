@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 
 namespace coordkit::interval {
@@ -84,6 +85,37 @@ std::vector<ClassifiedSolution> classify_all(const problems::CompiledGame& game,
   return out;
 }
 
+// The given starts after the random ones (the numbering of the random starts' solutions stays);
+// mirror images of what they add, as for the others.
+void solve_given_starts(const problems::CompiledGame& game, const AnalysisSettings& settings,
+                        Analysis& a) {
+  if (settings.given_starts.empty()) return;
+  const solvers::GameMcp mcp(game);
+  solvers::RestartingSolver solver(mcp, settings.multistart.newton);
+  const size_t before = a.multistart.solutions.size();
+  for (const Eigen::VectorXd& z0 : settings.given_starts) {
+    if (z0.size() != mcp.dimension())
+      throw std::invalid_argument("analysis: a given start has " + std::to_string(z0.size()) +
+                                  " entries, the MCP has " + std::to_string(mcp.dimension()));
+    solvers::SemismoothNewtonResult r = solver.solve(z0);
+    GivenStartResult g{solvers::to_string(r.status), r.iterations, -1};
+    if (r.status == solvers::SolveStatus::Solved) {
+      g.solution = solvers::add_solution(game, settings.multistart, a.multistart, std::move(r),
+                                         "given start", -1);
+      if (g.solution >= 0)
+        ++a.multistart.solutions[static_cast<size_t>(g.solution)].hits;
+      else
+        g.status = solvers::kNonFiniteCost;
+    }
+    a.given.push_back(std::move(g));
+  }
+  if (a.multistart.solutions.size() == before) return;
+  if (settings.multistart.symmetry_completion)
+    a.multistart.mirror_solutions_added +=
+        solvers::complete_symmetry(game, settings.multistart, a.multistart);
+  solvers::link_mirrors(game, settings.multistart, a.multistart);
+}
+
 }  // namespace
 
 Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings& settings,
@@ -105,6 +137,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
           solvers::complete_symmetry(game, settings.multistart, a.multistart);
     solvers::link_mirrors(game, settings.multistart, a.multistart);
   }
+  solve_given_starts(game, settings, a);
   const int T = game.horizon();
   int inexact = 0, degenerate = 0;
   std::string reason;

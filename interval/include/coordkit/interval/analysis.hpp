@@ -43,6 +43,9 @@ struct AnalysisSettings {
   classify::TeamKktSettings team_kkt;
   classify::ConeSettings cone;  // constrained games: the critical-cone tests
   bool whole_horizon_first = true;
+  // Initial guesses (full MCP vectors: variables, then multipliers), solved after the random
+  // starts; a solution they reach is added with origin "given start" (warm starts).
+  std::vector<Eigen::VectorXd> given_starts;
   classify::ClassificationSettings classification() const;
   CoordinationSettings coordination;
   std::string validate(int horizon) const;
@@ -58,8 +61,16 @@ struct IntervalResult {
   double fbar = 0.0, q = 0.0, c = 0.0, p = 0.0;
 };
 
+// What a given start reached.
+struct GivenStartResult {
+  std::string status;  // the solve's status, or solvers::kNonFiniteCost
+  int iterations = 0;
+  int solution = -1;  // the solution id when it converged
+};
+
 struct Analysis {
   AnalysisSettings settings;
+  std::vector<GivenStartResult> given;   // per settings.given_starts
   solvers::MultistartResult multistart;  // every distinct solution, whatever found it
   solvers::DeflationStats deflation;
   std::vector<ClassifiedSolution> classified;  // per distinct solution
