@@ -19,17 +19,26 @@ T as(const SettingValue& v) {
   throw std::logic_error("settings: a value of the wrong type for its entry");
 }
 
-// Builders for the entries of each type; `field` maps RunSettings to the member.
-template <class Field>
-SettingSpec flag(std::string key, std::string section, std::string report_key, Field field,
-                 std::string help = "") {
+// The fields every entry has.
+SettingSpec entry(std::string key, std::string section, std::string report_key, SettingType type,
+                  std::string expected, std::string help) {
   SettingSpec s;
   s.key = std::move(key);
   s.section = std::move(section);
   s.report_key = std::move(report_key);
-  s.type = SettingType::Flag;
-  s.expected = "true or false";
+  s.type = type;
+  s.expected = std::move(expected);
   s.help = std::move(help);
+  return s;
+}
+
+// Builders for the entries of each type; `field` maps RunSettings to the member (get() reads it
+// through the same accessor, hence the const_cast: it never writes).
+template <class Field>
+SettingSpec flag(std::string key, std::string section, std::string report_key, Field field,
+                 std::string help = "") {
+  SettingSpec s = entry(std::move(key), std::move(section), std::move(report_key),
+                        SettingType::Flag, "true or false", std::move(help));
   s.set = [field](RunSettings& r, const SettingValue& v) { field(r) = as<bool>(v); };
   s.get = [field](const RunSettings& r) {
     return SettingValue(field(const_cast<RunSettings&>(r)));
@@ -40,15 +49,10 @@ SettingSpec flag(std::string key, std::string section, std::string report_key, F
 template <class Field>
 SettingSpec integer(std::string key, std::string section, std::string report_key, double low,
                     double high, std::string expected, Field field, std::string help = "") {
-  SettingSpec s;
-  s.key = std::move(key);
-  s.section = std::move(section);
-  s.report_key = std::move(report_key);
-  s.type = SettingType::Integer;
+  SettingSpec s = entry(std::move(key), std::move(section), std::move(report_key),
+                        SettingType::Integer, std::move(expected), std::move(help));
   s.low = low;
   s.high = high;
-  s.expected = std::move(expected);
-  s.help = std::move(help);
   s.set = [field](RunSettings& r, const SettingValue& v) {
     field(r) = static_cast<std::remove_reference_t<decltype(field(r))>>(as<long long>(v));
   };
@@ -62,17 +66,12 @@ template <class Field>
 SettingSpec number(std::string key, std::string section, std::string report_key, double low,
                    bool low_open, double high, bool high_open, std::string expected, Field field,
                    std::string help = "") {
-  SettingSpec s;
-  s.key = std::move(key);
-  s.section = std::move(section);
-  s.report_key = std::move(report_key);
-  s.type = SettingType::Number;
+  SettingSpec s = entry(std::move(key), std::move(section), std::move(report_key),
+                        SettingType::Number, std::move(expected), std::move(help));
   s.low = low;
   s.low_open = low_open;
   s.high = high;
   s.high_open = high_open;
-  s.expected = std::move(expected);
-  s.help = std::move(help);
   s.set = [field](RunSettings& r, const SettingValue& v) { field(r) = as<double>(v); };
   s.get = [field](const RunSettings& r) {
     return SettingValue(field(const_cast<RunSettings&>(r)));
@@ -97,14 +96,11 @@ template <class Enum>
 SettingSpec choice(std::string key, std::string section, std::string report_key,
                    std::vector<std::string> names, std::function<Enum&(RunSettings&)> field,
                    std::string help = "") {
-  SettingSpec s;
-  s.key = std::move(key);
-  s.section = std::move(section);
-  s.report_key = std::move(report_key);
-  s.type = SettingType::Choice;
+  std::string expected;
+  for (size_t i = 0; i < names.size(); ++i) expected += (i ? ", '" : "'") + names[i] + "'";
+  SettingSpec s = entry(std::move(key), std::move(section), std::move(report_key),
+                        SettingType::Choice, std::move(expected), std::move(help));
   s.choices = names;
-  for (size_t i = 0; i < names.size(); ++i) s.expected += (i ? ", '" : "'") + names[i] + "'";
-  s.help = std::move(help);
   s.set = [field, names](RunSettings& r, const SettingValue& v) {
     const std::string& name = as<std::string>(v);
     for (size_t i = 0; i < names.size(); ++i)
