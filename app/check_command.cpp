@@ -8,6 +8,8 @@
 #include "cli.hpp"
 #include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/model_mcp.hpp"
 #include "report.hpp"
 
 namespace coordkit::app {
@@ -97,6 +99,16 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
   return os.str();
 }
 
+// The names in `start:` and `solutions:` are the MCP's components (an InputError at the name
+// otherwise): solve would reject them only when it runs.
+void check_points(const std::optional<problems::NamedPoint>& start,
+                  const std::vector<problems::NamedPoint>& solutions,
+                  const std::vector<std::string>& labels) {
+  const std::vector<double> zeros(labels.size(), 0.0);
+  if (start) start->over(labels, zeros);
+  for (const auto& sol : solutions) sol.over(labels, zeros);
+}
+
 }  // namespace
 
 int run_check(const std::vector<std::string>& args) {
@@ -120,6 +132,7 @@ int run_check(const std::vector<std::string>& args) {
       const problems::McpModel model = problems::load_mcp(files[i]);
       interval::file_settings(model);  // the analysis section's keys, types and ranges
       const problems::CompiledMcpModel m = problems::compile(model);
+      check_points(model.start, model.solutions, solvers::ModelMcp(m).component_labels());
       size_t bounded = 0;
       std::set<std::string> nonsmooth;
       for (const auto& v : model.variables) {
@@ -142,6 +155,7 @@ int run_check(const std::vector<std::string>& args) {
     const problems::Game game = problems::load_game(files[i]);
     interval::file_settings(game);
     const problems::CompiledGame cg = problems::compile(game, options);
+    check_points(game.start, game.solutions, solvers::GameMcp(cg).component_labels());
     std::cout << (i ? "\n" : "") << "file: " << files[i] << '\n' << describe(game, cg);
   }
   return kOk;

@@ -92,7 +92,9 @@ void write_output(const std::string& path, const std::string& text) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out)
-      throw problems::InputError(tmp.string(), 0, 0, "", "cannot open the output file for writing");
+      throw problems::InputError(target.string(), 0, 0, "",
+                                 "cannot write the output file (through " + tmp.string() +
+                                     "): does its directory exist and is it writable?");
     out << text;
     out.flush();
     if (!out) throw problems::InputError(tmp.string(), 0, 0, "", "writing the output file failed");

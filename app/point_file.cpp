@@ -3,6 +3,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "coordkit/problems/input_error.hpp"
@@ -63,8 +64,21 @@ Point read_point(const std::string& path, const problems::CompiledGame& game) {
   ss << in.rdbuf();
   const std::string text = ss.str();
   json j;
+  // Keys seen per open object: a key given twice is an error (the parser keeps the last silently).
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  auto watch = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.emplace_back();
+    if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == json::parse_event_t::key && !keys.empty() &&
+        !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
   try {
-    j = json::parse(text);
+    j = json::parse(text, watch);
+  } catch (const json::out_of_range& e) {
+    fail(path, std::string("a number beyond the range of a double (") + e.what() + ")");
   } catch (const json::parse_error& e) {
     // Turn the byte offset into line and column for the message.
     int line = 1, col = 1;
@@ -82,6 +96,7 @@ Point read_point(const std::string& path, const problems::CompiledGame& game) {
     }
     throw problems::InputError(path, line, col, line_text, std::string("JSON syntax: ") + e.what());
   }
+  if (!duplicate.empty()) fail(path, "duplicate key '" + duplicate + "'");
   if (!j.is_object()) fail(path, "expected a JSON object with 'variables'");
   for (const auto& [key, value] : j.items())
     if (key != "variables" && key != "multipliers")

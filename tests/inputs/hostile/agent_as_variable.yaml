@@ -1,0 +1,4 @@
+agents:
+  - {name: a, controls: [x]}
+  - {name: b, controls: [y]}
+objective: [{expr: "a^2 + b.y^2"}]

@@ -1,0 +1,3 @@
+agents:
+  - {name: a, controls: [{name: x, lower: .nan}]}
+objective: [{expr: "a.x^2"}]

@@ -1,0 +1,3 @@
+agents:
+  - {name: a, controls: [x]}
+objective: [{expr: "log(a.x - 2) + a.x^2"}]

@@ -1,0 +1,3 @@
+kind: mcp
+variables:
+  x: {F: "x - 1"}

@@ -1,0 +1,1 @@
+objective: [{expr: "(a.x - 1)^2 + (b.y + 1)^2"}]

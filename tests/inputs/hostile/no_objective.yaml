@@ -1,0 +1,3 @@
+agents:
+  - {name: a, controls: [x]}
+  - {name: b, controls: [y]}

@@ -1,0 +1,5 @@
+parameters: {tau: 1 / 0}
+agents:
+  - {name: a, controls: [x]}
+  - {name: b, controls: [y]}
+objective: [{expr: "tau * a.x^2 + b.y^2"}]

@@ -1,0 +1,3 @@
+agents:
+	- {name: a, controls: [x]}
+objective: [{expr: "(a.x - 1)^2 + (b.y + 1)^2"}]
