@@ -4,6 +4,19 @@ project(coordkit VERSION 0.1.0 DESCRIPTION "When should a team of agents coordin
 option(COORDKIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(COORDKIT_BUILD_BENCH "Build the benchmarks in bench/" OFF)
 option(COORDKIT_BUILD_APP "Build the coordkit command line" ON)
+# A sanitizer build, e.g. -DCOORDKIT_SANITIZE=address,undefined (scripts/sanitize.sh) or thread.
+set(COORDKIT_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread")
+# libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh): every library instrumented.
+option(COORDKIT_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(COORDKIT_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(COORDKIT_SANITIZE)
+  add_compile_options(-fsanitize=${COORDKIT_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${COORDKIT_SANITIZE})
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -42,6 +55,9 @@ if(COORDKIT_BUILD_TESTS)
 endif()
 if(COORDKIT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(COORDKIT_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(cmake/CoordkitInstall.cmake)

@@ -2,6 +2,7 @@
 # Installs coordkit's dependencies on Debian 12 (only the missing packages; quick when all are
 # there) and builds Release into ${COORDKIT_BUILD_DIR:-build}. Idempotent.
 #   COORDKIT_CMAKE_ARGS  extra arguments for the CMake configure step
+#   scripts/setup.sh --deps-only   installs the packages only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,6 +25,9 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# --deps-only: the packages, no build (scripts/fuzz.sh builds with clang itself).
+if [ "${1:-}" = "--deps-only" ]; then exit 0; fi
 
 BUILD_DIR=${COORDKIT_BUILD_DIR:-build}
 # shellcheck disable=SC2086

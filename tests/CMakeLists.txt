@@ -26,13 +26,16 @@ add_test(NAME cli.check_paper_data COMMAND coordkit_cli check ${PROJECT_SOURCE_D
          ${PROJECT_SOURCE_DIR}/data/paper/dynamic_T6.yaml ${PROJECT_SOURCE_DIR}/data/paper/dynamic_T10.yaml
          ${PROJECT_SOURCE_DIR}/data/paper/remark_quadratic.yaml ${PROJECT_SOURCE_DIR}/data/robots/swap_2d.yaml)
 
-# find_package(coordkit) against the installed tree, from a separate project.
-add_test(NAME install.consumer_project
-         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
-set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
+# find_package(coordkit) against the installed tree, from a separate project (not in a sanitizer
+# build: the consumer links without the sanitizer runtime).
+if(NOT COORDKIT_SANITIZE)
+  add_test(NAME install.consumer_project
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+  set_tests_properties(install.consumer_project PROPERTIES TIMEOUT 600)
+endif()
 
 # Regression over data/: a fresh analysis of every problem file with its independent cross-checks
 # (analyze --checks exits 3 when one fails), re-verified from the report

@@ -626,6 +626,9 @@ TEST(CliAnalyze, VerifyReadsEverySettingBackFromTheReport) {
 // used; the analysis runs on those it has, with the same solutions. It used to terminate with
 // "terminate called without an active exception".
 TEST(Cli, ThreadsThatCannotBeCreatedAreNotUsed) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "a sanitizer's shadow memory alone exceeds the address-space limit";
+#endif
   const std::string file = coordkit::test::data_path("paper/dynamic_T6.yaml");
   const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_thread_limit";
   std::filesystem::remove_all(dir);

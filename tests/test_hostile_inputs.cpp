@@ -63,8 +63,8 @@ const nlohmann::json& base_report(const std::filesystem::path& dir) {
   static const nlohmann::json report = [&] {
     const auto out = dir / "base";
     const ShellRun r = run_shell(std::string(COORDKIT_CLI) + " analyze " +
-                            coordkit::test::data_path("paper/dynamic_T6.yaml") +
-                            " --starts 60 --quiet --out " + out.string() + " 2>&1");
+                                 coordkit::test::data_path("paper/dynamic_T6.yaml") +
+                                 " --starts 60 --quiet --out " + out.string() + " 2>&1");
     EXPECT_EQ(r.status, 0) << r.out;
     return nlohmann::json::parse(std::ifstream(out / "report.json"));
   }();

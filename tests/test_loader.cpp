@@ -234,8 +234,7 @@ TEST(LoaderErrors, HostileStagesHorizonsDocumentsAndBytes) {
   expect_error(with("horizon: 3", "horizon: 2000000000"), "2000000000", 0,
                "at most 1000000 are supported");
   // A second document was ignored.
-  expect_error(std::string(kValid) + "---\nagents: []\n", "agents: []", 0,
-               "a second YAML document");
+  expect_error(std::string(kValid) + "---\nagents: []\n", "---", 0, "a second YAML document");
   // A NUL byte inside an expression: named by its code (printed raw it cut the message short).
   const std::string nul = with("a.z - b.z >= 0.1", std::string("a.z - b.z >= 0.1") + '\0');
   const Failure f = load_and_compile(nul);

@@ -1,5 +1,6 @@
 #include "coordkit/problems/loader.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -17,6 +18,44 @@
 namespace coordkit::problems {
 
 namespace {
+
+// The parser's events counted, with the first two documents' starts: more events than the text
+// can hold means the parser is looping.
+class DocumentScan final : public YAML::EventHandler {
+ public:
+  struct Runaway {};
+  explicit DocumentScan(size_t limit) : limit_(limit) {}
+  void OnDocumentStart(const YAML::Mark& m) override {
+    if (++documents == 2) second = m;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { tick(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { tick(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    tick(m);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    tick(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    tick(m);
+  }
+  void OnMapEnd() override {}
+
+  int documents = 0;
+  YAML::Mark second, last;
+
+ private:
+  void tick(const YAML::Mark& m) {
+    last = m;
+    if (++events_ > limit_) throw Runaway{};
+  }
+  size_t limit_, events_ = 0;
+};
 
 class Loader {
  public:
@@ -144,18 +183,39 @@ class Loader {
 
   // The file's one YAML document; a second one ('---') would be ignored silently otherwise.
   YAML::Node parse() const {
-    std::vector<YAML::Node> docs;
+    // A bounded scan first: yaml-cpp 0.7's LoadAll can loop without end (allocating until the
+    // machine runs out) on some malformed text after a first document; found by fuzzing.
+    DocumentScan scan(4 * text_.size() + 64);
     try {
-      docs = YAML::LoadAll(text_);
+      std::istringstream in(text_);
+      YAML::Parser parser(in);
+      while (scan.documents < 2 && parser.HandleNextDocument(scan)) {
+      }
+    } catch (const YAML::ParserException& e) {
+      throw InputError(file_, e.mark.line + 1, e.mark.column + 1, line_text(e.mark.line + 1),
+                       "YAML syntax: " + e.msg);
+    } catch (const DocumentScan::Runaway&) {
+      const YAML::Mark m = scan.last;
+      throw InputError(file_, m.line + 1, m.column + 1, line_text(m.line + 1),
+                       "YAML syntax: the parser does not get past this point (a malformed flow "
+                       "collection, an unbalanced bracket or brace?)");
+    }
+    if (scan.documents > 1) {
+      const YAML::Mark m = scan.second;
+      const std::string line = line_text(m.line + 1);
+      throw InputError(file_, m.line + 1, m.column + 1, line,
+                       line.rfind("---", 0) == 0
+                           ? "a second YAML document: a problem file holds one (remove the '---' "
+                             "line that starts another)"
+                           : "the YAML document ends before this point and what follows is not "
+                             "part of it (a stray ',', ']' or '}' at the start of a line?)");
+    }
+    try {
+      return YAML::Load(text_);
     } catch (const YAML::ParserException& e) {
       throw InputError(file_, e.mark.line + 1, e.mark.column + 1, line_text(e.mark.line + 1),
                        "YAML syntax: " + e.msg);
     }
-    if (docs.size() > 1)
-      throw error_at(docs[1],
-                     "a second YAML document: a problem file holds one (remove the '---' "
-                     "line that starts another)");
-    return docs.empty() ? YAML::Node() : docs[0];
   }
 
   std::string line_text(int line) const {

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Fuzzes the expression parser and the problem-file loader with libFuzzer (clang, ASan + UBSan):
+# each target runs for SECONDS (default 60) from a seed corpus (tests/fuzz/corpus/ and every
+# problem file in data/). A crash, a leak, a sanitizer report or an input slower than 10 s fails
+# the run and leaves the input in build-fuzz/findings/ (make it a tests/inputs/hostile/ case).
+#   scripts/fuzz.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+# clang with its runtime (libFuzzer, the sanitizers).
+for p in clang libclang-rt-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || {
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-rt-14-dev
+    break
+  }
+done
+scripts/setup.sh --deps-only >/dev/null
+BUILD_DIR=${COORDKIT_FUZZ_DIR:-build-fuzz}
+CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCOORDKIT_BUILD_FUZZ=ON -DCOORDKIT_BUILD_TESTS=OFF -DCOORDKIT_BUILD_APP=OFF >/dev/null
+cmake --build "$BUILD_DIR" --target fuzz_expression fuzz_problem_file -j "$(nproc)" >/dev/null
+mkdir -p "$BUILD_DIR/findings" "$BUILD_DIR/corpus/expression" "$BUILD_DIR/corpus/problem"
+cp tests/fuzz/corpus/expression/* "$BUILD_DIR/corpus/expression/"
+cp data/*/*.yaml "$BUILD_DIR/corpus/problem/"
+run() {  # target corpus [dictionary]
+  local dict=()
+  [ -n "${3:-}" ] && dict=(-dict="$3")
+  echo "fuzz: $1 for ${seconds} s"
+  "$BUILD_DIR/tests/fuzz/$1" "$BUILD_DIR/corpus/$2" "${dict[@]}" -max_total_time="$seconds" \
+    -timeout=10 -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$BUILD_DIR/findings/$1-" \
+    -print_final_stats=1 2>&1 | tail -n 12
+}
+run fuzz_expression expression tests/fuzz/expression.dict
+run fuzz_problem_file problem
