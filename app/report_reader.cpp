@@ -18,8 +18,8 @@ ReportReader::ReportReader(std::string path) : path_(std::move(path)) {
     throw problems::InputError(
         path_, 0, 0, "", std::string("the report is not valid JSON (truncated?): ") + e.what());
   } catch (const json::out_of_range& e) {
-    throw problems::InputError(
-        path_, 0, 0, "", std::string("a number beyond the range of a double: ") + e.what());
+    throw problems::InputError(path_, 0, 0, "",
+                               std::string("a number beyond the range of a double: ") + e.what());
   }
   if (get<std::string>(j_, "schema", "report") != "coordkit.report")
     fail("schema", "not a coordkit report");

@@ -24,15 +24,8 @@ struct CliRun {
 
 // A shell command line's exit code and output.
 CliRun run_shell(const std::string& cmd) {
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t got;
-  while ((got = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), got);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const auto r = coordkit::test::run_shell(cmd);
+  return {r.exit_code, r.out};
 }
 
 CliRun run_with_env(const std::string& env, const std::string& args) {

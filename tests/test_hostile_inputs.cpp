@@ -1,10 +1,7 @@
 // The hostile-input corpus (tests/inputs/hostile/cases.tsv): every case gives its documented exit
 // code and message, and none crashes, hangs (ctest's timeout) or exits 4.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -37,21 +34,8 @@ std::vector<Case> load_cases() {
   return cases;
 }
 
-struct ShellRun {
-  int status = -1;
-  std::string out;
-};
-
-ShellRun run_shell(const std::string& cmd) {
-  ShellRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t got;
-  while ((got = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), got);
-  r.status = pclose(p);
-  return r;
-}
+using coordkit::test::run_shell;
+using coordkit::test::ShellRun;
 
 void replace_all(std::string& s, const std::string& from, const std::string& to) {
   for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
@@ -65,7 +49,7 @@ const nlohmann::json& base_report(const std::filesystem::path& dir) {
     const ShellRun r = run_shell(std::string(COORDKIT_CLI) + " analyze " +
                                  coordkit::test::data_path("paper/dynamic_T6.yaml") +
                                  " --starts 60 --quiet --out " + out.string() + " 2>&1");
-    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(r.exit_code, 0) << r.out;
     return nlohmann::json::parse(std::ifstream(out / "report.json"));
   }();
   return report;
@@ -102,9 +86,9 @@ TEST_P(HostileInput, GivesItsDocumentedOutcome) {
   command = expand_report(command, dir);
   const ShellRun r = run_shell(std::string(COORDKIT_CLI) + " " + command + " 2>&1");
   SCOPED_TRACE("cases.tsv line " + std::to_string(c.line) + ": coordkit " + command);
-  ASSERT_TRUE(WIFEXITED(r.status)) << "killed by a signal: " << r.out;
-  EXPECT_NE(WEXITSTATUS(r.status), 4) << r.out;
-  EXPECT_EQ(WEXITSTATUS(r.status), c.exit_code) << r.out;
+  ASSERT_TRUE(r.exited) << "killed by a signal: " << r.out;
+  EXPECT_NE(r.exit_code, 4) << r.out;
+  EXPECT_EQ(r.exit_code, c.exit_code) << r.out;
   EXPECT_NE(r.out.find(c.fragment), std::string::npos) << r.out;
 }
 

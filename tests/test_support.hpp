@@ -1,6 +1,10 @@
 #pragma once
 // Helpers shared by the tests: data paths, seeded random points, finite differences.
+#include <sys/wait.h>
+
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -37,6 +41,26 @@ inline std::vector<double> random_point(size_t n, unsigned seed, double scale = 
 inline double fd_tolerance(double h, double scale) {
   const double eps = std::numeric_limits<double>::epsilon();
   return 1e3 * (h * h + eps / h) * std::max(1.0, scale);
+}
+
+// A shell command line's output and exit: `exited` false when a signal ended it.
+struct ShellRun {
+  bool exited = false;
+  int exit_code = -1;
+  std::string out;
+};
+
+inline ShellRun run_shell(const std::string& cmd) {
+  ShellRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t got;
+  while ((got = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), got);
+  const int status = pclose(p);
+  r.exited = WIFEXITED(status);
+  r.exit_code = r.exited ? WEXITSTATUS(status) : -1;
+  return r;
 }
 
 }  // namespace coordkit::test
