@@ -82,37 +82,24 @@ Problem load(const std::string& file) {
 // solves.
 solvers::McpSearch search_game(const problems::CompiledGame& g, const solvers::Mcp& mcp,
                                const interval::RunSettings& rs,
-                               const solvers::McpSearchSettings& s) {
-  solvers::MultistartSettings ms = rs.analysis.multistart;
-  ms.starts = s.starts;
-  ms.seed = s.seed;
-  ms.distribution.scale = s.scale;
-  ms.newton = s.newton;
-  ms.duplicate_tolerance = s.duplicate_tolerance;
+                               const std::vector<Eigen::VectorXd>& given_starts) {
+  const solvers::MultistartSettings& ms = rs.analysis.multistart;
   solvers::MultistartResult out;
   if (ms.starts > 0) out = solvers::run_multistart(g, ms);
   solvers::McpSearch r;
-  if (s.deflation_starts > 0) {
-    solvers::DeflationSettings d = rs.analysis.deflation;
-    d.starts = s.deflation_starts;
-    r.solves += solvers::run_deflation(g, ms, d, out).solves;
-  }
-  for (const Eigen::VectorXd& z0 : s.given_starts) {
-    solvers::SemismoothNewtonResult one = solvers::solve_with_restarts(mcp, z0, ms.newton);
+  if (rs.analysis.deflation.starts > 0)
+    r.solves += solvers::run_deflation(g, ms, rs.analysis.deflation, out).solves;
+  solvers::RestartingSolver solver(mcp, ms.newton);
+  for (const Eigen::VectorXd& z0 : given_starts) {
+    auto [one, id] = solvers::add_given_start(g, ms, solver, z0, out);
     r.solves += one.attempts;
-    solvers::GivenStartOutcome outcome{one, -1};
-    if (one.status == solvers::SolveStatus::Solved) {
-      outcome.solution = solvers::add_solution(g, ms, out, std::move(one), "given start", -1);
-      if (outcome.solution >= 0) {
-        ++out.solutions[static_cast<size_t>(outcome.solution)].hits;
-        ++r.converged;
-      } else {
-        ++r.failures_by_status[solvers::kNonFiniteCost];
-      }
-    } else {
-      ++r.failures_by_status[solvers::to_string(one.status)];
-    }
-    r.given.push_back(std::move(outcome));
+    if (id >= 0)
+      ++r.converged;
+    else
+      ++r.failures_by_status[one.status == solvers::SolveStatus::Solved
+                                 ? solvers::kNonFiniteCost
+                                 : solvers::to_string(one.status)];
+    r.given.push_back({std::move(one), id});
   }
   r.converged += out.converged;
   r.solves += static_cast<int>(out.solution_of_start.size()) + out.symmetry_solves;
@@ -169,7 +156,7 @@ int run_solve(const std::vector<std::string>& args) {
     known.push_back(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<long>(v.size())));
   }
   const solvers::McpSearch r =
-      p.game ? search_game(*p.game, mcp, p.settings, s) : solvers::search_mcp(mcp, s);
+      p.game ? search_game(*p.game, mcp, p.settings, s.given_starts) : solvers::search_mcp(mcp, s);
 
   using json = nlohmann::ordered_json;
   auto values_of = [&](const Eigen::VectorXd& z) {

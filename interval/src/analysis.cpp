@@ -94,20 +94,11 @@ void solve_given_starts(const problems::CompiledGame& game, const AnalysisSettin
   solvers::RestartingSolver solver(mcp, settings.multistart.newton);
   const size_t before = a.multistart.solutions.size();
   for (const Eigen::VectorXd& z0 : settings.given_starts) {
-    if (z0.size() != mcp.dimension())
-      throw std::invalid_argument("analysis: a given start has " + std::to_string(z0.size()) +
-                                  " entries, the MCP has " + std::to_string(mcp.dimension()));
-    solvers::SemismoothNewtonResult r = solver.solve(z0);
-    GivenStartResult g{solvers::to_string(r.status), r.iterations, -1};
-    if (r.status == solvers::SolveStatus::Solved) {
-      g.solution = solvers::add_solution(game, settings.multistart, a.multistart, std::move(r),
-                                         "given start", -1);
-      if (g.solution >= 0)
-        ++a.multistart.solutions[static_cast<size_t>(g.solution)].hits;
-      else
-        g.status = solvers::kNonFiniteCost;
-    }
-    a.given.push_back(std::move(g));
+    const auto [r, id] =
+        solvers::add_given_start(game, settings.multistart, solver, z0, a.multistart);
+    const bool non_finite = r.status == solvers::SolveStatus::Solved && id < 0;
+    a.given.push_back(
+        {non_finite ? solvers::kNonFiniteCost : solvers::to_string(r.status), r.iterations, id});
   }
   if (a.multistart.solutions.size() == before) return;
   if (settings.multistart.symmetry_completion)

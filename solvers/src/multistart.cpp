@@ -7,6 +7,7 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <stdexcept>
 #include <thread>
 
 #include "coordkit/solvers/game_mcp.hpp"
@@ -285,6 +286,22 @@ int add_solution(const problems::CompiledGame& g, const MultistartSettings& s,
   sol.solve = std::move(r);
   out.solutions.push_back(std::move(sol));
   return static_cast<int>(out.solutions.size()) - 1;
+}
+
+std::pair<SemismoothNewtonResult, int> add_given_start(const problems::CompiledGame& g,
+                                                       const MultistartSettings& s,
+                                                       RestartingSolver& solver,
+                                                       const Eigen::VectorXd& z0,
+                                                       MultistartResult& out) {
+  const auto n = static_cast<Eigen::Index>(g.num_variables() + g.num_constraints());
+  if (z0.size() != n)
+    throw std::invalid_argument("a given start has " + std::to_string(z0.size()) +
+                                " entries, the MCP has " + std::to_string(n));
+  SemismoothNewtonResult r = solver.solve(z0);
+  if (r.status != SolveStatus::Solved) return {std::move(r), -1};
+  const int id = add_solution(g, s, out, SemismoothNewtonResult(r), "given start", -1);
+  if (id >= 0) ++out.solutions[static_cast<size_t>(id)].hits;
+  return {std::move(r), id};
 }
 
 void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, int end,

@@ -111,6 +111,16 @@ inline constexpr const char* kNonFiniteCost = "non-finite cost";
 int add_solution(const problems::CompiledGame& game, const MultistartSettings& s,
                  MultistartResult& out, SemismoothNewtonResult&& r, const std::string& origin,
                  int start);
+// A given start (a full MCP vector: variables, then multipliers) solved by `solver` and merged
+// into `out` as a random start's solution is (origin "given start", one hit). Returns the solve
+// and the id of the solution it reached: -1 when it did not converge or a cost is not finite
+// there (the status then says "solved"). Throws std::invalid_argument for a start of the wrong
+// size.
+std::pair<SemismoothNewtonResult, int> add_given_start(const problems::CompiledGame& game,
+                                                       const MultistartSettings& s,
+                                                       RestartingSolver& solver,
+                                                       const Eigen::VectorXd& z0,
+                                                       MultistartResult& out);
 // Solves starts size(solution_of_start) .. end - 1 in parallel and merges them in start order.
 void add_starts(const problems::CompiledGame& game, const MultistartSettings& s, int end,
                 MultistartResult& out, const std::function<void(int, int)>& progress, int total);
