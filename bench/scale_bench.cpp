@@ -31,8 +31,9 @@ struct Row {
   char solution_class[16] = {};
   char message[160] = {};
   bool restarted = false, same = false;
-  int tests = 0, sweep_tests = 0;
-  double sweep_s = 0;
+  int tests = 0, sweep_tests = 0, staged_tests = 0;
+  double sweep_s = 0, sparse_sweep_s = 0;
+  bool sparse_same = false;
   long peak_kb = 0;
 };
 
@@ -99,7 +100,15 @@ Row run(int T) {
   const auto swept = coordkit::interval::classify_solution(g, r.z, s);
   row.sweep_s = seconds_since(t0);
   row.sweep_tests = swept.cone_tests;
+  row.staged_tests = swept.staged_tests;
   row.same = swept.contiguous_end == cl.contiguous_end;
+  // The same sweep on the generic sparse route (one KKT factorisation over all states per test):
+  // the baseline of the stage recursion, and a check that both give the same intervals.
+  s.cone.route = coordkit::classify::ConeRoute::Sparse;
+  t0 = std::chrono::steady_clock::now();
+  const auto sparse = coordkit::interval::classify_solution(g, r.z, s);
+  row.sparse_sweep_s = seconds_since(t0);
+  row.sparse_same = sparse.contiguous_end == swept.contiguous_end;
   std::snprintf(row.solution_class, sizeof row.solution_class, "%s",
                 coordkit::classify::to_string(cl.verdict.solution_class));
   row.maximal_sets = static_cast<int>(cl.maximal_sets.size());
@@ -115,9 +124,9 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) horizons.push_back(std::stoi(argv[i]));
   }
   std::printf("two-robot swap, constrained formulation, dt = 5 / T; one child process per T\n");
-  std::printf("%6s %8s %8s %9s %5s %8s %8s %10s %6s %9s %6s %-12s %4s %8s\n", "T", "vars",
+  std::printf("%6s %8s %8s %9s %5s %8s %8s %10s %6s %9s %6s %9s %-12s %4s %8s\n", "T", "vars",
               "unknowns", "compile s", "iter", "solve s", "ms/iter", "classify s", "tests",
-              "sweep s", "tests", "class", "sets", "peak MB");
+              "sweep s", "tests", "sparse s", "class", "sets", "peak MB");
   std::vector<Row> rows;
   for (int T : horizons) {
     int fd[2];
@@ -142,24 +151,32 @@ int main(int argc, char** argv) {
     }
     row.peak_kb = usage.ru_maxrss;
     rows.push_back(row);
-    std::printf("%6d %8d %8d %9.3f %5d %8.3f %8.3f %10.3f %6d %9.3f %6d %-12s %4d %8.1f%s%s\n",
-                row.T, row.variables, row.unknowns, row.compile_s, row.iterations, row.solve_s,
-                row.per_iteration_ms, row.classify_s, row.tests, row.sweep_s, row.sweep_tests,
-                row.solution_class, row.maximal_sets, row.peak_kb / 1024.0,
-                row.status_solved ? "" : "  (solve FAILED)", row.same ? "" : "  (sweep DISAGREES)");
+    std::printf(
+        "%6d %8d %8d %9.3f %5d %8.3f %8.3f %10.3f %6d %9.3f %6d %9.3f %-12s %4d %8.1f%s%s%s%s\n",
+        row.T, row.variables, row.unknowns, row.compile_s, row.iterations, row.solve_s,
+        row.per_iteration_ms, row.classify_s, row.tests, row.sweep_s, row.sweep_tests,
+        row.sparse_sweep_s, row.solution_class, row.maximal_sets, row.peak_kb / 1024.0,
+        row.status_solved ? "" : "  (solve FAILED)", row.same ? "" : "  (sweep DISAGREES)",
+        row.sparse_same ? "" : "  (sparse route DISAGREES)",
+        row.staged_tests + row.tests == row.sweep_tests ? "" : "  (not all tests staged)");
     if (!row.status_solved || row.restarted) std::printf("       solver: %s\n", row.message);
   }
   if (rows.size() < 2) return 0;
   const Row& b = rows.front();
   std::printf(
-      "\nratios to T = %d (T; ms per Newton iteration; classification; full sweep; peak memory):\n",
+      "\nratios to T = %d (T; ms per Newton iteration; classification; full sweep; the sparse "
+      "route's sweep; peak memory):\n",
       b.T);
   for (size_t k = 1; k < rows.size(); ++k)
     std::printf(
-        "  T = %5d: %5.1fx T, %6.2fx ms/iter, %7.2fx classify, %7.2fx sweep, %5.2fx memory\n",
+        "  T = %5d: %5.1fx T, %6.2fx ms/iter, %7.2fx classify, %7.2fx sweep, %7.2fx sparse sweep, "
+        "%5.2fx memory\n",
         rows[k].T, static_cast<double>(rows[k].T) / b.T,
         rows[k].per_iteration_ms / b.per_iteration_ms, rows[k].classify_s / b.classify_s,
-        rows[k].sweep_s / b.sweep_s,
+        rows[k].sweep_s / b.sweep_s, rows[k].sparse_sweep_s / b.sparse_sweep_s,
         static_cast<double>(rows[k].peak_kb) / static_cast<double>(b.peak_kb));
+  std::printf("staged sweep / sparse sweep, per T:");
+  for (const Row& r : rows) std::printf(" %d: %.4f", r.T, r.sweep_s / r.sparse_sweep_s);
+  std::printf("\n");
   return 0;
 }

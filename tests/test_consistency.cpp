@@ -102,6 +102,7 @@ TEST_P(ConeRoutes, DenseAndSparseRoutesClassifyEverySolutionAlike) {
   ASSERT_GE(a.multistart.solutions.size(), 1u);
   ci::AnalysisSettings sparse = s;
   sparse.cone.route = coordkit::classify::ConeRoute::Sparse;
+  int staged_sweeps = 0;
   for (size_t k = 0; k < a.multistart.solutions.size(); ++k) {
     const auto& dense = a.classified[k];
     const auto other = ci::classify_solution(g, a.multistart.solutions[k].z, sparse);
@@ -116,10 +117,24 @@ TEST_P(ConeRoutes, DenseAndSparseRoutesClassifyEverySolutionAlike) {
     const auto full = ci::classify_solution(g, a.multistart.solutions[k].z, swept);
     EXPECT_EQ(full.contiguous_end, other.contiguous_end) << "solution " << k;
     EXPECT_GE(full.cone_tests, other.cone_tests);
+    // The stage recursion over every interval (the sweep without the shortcut), whatever the
+    // size of the tests: the same intervals.
+    ci::AnalysisSettings staged = swept;
+    staged.cone.route = coordkit::classify::ConeRoute::Staged;
+    const auto by_stages = ci::classify_solution(g, a.multistart.solutions[k].z, staged);
+    EXPECT_EQ(by_stages.contiguous_end, other.contiguous_end) << "solution " << k;
+    EXPECT_EQ(by_stages.maximal_sets, other.maximal_sets) << "solution " << k;
+    if (by_stages.team.satisfied && by_stages.agents_pass() && g.horizon() > 1) {
+      EXPECT_GE(by_stages.staged_tests, 1) << "solution " << k;
+      ++staged_sweeps;
+    }
     for (size_t i = 0; i < dense.verdict.agents.size(); ++i)
       EXPECT_EQ(dense.verdict.agents[i].positive_definite,
                 other.verdict.agents[i].positive_definite)
           << "solution " << k << " agent " << i;
+  }
+  if (g.horizon() > 1) {
+    EXPECT_GE(staged_sweeps, 1);
   }
 }
 

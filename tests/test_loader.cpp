@@ -218,7 +218,7 @@ TEST(LoaderErrors, StartSolutionsAndConeSettings) {
   t = std::string(kValid) + "start: {\"a.u[1]\": fast}\n";
   expect_error(t, "fast", 0, "unknown parameter 'fast'");
   t = std::string(kValid) + "analysis: {cone_route: diagonal}\n";
-  expect_error(t, "diagonal", 0, "expected 'auto', 'dense', 'sparse' for cone_route");
+  expect_error(t, "diagonal", 0, "expected 'auto', 'dense', 'sparse', 'staged' for cone_route");
   t = std::string(kValid) + "analysis: {max_weak: 40}\n";
   expect_error(t, "40", 0, "expected an integer from 0 to 20");
   t = std::string(kValid) + "analysis: {start_states: simulated}\n";

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <optional>
 
 #include "coordkit/classify/definiteness.hpp"
 #include "coordkit/classify/spectral_radius.hpp"
+#include "coordkit/classify/staged_intervals.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
 
 namespace coordkit::classify {
@@ -215,11 +218,89 @@ class ConeClassifier {
     return decide(restrict_to(team_cone(t), moving));
   }
 
+  // The sweep's test on the stages `st`: by the stage recursion where it applies (a contiguous
+  // set, the team's KKT point on the whole horizon, a problem banded by stages, a test beyond
+  // the dense route), else as on_stages. A sufficient-side failure with the necessary side
+  // passing (weakly active constraints) goes to on_stages, which decides it exactly.
+  bool interval_positive_definite(const std::vector<int>& st) {
+    if (const auto staged = staged_decision(st)) return *staged;
+    return on_stages(st).positive_definite();
+  }
+
+  // The evidence of a coordinated set: the smallest eigenvalue on the dense route, NaN where the
+  // route would be sparse (which has no eigenvalues), without the test.
+  double min_eigenvalue_on(const std::vector<int>& stages) {
+    if (static_cast<int>(stages.size()) == g_.horizon() && c_.team.satisfied)
+      return c_.verdict.full.min_eigenvalue;  // the whole horizon's test is the joint one
+    const auto& cs = settings_.cone;
+    if (cs.route == ConeRoute::Sparse ||
+        (cs.route != ConeRoute::Dense && moving_count(stages) > cs.dense_limit))
+      return std::numeric_limits<double>::quiet_NaN();
+    return on_stages(stages).sufficient.min_eigenvalue;
+  }
+
   bool whole_horizon_coordinated() const {
     return c_.team.satisfied && c_.verdict.full.positive_definite;
   }
 
  private:
+  // The number of variables that move with the controls of `stages` (sorted, unique).
+  int moving_count(const std::vector<int>& stages) {
+    if (controls_at_.empty()) {
+      controls_at_.assign(static_cast<size_t>(g_.horizon()) + 2, 0);
+      for (const auto& info : g_.variables()) {
+        if (info.kind == problems::VariableInfo::Kind::Control)
+          ++controls_at_[static_cast<size_t>(info.stage)];
+        else
+          ++states_;
+      }
+    }
+    int n = states_;
+    for (int t : stages) n += controls_at_[static_cast<size_t>(t)];
+    return n;
+  }
+
+  std::optional<bool> staged_decision(const std::vector<int>& st) {
+    const auto& cs = settings_.cone;
+    if (!c_.team.satisfied || st.empty() || cs.route == ConeRoute::Dense ||
+        cs.route == ConeRoute::Sparse || st.back() - st.front() + 1 != static_cast<int>(st.size()))
+      return std::nullopt;
+    if (cs.route == ConeRoute::Auto && moving_count(st) <= cs.dense_limit) return std::nullopt;
+    if (!staged_tried_) build_staged();
+    if (!necessary_) return std::nullopt;
+    if (!necessary_->positive_definite(st.front(), st.back())) return count_staged(false);
+    if (!sufficient_ || sufficient_->positive_definite(st.front(), st.back()))
+      return count_staged(true);
+    return std::nullopt;
+  }
+  bool count_staged(bool answer) {
+    c_.route = ConeRoute::Staged;
+    ++c_.cone_tests;
+    ++c_.staged_tests;
+    return answer;
+  }
+  void build_staged() {
+    staged_tried_ = true;
+    StageLayout layout;
+    layout.stages = g_.horizon() + 1;  // states reach stage T + 1
+    for (const auto& info : g_.variables()) {
+      layout.stage.push_back(info.stage);
+      layout.control.push_back(info.kind == problems::VariableInfo::Kind::Control);
+    }
+    // As the sparse route: the penalty's scale from H's largest absolute row sum.
+    double rows = 0;
+    for (int k = 0; k < team_.H.outerSize(); ++k) {
+      double sum = 0;
+      for (SparseMatrix::InnerIterator it(team_.H, k); it; ++it) sum += std::abs(it.value());
+      rows = std::max(rows, sum);
+    }
+    const double tau = c_.verdict.threshold;
+    const double delta = settings_.cone.regularization / std::max(1.0, rows);
+    necessary_ = StagedIntervalTest::build(team_.H, {&team_.A, &team_.B}, tau, delta, layout);
+    if (necessary_ && team_.B.rows() > 0)
+      sufficient_ = StagedIntervalTest::build(team_.H, {&team_.A}, tau, delta, layout);
+  }
+
   Cone team_cone(const TeamKkt& t) {
     const ActiveSet active = active_set(g_, x_, t.multipliers, t.dL, settings_.activity);
     if (&t == &c_.team) c_.team_active = active;
@@ -245,6 +326,10 @@ class ConeClassifier {
   const ClassificationSettings& settings_;
   ClassifiedSolution& c_;
   Cone team_;
+  std::vector<int> controls_at_;  // per stage
+  int states_ = 0;
+  bool staged_tried_ = false;
+  std::optional<StagedIntervalTest> necessary_, sufficient_;  // on null([A; B]) and null(A)
 };
 
 void classify_on_cone(const problems::CompiledGame& game, std::span<const double> x,
@@ -256,13 +341,10 @@ void classify_on_cone(const problems::CompiledGame& game, std::span<const double
   if (!c.agents_pass()) return reject_all_sets(T, settings.family, c);
   // Moving the controls of every stage moves everything: the joint test is the whole horizon's.
   sweep_family(T, settings.family, settings.whole_horizon_first && cone.whole_horizon_coordinated(),
-               c,
-               [&](const std::vector<int>& st) { return cone.on_stages(st).positive_definite(); });
+               c, [&](const std::vector<int>& st) { return cone.interval_positive_definite(st); });
   find_maximal_sets(T, settings.family, c);
-  for (const auto& set : c.maximal_sets)  // the whole horizon's test is the joint one
-    c.maximal_min_eigenvalues.push_back(static_cast<int>(set.size()) == T && c.team.satisfied
-                                            ? c.verdict.full.min_eigenvalue
-                                            : cone.on_stages(set).sufficient.min_eigenvalue);
+  for (const auto& set : c.maximal_sets)
+    c.maximal_min_eigenvalues.push_back(cone.min_eigenvalue_on(set));
 }
 
 // Unconstrained: the tests are principal sub-blocks of the team Hessian H (the paper's eqs.

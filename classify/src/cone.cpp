@@ -10,7 +10,17 @@
 namespace coordkit::classify {
 
 const char* to_string(ConeRoute r) {
-  return r == ConeRoute::Auto ? "auto" : r == ConeRoute::Dense ? "dense" : "sparse";
+  switch (r) {
+    case ConeRoute::Auto:
+      return "auto";
+    case ConeRoute::Dense:
+      return "dense";
+    case ConeRoute::Sparse:
+      return "sparse";
+    case ConeRoute::Staged:
+      return "staged";
+  }
+  return "?";
 }
 
 const char* to_string(ConeAnswer a) {
@@ -344,7 +354,7 @@ ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s)
   ConeDecision d;
   const auto n = static_cast<int>(c.H.rows());
   const bool dense =
-      s.route == ConeRoute::Dense || (s.route == ConeRoute::Auto && n <= s.dense_limit);
+      s.route == ConeRoute::Dense || (s.route != ConeRoute::Sparse && n <= s.dense_limit);
   d.route = dense ? ConeRoute::Dense : ConeRoute::Sparse;
   const Eigen::Index w = c.B.rows();
   std::optional<DenseRoute> dr;

@@ -298,13 +298,14 @@ std::vector<SettingSpec> build_table() {
                               [](R& r) -> double& { return r.analysis.team_kkt.tolerance; },
                               "relative residual of the team's KKT test (default 1e-6)"),
                           "team-kkt-tolerance"));
-  t.push_back(
-      with_option(choice<classify::ConeRoute>(
-                      "cone_route", "second_order", "cone_route", {"auto", "dense", "sparse"},
-                      [](R& r) -> classify::ConeRoute& { return r.analysis.cone.route; },
-                      "critical-cone tests: auto (default; dense up to dense_limit "
-                      "variables), dense or sparse"),
-                  "cone-route"));
+  t.push_back(with_option(
+      choice<classify::ConeRoute>(
+          "cone_route", "second_order", "cone_route", {"auto", "dense", "sparse", "staged"},
+          [](R& r) -> classify::ConeRoute& { return r.analysis.cone.route; },
+          "critical-cone tests: auto (default; dense up to dense_limit "
+          "variables, the stage recursion for larger interval tests), dense, sparse "
+          "or staged"),
+      "cone-route"));
   t.push_back(integer("dense_limit", "second_order", "dense_limit", 0, kIntMax,
                       "a number of variables (an integer >= 0)",
                       [](R& r) -> int& { return r.analysis.cone.dense_limit; }));

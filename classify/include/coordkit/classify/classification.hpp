@@ -59,6 +59,7 @@ struct ClassifiedSolution {
   bool exact = true;                   // every cone test decided (none inconclusive)
   std::string inconclusive_reason;     // of the first undecided test
   int cone_tests = 0;                  // critical-cone decisions made for this solution
+  int staged_tests = 0;                // of them, interval tests by the stage recursion
   std::vector<int>
       contiguous_end;         // Family::Contiguous: per start s, the last e with [s, e] coordinated
   std::vector<bool> subsets;  // Family::AllSubsets: per mask

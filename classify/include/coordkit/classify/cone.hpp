@@ -31,7 +31,10 @@ namespace coordkit::classify {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
 
-enum class ConeRoute { Auto, Dense, Sparse };
+// Staged: the interval sweep of a trajectory problem by the stage recursion
+// (staged_intervals.hpp), every other test as Auto. Auto also takes it for the sweep's tests
+// beyond dense_limit variables when the problem is banded by stages.
+enum class ConeRoute { Auto, Dense, Sparse, Staged };
 const char* to_string(ConeRoute r);
 
 enum class ConeAnswer { PositiveDefinite, NotPositiveDefinite, Inconclusive };
@@ -58,7 +61,7 @@ struct SubspaceTest {
 
 struct ConeDecision {
   ConeAnswer answer = ConeAnswer::Inconclusive;
-  ConeRoute route = ConeRoute::Dense;  // the route taken (Dense or Sparse)
+  ConeRoute route = ConeRoute::Dense;  // the route taken (Dense or Sparse; Staged in the sweep)
   SubspaceTest necessary;              // on null([A; B])
   SubspaceTest sufficient;             // on null(A); the same as `necessary` when B is empty
   std::string reason;                  // why the answer is inconclusive
