@@ -59,8 +59,9 @@ int run_analyze(const std::vector<std::string>& args) {
   interval::AnalysisSettings settings = settings_from(game, cg.horizon(), vm);
   if (vm.count("start")) {
     const solvers::GameMcp mcp(cg);
-    settings.given_starts = points_of(given_starts(vm["start"].as<std::string>(), true, game.starts,
-                                                   mcp.component_labels(), mcp, file));
+    settings.given_starts =
+        points_of(given_starts(vm["start"].as<std::string>(), true, game.starts,
+                               mcp.component_labels(), mcp, file, cg.horizon()));
   }
   const bool quiet = vm.count("quiet") > 0;
   const bool bar = !quiet && isatty(STDERR_FILENO);

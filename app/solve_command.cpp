@@ -114,9 +114,9 @@ int run_solve(const std::vector<std::string>& args) {
   s.duplicate_tolerance = m.duplicate_tolerance;
   s.newton = m.newton;
   if (const std::string e = s.newton.validate(); !e.empty()) throw UsageError(e);
-  const std::vector<GivenStart> starts =
-      given_starts(vm.count("start") ? vm["start"].as<std::string>() : "standard",
-                   vm.count("start") > 0, p.starts, p.labels, mcp, file);
+  const std::vector<GivenStart> starts = given_starts(
+      vm.count("start") ? vm["start"].as<std::string>() : "standard", vm.count("start") > 0,
+      p.starts, p.labels, mcp, file, p.game ? p.game->horizon() : 1);
   s.given_starts = points_of(starts);
   // Known solutions resolved before solving, so that a misspelt name fails fast.
   std::vector<Eigen::VectorXd> known;
@@ -204,8 +204,12 @@ int run_solve(const std::vector<std::string>& args) {
     const bool found = best <= settings.solution_tolerance;
     all_ok = all_ok && found;
     json given_values = json::object();
-    for (size_t i = 0; i < p.solutions[k].names.size(); ++i)
-      given_values[p.solutions[k].names[i]] = p.solutions[k].values[i];
+    const auto& known_point = p.solutions[k];
+    for (size_t i = 0; i < known_point.names.size(); ++i)
+      given_values[known_point.names[i]] =
+          i < known_point.waypoints.size() && !known_point.waypoints[i].empty()
+              ? json(known_point.waypoints[i])
+              : json(known_point.values[i]);
     known_json.push_back({{"values", given_values},
                           {"found", found},
                           {"solution", found ? json(known_match[k]) : json(nullptr)},

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -16,21 +17,73 @@ namespace coordkit::app {
 
 namespace {
 
-// "name=value,name=value" into a point (the rest 0, clamped to the bounds later).
+// "name=value,name=v1:v2:...,..." into a point (the rest 0, clamped to the bounds later); a
+// value list is the waypoints of a series (NamedPoint).
 problems::NamedPoint parse_start(const std::string& text) {
   problems::NamedPoint p;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
     const auto eq = item.find('=');
-    char* end = nullptr;
-    const double v = eq == std::string::npos ? 0.0 : std::strtod(item.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0')
-      throw UsageError("--start: expected name=value, got '" + item + "'");
-    if (!std::isfinite(v)) throw UsageError("--start " + item + ": expected a finite number");
-    p.names.push_back(item.substr(0, eq));
-    p.values.push_back(v);
-    p.where.push_back(problems::SourceLocation::named("--start " + item.substr(0, eq)));
+    if (eq == std::string::npos)
+      throw UsageError("--start: expected name=value or name=v1:v2:..., got '" + item + "'");
+    std::vector<double> values;
+    std::stringstream list(item.substr(eq + 1));
+    std::string number;
+    while (std::getline(list, number, ':')) {
+      char* end = nullptr;
+      const double v = std::strtod(number.c_str(), &end);
+      if (number.empty() || end != number.c_str() + number.size())
+        throw UsageError("--start: expected name=value or name=v1:v2:..., got '" + item + "'");
+      if (!std::isfinite(v)) throw UsageError("--start " + item + ": expected a finite number");
+      values.push_back(v);
+    }
+    if (values.empty() || item.back() == ':')
+      throw UsageError("--start: expected name=value or name=v1:v2:..., got '" + item + "'");
+    const double first = values.front();
+    p.add(item.substr(0, eq), first, values.size() > 1 ? values : std::vector<double>{},
+          problems::SourceLocation::named("--start " + item.substr(0, eq)));
+  }
+  return p;
+}
+
+// An analysis report's solution k as series (variables by agent and name, multipliers by their
+// constraint's label without the stage): for a problem of another horizon, each series is
+// resampled onto this one's stages (continuation in T).
+problems::NamedPoint series_of_report(const ReportReader& report, size_t k,
+                                      const std::string& name) {
+  using nlohmann::json;
+  const std::string w = "solutions[" + std::to_string(k) + "]";
+  const json& solution = report.at(report.document(), "solutions", "report")[k];
+  problems::NamedPoint p;
+  const json& vars = report.at(solution, "variables", w);
+  if (!vars.is_object()) report.fail(w + ".variables", "is not a mapping");
+  for (const auto& [agent, series] : vars.items()) {
+    if (!series.is_object()) report.fail(w + ".variables." + agent, "is not a mapping");
+    for (const auto& [var, values] : series.items()) {
+      std::vector<double> v = values.get<std::vector<double>>();
+      if (v.empty()) continue;
+      const std::string label = agent + "." + var;
+      const double first = v.front();
+      p.add(label, first, std::move(v), problems::SourceLocation::named(name + " " + label));
+    }
+  }
+  std::map<std::string, std::map<int, double>> multipliers;
+  const json& ys = report.at(solution, "multipliers", w);
+  if (!ys.is_object()) report.fail(w + ".multipliers", "is not a mapping");
+  for (const auto& [label, value] : ys.items()) {
+    const auto [base, stage] = problems::split_stage(label);
+    if (base.empty())
+      p.add("y." + label, value.get<double>(), {},
+            problems::SourceLocation::named(name + " y." + label));
+    else
+      multipliers["y." + base][stage] = value.get<double>();
+  }
+  for (auto& [base, by_stage] : multipliers) {
+    std::vector<double> v;
+    for (const auto& [stage, value] : by_stage) v.push_back(value);
+    const double first = v.front();
+    p.add(base, first, std::move(v), problems::SourceLocation::named(name + " " + base));
   }
   return p;
 }
@@ -51,15 +104,15 @@ GivenStart clamped(std::string name, const std::vector<double>& v, const solvers
 // (variables and multipliers in problem order).
 std::vector<GivenStart> report_starts_of(const std::string& mode,
                                          const std::vector<std::string>& labels,
-                                         const solvers::Mcp& mcp);
+                                         const solvers::Mcp& mcp, int horizon);
 
 // A report of the wrong shape (a number where a list belongs) is bad input, not an internal
 // error: nlohmann's type errors become InputErrors naming the report.
 std::vector<GivenStart> report_starts(const std::string& mode,
                                       const std::vector<std::string>& labels,
-                                      const solvers::Mcp& mcp) {
+                                      const solvers::Mcp& mcp, int horizon) {
   try {
-    return report_starts_of(mode, labels, mcp);
+    return report_starts_of(mode, labels, mcp, horizon);
   } catch (const nlohmann::json::exception& e) {
     const auto colon = mode.rfind(':');
     const std::string path =
@@ -70,7 +123,7 @@ std::vector<GivenStart> report_starts(const std::string& mode,
 
 std::vector<GivenStart> report_starts_of(const std::string& mode,
                                          const std::vector<std::string>& labels,
-                                         const solvers::Mcp& mcp) {
+                                         const solvers::Mcp& mcp, int horizon) {
   std::string path = mode;
   long pick = -1;
   if (const auto colon = mode.rfind(':');
@@ -121,19 +174,21 @@ std::vector<GivenStart> report_starts_of(const std::string& mode,
         if (!value.is_number())
           throw problems::InputError(path, 0, 0, "",
                                      "malformed report: " + label + " is no number");
-        p.names.push_back(label);
-        p.values.push_back(value.get<double>());
-        p.where.push_back(problems::SourceLocation::named(name + " " + label));
+        p.add(label, value.get<double>(), {}, problems::SourceLocation::named(name + " " + label));
       }
       v = p.over(labels, zeros);
     } else {
-      v = analysis->variables(k);
-      const std::vector<double> y = analysis->multipliers(k);
-      v.insert(v.end(), y.begin(), y.end());
-      if (v.size() != labels.size())
-        throw UsageError("--start " + mode + ": the report's problem has " +
-                         std::to_string(v.size()) + " unknowns, this one " +
-                         std::to_string(labels.size()) + " (another problem or horizon?)");
+      const auto& problem = analysis->at(analysis->document(), "problem", "report");
+      const bool same_horizon = !problem.contains("horizon") ||
+                                !problem["horizon"].is_number_integer() ||
+                                problem["horizon"].get<long>() == horizon;
+      if (same_horizon) {
+        v = analysis->variables(k);
+        const std::vector<double> y = analysis->multipliers(k);
+        v.insert(v.end(), y.begin(), y.end());
+      }
+      if (!same_horizon || v.size() != labels.size())
+        v = series_of_report(*analysis, k, name).over(labels, zeros);
     }
     out.push_back(clamped(name, v, mcp, labels));
   }
@@ -145,7 +200,8 @@ std::vector<GivenStart> report_starts_of(const std::string& mode,
 std::vector<GivenStart> given_starts(const std::string& mode, bool explicit_mode,
                                      const std::vector<problems::NamedPoint>& file_starts,
                                      const std::vector<std::string>& labels,
-                                     const solvers::Mcp& mcp, const std::string& file) {
+                                     const solvers::Mcp& mcp, const std::string& file,
+                                     int horizon) {
   const std::vector<double> zeros(labels.size(), 0.0);
   if (mode == "none") return {};
   std::vector<GivenStart> out;
@@ -158,7 +214,7 @@ std::vector<GivenStart> given_starts(const std::string& mode, bool explicit_mode
   }
   if (mode.size() > 5 &&
       (mode.rfind(".json") == mode.size() - 5 || mode.find(".json:") != std::string::npos))
-    return report_starts(mode, labels, mcp);
+    return report_starts(mode, labels, mcp, horizon);
   if (mode.find('=') != std::string::npos)
     return {clamped("command line", parse_start(mode).over(labels, zeros), mcp, labels)};
   std::string names;

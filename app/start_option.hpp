@@ -1,6 +1,7 @@
 #pragma once
 // --start for solve and analyze: `standard` (every start of the file's `start:` / `starts:`),
-// `none`, the name of one of the file's starts, NAME=V,... (the rest 0), or the solutions of a
+// `none`, the name of one of the file's starts, NAME=V,... (the rest 0; V may be V1:V2:... for
+// the waypoints of a series), or the solutions of a
 // previous report of the same problem (REPORT.json, or REPORT.json:K for solution K: a warm
 // start); each point over the MCP's components, clamped to their bounds (the clamped components
 // are named).
@@ -20,11 +21,14 @@ struct GivenStart {
 };
 
 // The given starts for `mode`; `labels` are the MCP's component labels. `explicit_mode`: the
-// user asked for this mode (then `standard` without a start in `file` is a usage error).
+// user asked for this mode (then `standard` without a start in `file` is a usage error). An
+// analysis report of another `horizon` (or another size) is resampled series by series onto
+// this problem's stages (NamedPoint's series): continuation in T.
 std::vector<GivenStart> given_starts(const std::string& mode, bool explicit_mode,
                                      const std::vector<problems::NamedPoint>& file_starts,
                                      const std::vector<std::string>& labels,
-                                     const solvers::Mcp& mcp, const std::string& file);
+                                     const solvers::Mcp& mcp, const std::string& file,
+                                     int horizon = 1);
 
 // The points alone, in order.
 std::vector<Eigen::VectorXd> points_of(const std::vector<GivenStart>& starts);

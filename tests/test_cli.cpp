@@ -813,7 +813,9 @@ TEST(CliMcp, EvalAndCheckAPlainComplementarityProblem) {
 }
 
 // --start REPORT.json: the solutions of a previous report as warm starts. Each is a root
-// already, so it solves in 0 iterations to the same point; another horizon is a usage error.
+// already, so it solves in 0 iterations to the same point. A report of another horizon is
+// resampled series by series (continuation in T): with the same total time, each solution of
+// T = 20 leads to the solution of T = 10 and of T = 40 that passes on the same side.
 TEST(CliSolve, WarmStartsFromAPreviousReport) {
   const std::string file = coordkit::test::data_path("robots/swap_2d.yaml");
   const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_warm";
@@ -830,10 +832,36 @@ TEST(CliSolve, WarmStartsFromAPreviousReport) {
     EXPECT_EQ(g["status"], "solved");
     EXPECT_EQ(g["iterations"], 0);
   }
-  const CliRun other = run("analyze " + file + " --horizon 10 --starts 1 --quiet --start " +
-                           (dir / "a" / "report.json").string() + " --out " + (dir / "c").string());
-  EXPECT_EQ(other.exit_code, 2);
-  EXPECT_NE(other.out.find("another problem or horizon"), std::string::npos) << other.out;
+  auto side = [](const nlohmann::json& solution) {  // of robot a at mid-horizon
+    const auto& py = solution["states"]["a"]["py"];
+    return py[py.size() / 2].get<double>() > 0;
+  };
+  for (const char* horizon : {"10 --param dt=0.5", "40 --param dt=0.125"}) {
+    const CliRun other =
+        run("analyze " + file + " --horizon " + horizon + " --starts 1 --quiet --start " +
+            (dir / "a" / "report.json").string() + " --out " + (dir / "c").string());
+    ASSERT_EQ(other.exit_code, 0) << other.out;
+    const auto c = nlohmann::json::parse(std::ifstream(dir / "c" / "report.json"));
+    ASSERT_EQ(c["starts"]["given"].size(), first["solutions"].size()) << horizon;
+    for (size_t k = 0; k < first["solutions"].size(); ++k) {
+      const auto& g = c["starts"]["given"][k];
+      ASSERT_EQ(g["status"], "solved") << horizon << " start " << k;
+      EXPECT_LE(g["iterations"].get<int>(), 40) << horizon << " start " << k;
+      EXPECT_EQ(side(c["solutions"][g["solution"].get<size_t>()]), side(first["solutions"][k]))
+          << horizon << " start " << k;
+    }
+  }
+  // A path guess on the command line: waypoints of series.
+  const CliRun path = run("solve " + file + " --starts 0 --quiet --start a.px=-2:2,b.px=2:-2," +
+                          "a.py=0.1:0.8:0,b.py=-0.1:-0.8:0 --out " + (dir / "p").string());
+  ASSERT_EQ(path.exit_code, 0) << path.out;
+  const auto p = nlohmann::json::parse(std::ifstream(dir / "p" / "report.json"));
+  ASSERT_EQ(p["given_starts"].size(), 1u);
+  EXPECT_EQ(p["given_starts"][0]["status"], "solved");
+  EXPECT_EQ(
+      run("solve " + file + " --starts 0 --quiet --start a.px=-2: --out " + (dir / "q").string())
+          .exit_code,
+      2);
   // A solve report's solution K by label.
   const std::string ks = coordkit::test::data_path("mcp/kojima_shindo_mcp.yaml");
   ASSERT_EQ(run("solve " + ks + " --quiet --out " + (dir / "s").string()).exit_code, 0);

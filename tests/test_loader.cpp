@@ -240,6 +240,22 @@ TEST(Loader, NamedStartsInFileOrder) {
   EXPECT_EQ(one.starts[0].name, "standard");
 }
 
+TEST(Loader, StartsWithSeriesAndWaypoints) {
+  // A list is the waypoints of a series (a label without its stage); a number for a series is
+  // its value at every stage.
+  const auto g = cp::load_game_from_string(std::string(kValid) +
+                                           "start: {a.z: [0, \"2 * tau\"], b.u: 0.25}\n");
+  ASSERT_EQ(g.starts.size(), 1u);
+  ASSERT_EQ(g.starts[0].names.size(), 2u);
+  EXPECT_EQ(g.starts[0].waypoints[0], (std::vector<double>{0, 1}));
+  EXPECT_TRUE(g.starts[0].waypoints[1].empty());
+  EXPECT_EQ(g.starts[0].values[1], 0.25);
+  std::string t = std::string(kValid) + "start: {a.z: []}\n";
+  expect_error(t, "[]", 0, "an empty list of values for a.z");
+  t = std::string(kValid) + "start: {a.z: [0, nan]}\n";
+  expect_error(t, "nan]", 0, "must be finite");
+}
+
 TEST(LoaderErrors, NamedStarts) {
   std::string t = std::string(kValid) + "start: {\"a.u[1]\": 1}\nstarts: {s: {\"a.u[1]\": 2}}\n";
   expect_error(t, "{s: {", 0, "both 'start' and 'starts'");

@@ -213,6 +213,37 @@ TEST(StandardProblems, OneStageLabelsWithOrWithoutTheirStage) {
   EXPECT_THROW(p.over(labels, {0, 0, 0}), cp::InputError);
 }
 
+TEST(StandardProblems, SeriesTakeOneValueOrWaypointsOverTheirStages) {
+  // A label without its stage names the series: one value for every stage, or waypoints spread
+  // linearly from its first stage to its last.
+  const std::vector<std::string> labels = {"a.x[2]", "a.x[3]", "a.x[4]",   "a.x[5]",   "a.x[6]",
+                                           "b.u[1]", "b.u[2]", "y.gap[3]", "y.gap[5]", "c.w"};
+  const auto at = cp::SourceLocation::named("test");
+  cp::NamedPoint p;
+  p.add("a.x", -2, {-2, 2}, at);       // a straight line over stages 2..6
+  p.add("b.u", 0.5, {}, at);           // every stage
+  p.add("y.gap", 0, {0, 3, 1.5}, at);  // stages 3 and 5: the first and last waypoints
+  p.add("c.w", 7, {}, at);             // a label
+  const auto v = p.over(labels, std::vector<double>(labels.size(), 9.0));
+  const std::vector<double> expected = {-2, -1, 0, 1, 2, 0.5, 0.5, 0, 1.5, 7};
+  ASSERT_EQ(v.size(), expected.size());
+  for (size_t i = 0; i < v.size(); ++i) EXPECT_NEAR(v[i], expected[i], 1e-15) << labels[i];
+  // Three waypoints over five stages: the middle one at the middle stage, linear between.
+  cp::NamedPoint bent;
+  bent.add("a.x", 0, {0, 1, 0}, at);
+  const auto b = bent.over(labels, std::vector<double>(labels.size(), 0.0));
+  EXPECT_NEAR(b[1], 0.5, 1e-15);
+  EXPECT_NEAR(b[2], 1.0, 1e-15);
+  EXPECT_NEAR(b[3], 0.5, 1e-15);
+  // Waypoints for one variable, and a name that is neither a label nor a series, are errors.
+  cp::NamedPoint one;
+  one.add("a.x[3]", 0, {0, 1}, at);
+  EXPECT_THROW(one.over(labels, std::vector<double>(labels.size(), 0.0)), cp::InputError);
+  cp::NamedPoint unknown;
+  unknown.add("a.z", 1, {}, at);
+  EXPECT_THROW(unknown.over(labels, std::vector<double>(labels.size(), 0.0)), cp::InputError);
+}
+
 // The robot teams of data/robots/ as a new user wrote them (../shared/problems/, unchanged):
 // most default starts converge, thanks to the interior-point rescue (Ipopt on the team problem,
 // then Newton on the game's MCP), and every solution found is a root of the MCP.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 namespace coordkit::problems {
 
@@ -209,22 +210,78 @@ void Game::validate() const {
   for (const auto& c : constraints) check_list(c.stages, c.where);
 }
 
+std::pair<std::string, int> split_stage(const std::string& label) {
+  if (label.empty() || label.back() != ']') return {"", 0};
+  const auto open = label.rfind('[');
+  if (open == std::string::npos || open + 2 > label.size() - 1) return {"", 0};
+  int stage = 0;
+  for (size_t i = open + 1; i + 1 < label.size(); ++i) {
+    if (label[i] < '0' || label[i] > '9' || stage > 100000000) return {"", 0};
+    stage = 10 * stage + (label[i] - '0');
+  }
+  return {label.substr(0, open), stage};
+}
+
+namespace {
+
+// The value at fraction f in [0, 1] of a polyline through equally spaced waypoints.
+double along(const std::vector<double>& w, double f) {
+  if (w.size() == 1) return w[0];
+  const double p = f * static_cast<double>(w.size() - 1);
+  const auto k = std::min(static_cast<size_t>(p), w.size() - 2);
+  const double t = p - static_cast<double>(k);
+  return (1 - t) * w[k] + t * w[k + 1];
+}
+
+}  // namespace
+
+void NamedPoint::add(std::string label, double value, std::vector<double> series,
+                     SourceLocation at) {
+  names.push_back(std::move(label));
+  values.push_back(value);
+  waypoints.push_back(std::move(series));
+  where.push_back(std::move(at));
+}
+
 std::vector<double> NamedPoint::over(const std::vector<std::string>& labels,
                                      std::vector<double> fill) const {
+  std::unordered_map<std::string, size_t> index;
+  std::unordered_map<std::string, std::vector<std::pair<int, size_t>>> series;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    index.emplace(labels[i], i);
+    if (auto [base, stage] = split_stage(labels[i]); !base.empty())
+      series[base].emplace_back(stage, i);
+  }
+  for (auto& [base, stages] : series) std::sort(stages.begin(), stages.end());
   for (size_t k = 0; k < names.size(); ++k) {
-    auto it = std::find(labels.begin(), labels.end(), names[k]);
-    // One-stage labels are written without "[1]"; the full label names the same variable.
     const std::string& n = names[k];
-    if (it == labels.end() && n.size() > 3 && n.compare(n.size() - 3, 3, "[1]") == 0)
-      it = std::find(labels.begin(), labels.end(), n.substr(0, n.size() - 3));
-    if (it == labels.end()) {
+    const bool listed = k < waypoints.size() && !waypoints[k].empty();
+    auto it = index.find(n);
+    // One-stage labels are written without "[1]"; the full label names the same variable.
+    if (it == index.end() && n.size() > 3 && n.compare(n.size() - 3, 3, "[1]") == 0)
+      it = index.find(n.substr(0, n.size() - 3));
+    if (it != index.end()) {
+      if (listed)
+        throw InputError(where[k], -1,
+                         "a list of values for '" + n +
+                             "', which is one variable: a list belongs to a series (a label "
+                             "without its stage, such as a.px)");
+      fill[it->second] = values[k];
+      continue;
+    }
+    const auto s = series.find(n);
+    if (s == series.end()) {
       std::string list;
       for (size_t i = 0; i < labels.size() && i < 8; ++i) list += (i ? ", " : "") + labels[i];
       if (labels.size() > 8) list += ", ...";
       throw InputError(where[k], -1,
-                       "unknown variable '" + names[k] + "': expected one of " + list);
+                       "unknown variable '" + n + "': expected one of " + list +
+                           " or a series of them without the stage");
     }
-    fill[static_cast<size_t>(it - labels.begin())] = values[k];
+    const auto& stages = s->second;
+    const double first = stages.front().first, span = stages.back().first - first;
+    for (const auto& [stage, i] : stages)
+      fill[i] = listed ? along(waypoints[k], span > 0 ? (stage - first) / span : 0.0) : values[k];
   }
   return fill;
 }

@@ -167,11 +167,23 @@ class Loader {
       const std::string name = scalar(kv.first, "a variable name");
       if (std::find(p.names.begin(), p.names.end(), name) != p.names.end())
         throw error_at(kv.first, "duplicate variable '" + name + "' in " + what);
-      p.names.push_back(name);
-      p.values.push_back(constant(kv.second, "a value for " + name));
-      if (!std::isfinite(p.values.back()))
+      // A list: waypoints of a series (a label without its stage), spread over its stages.
+      std::vector<double> series;
+      if (kv.second.IsSequence()) {
+        if (kv.second.size() == 0) throw error_at(kv.second, "an empty list of values for " + name);
+        for (const auto& item : kv.second) {
+          series.push_back(constant(item, "a value in the list for " + name));
+          if (!std::isfinite(series.back()))
+            throw error_at(item, "a value for " + name + " must be finite");
+        }
+        const double first = series.front();  // before the move: arguments are unordered
+        p.add(name, first, std::move(series), where(kv.first, what + ": " + name));
+        continue;
+      }
+      const double value = constant(kv.second, "a value for " + name);
+      if (!std::isfinite(value))
         throw error_at(kv.second, "a value for " + name + " must be finite");
-      p.where.push_back(where(kv.first, what + ": " + name));
+      p.add(name, value, {}, where(kv.first, what + ": " + name));
     }
     return p;
   }

@@ -98,14 +98,25 @@ std::optional<Formulation> formulation_from_string(const std::string& s);
 
 // A point written by name in a problem file (a start, or an entry of `solutions:`): values by
 // variable label ("p1.x", "a.ax[3]"; multipliers "y.LABEL"), each with where it was written.
+// A name may also be a series, a label without its stage ("a.px" for a.px[2], ..., a.px[T+1]):
+// one value for every stage, or a list of values (`waypoints`) spread over the series' stages
+// by linear interpolation, the first at its first stage and the last at its last (a straight
+// line from two, a path through more; a coarser horizon's series resampled).
+// "a.px[12]" -> ("a.px", 12); a label without a stage -> ("", 0).
+std::pair<std::string, int> split_stage(const std::string& label);
+
 struct NamedPoint {
   std::string name;  // of a start: its key in `starts:`, or "standard" for `start:`
   std::vector<std::string> names;
-  std::vector<double> values;
+  std::vector<double> values;                  // the value of a name without waypoints
+  std::vector<std::vector<double>> waypoints;  // per name: empty, or the series' values in order
   std::vector<SourceLocation> where;
-  // The point over `labels`: `fill` where the point gives no value; a name that is not among
-  // the labels is an InputError at the place it was written.
+  // The point over `labels`: `fill` where the point gives no value; a name that is neither a
+  // label nor a series of labels is an InputError at the place it was written, and so are
+  // waypoints given for one variable.
   std::vector<double> over(const std::vector<std::string>& labels, std::vector<double> fill) const;
+  // Adds an entry (waypoints empty: one value).
+  void add(std::string label, double value, std::vector<double> series, SourceLocation at);
 };
 
 // The longest horizon a problem may have: beyond it the unrolled graph alone would take more
