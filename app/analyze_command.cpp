@@ -63,6 +63,8 @@ int run_analyze(const std::vector<std::string>& args) {
         points_of(given_starts(vm["start"].as<std::string>(), true, game.starts,
                                mcp.component_labels(), mcp, file, cg.horizon()));
   }
+  if (settings.multistart.distribution.around_given && settings.given_starts.empty())
+    throw UsageError("start_centre: given perturbs initial guesses: give them with --start");
   const bool quiet = vm.count("quiet") > 0;
   const bool bar = !quiet && isatty(STDERR_FILENO);
   auto progress = [bar](int done, int total) {

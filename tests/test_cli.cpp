@@ -851,6 +851,24 @@ TEST(CliSolve, WarmStartsFromAPreviousReport) {
           << horizon << " start " << k;
     }
   }
+  // Random starts around a guess (start_centre: given): small perturbations of solution k all
+  // return to it, and a centre is required.
+  for (size_t k = 0; k < first["solutions"].size(); ++k) {
+    const CliRun around =
+        run("analyze " + file + " --starts 12 --scale 0.001 --start-centre given " +
+            "--start-states random --quiet --start " + (dir / "a" / "report.json").string() + ":" +
+            std::to_string(k) + " --out " + (dir / "d").string());
+    ASSERT_EQ(around.exit_code, 0) << around.out;
+    const auto d = nlohmann::json::parse(std::ifstream(dir / "d" / "report.json"));
+    EXPECT_EQ(d["starts"]["converged"], 12);
+    ASSERT_EQ(d["solutions"].size(), 1u) << "around solution " << k;
+    EXPECT_NEAR(d["solutions"][0]["team_cost"].get<double>(),
+                first["solutions"][k]["team_cost"].get<double>(), 1e-9);
+  }
+  const CliRun no_centre = run(
+      "analyze " + file + " --starts 2 --start-centre given --quiet --out " + (dir / "e").string());
+  EXPECT_EQ(no_centre.exit_code, 2);
+  EXPECT_NE(no_centre.out.find("give them with --start"), std::string::npos) << no_centre.out;
   // A path guess on the command line: waypoints of series.
   const CliRun path = run("solve " + file + " --starts 0 --quiet --start a.px=-2:2,b.px=2:-2," +
                           "a.py=0.1:0.8:0,b.py=-0.1:-0.8:0 --out " + (dir / "p").string());

@@ -116,7 +116,9 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   Analysis a;
   a.settings = settings;
   if (settings.search != Search::Deflation) {
-    a.multistart = solvers::run_multistart(game, settings.multistart, progress);
+    solvers::MultistartSettings ms = settings.multistart;
+    if (ms.distribution.around_given) ms.distribution.centres = settings.given_starts;
+    a.multistart = solvers::run_multistart(game, ms, progress);
   } else {
     a.multistart.good_turing = std::numeric_limits<double>::quiet_NaN();  // no random hits to count
   }

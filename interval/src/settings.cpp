@@ -161,8 +161,19 @@ std::vector<SettingSpec> build_table() {
                       "scale of the starting multipliers (default 0: multipliers start at 0)"),
                   "multiplier-scale"));
   t.push_back(
-      choice<bool>("start_states", "multistart", "start_states", {"random", "dynamics"},
-                   [ms](R& r) -> bool& { return ms(r).distribution.states_follow_dynamics; }));
+      with_option(choice<bool>(
+                      "start_states", "multistart", "start_states", {"random", "dynamics"},
+                      [ms](R& r) -> bool& { return ms(r).distribution.states_follow_dynamics; },
+                      "states of a random start: drawn like the controls, or following the "
+                      "dynamics from them (default)"),
+                  "start-states"));
+  t.push_back(
+      with_option(choice<bool>(
+                      "start_centre", "multistart", "start_centre", {"zero", "given"},
+                      [ms](R& r) -> bool& { return ms(r).distribution.around_given; },
+                      "random starts around zero (default) or around the given starts (--start): "
+                      "perturbations of initial guesses"),
+                  "start-centre"));
   t.push_back(positive("duplicate_tolerance", "multistart", "duplicate_tolerance",
                        [ms](R& r) -> double& { return ms(r).duplicate_tolerance; }));
   t.push_back(with_option(flag(

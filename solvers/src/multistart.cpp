@@ -173,19 +173,30 @@ Eigen::VectorXd start_point(const problems::CompiledGame& g, const MultistartSet
   Eigen::VectorXd z = Eigen::VectorXd::Zero(n + static_cast<int>(g.num_constraints()));
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const auto& centres = s.distribution.centres;
+  const Eigen::VectorXd* centre =
+      centres.empty() ? nullptr : &centres[static_cast<size_t>(i) % centres.size()];
+  if (centre && centre->size() != z.size())
+    throw std::invalid_argument("start centre of size " + std::to_string(centre->size()) +
+                                ", the problem has " + std::to_string(z.size()) + " unknowns");
   for (int v = 0; v < n; ++v) {
     const double r =
         s.distribution.kind == StartDistribution::Kind::Normal ? normal(rng) : uniform(rng);
     const auto& b = g.variables()[static_cast<size_t>(v)].bounds;
-    z(v) = std::clamp(sc[static_cast<size_t>(v)] * r, b.lower, b.upper);
+    z(v) = std::clamp((centre ? (*centre)(v) : 0.0) + sc[static_cast<size_t>(v)] * r, b.lower,
+                      b.upper);
   }
   if (s.distribution.states_follow_dynamics) follow_dynamics(g, std::span<double>(z.data(), n));
-  if (s.distribution.multiplier_scale > 0)
-    for (size_t j = 0; j < g.num_constraints(); ++j) {
-      const double r = s.distribution.multiplier_scale * normal(rng);
-      z(n + static_cast<long>(j)) =
-          g.constraints()[j].kind == problems::ConstraintKind::Inequality ? std::abs(r) : r;
-    }
+  for (size_t j = 0; j < g.num_constraints(); ++j) {
+    const long k = n + static_cast<long>(j);
+    const bool inequality = g.constraints()[j].kind == problems::ConstraintKind::Inequality;
+    const double r =
+        s.distribution.multiplier_scale > 0 ? s.distribution.multiplier_scale * normal(rng) : 0.0;
+    if (centre)
+      z(k) = inequality ? std::max(0.0, (*centre)(k) + r) : (*centre)(k) + r;
+    else
+      z(k) = inequality ? std::abs(r) : r;
+  }
   return z;
 }
 

@@ -28,6 +28,11 @@ struct StartDistribution {
   // (true), or are drawn like the controls (false). Random states violate the dynamics by O(1)
   // at every stage; measured on the robot swap at T = 300: 0 of 8 random-state starts converge.
   bool states_follow_dynamics = true;
+  // Random perturbations of initial guesses: start i is centres[i mod k] plus the noise above
+  // (multipliers too), instead of the noise around 0. Empty: around 0. `around_given` is the
+  // setting (start_centre: given) that asks for the analysis' given starts as centres.
+  bool around_given = false;
+  std::vector<Eigen::VectorXd> centres;  // full MCP points (variables, then multipliers)
 };
 const char* to_string(StartDistribution::Kind k);
 
