@@ -287,15 +287,9 @@ class ConeClassifier {
       layout.stage.push_back(info.stage);
       layout.control.push_back(info.kind == problems::VariableInfo::Kind::Control);
     }
-    // As the sparse route: the penalty's scale from H's largest absolute row sum.
-    double rows = 0;
-    for (int k = 0; k < team_.H.outerSize(); ++k) {
-      double sum = 0;
-      for (SparseMatrix::InnerIterator it(team_.H, k); it; ++it) sum += std::abs(it.value());
-      rows = std::max(rows, sum);
-    }
+    // As the sparse route, from the whole cone's H (a test's H is a principal part of it).
     const double tau = c_.verdict.threshold;
-    const double delta = settings_.cone.regularization / std::max(1.0, rows);
+    const double delta = penalty_delta(team_.H, settings_.cone);
     necessary_ = StagedIntervalTest::build(team_.H, {&team_.A, &team_.B}, tau, delta, layout);
     if (necessary_ && team_.B.rows() > 0)
       sufficient_ = StagedIntervalTest::build(team_.H, {&team_.A}, tau, delta, layout);

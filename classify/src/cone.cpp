@@ -349,6 +349,18 @@ SparseMatrix unit_rows(const SparseMatrix& M) {
 }
 }  // namespace
 
+double penalty_delta(const SparseMatrix& H, const ConeSettings& s) {
+  // The penalty C'C / delta must dominate H on the range of C' (unit rows): delta relative to
+  // the scale of H, bounded by its largest absolute row sum.
+  double rows = 0;
+  for (int k = 0; k < H.outerSize(); ++k) {
+    double sum = 0;
+    for (SparseMatrix::InnerIterator it(H, k); it; ++it) sum += std::abs(it.value());
+    rows = std::max(rows, sum);
+  }
+  return s.regularization / std::max(1.0, rows);
+}
+
 ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s) {
   const Cone c{cone.H, unit_rows(cone.A), unit_rows(cone.B)};
   ConeDecision d;
@@ -365,15 +377,7 @@ ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s)
     d.necessary = dr->necessary();
     d.sufficient = w == 0 ? d.necessary : dr->sufficient();
   } else {
-    // The penalty C'C / delta must dominate H on the range of C' (unit rows): delta relative to
-    // the scale of H, bounded by its largest absolute row sum.
-    double rows = 0;
-    for (int k = 0; k < c.H.outerSize(); ++k) {
-      double sum = 0;
-      for (SparseMatrix::InnerIterator it(c.H, k); it; ++it) sum += std::abs(it.value());
-      rows = std::max(rows, sum);
-    }
-    sr.emplace(c, tau, s.regularization / std::max(1.0, rows));
+    sr.emplace(c, tau, penalty_delta(c.H, s));
     if (w > 0) {
       d.sufficient.positive_definite = sr->on_null_space(c.A, &zero_pivot);
       if (zero_pivot) {

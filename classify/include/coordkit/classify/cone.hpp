@@ -80,6 +80,9 @@ Cone restrict_to(const Cone& c, const std::vector<int>& keep);
 
 ConeDecision decide_on_cone(const Cone& c, double threshold, const ConeSettings& s = {});
 
+// The sparse route's delta for H: `regularization` over max(1, H's largest absolute row sum).
+double penalty_delta(const SparseMatrix& H, const ConeSettings& s);
+
 // v'Sv > 0 for every v >= 0, v != 0 (S symmetric, small): false when a principal submatrix has
 // a positive eigenvector with eigenvalue <= 0 (Kaplan, 2000). `ambiguous` is set when a
 // nonpositive eigenvalue of some submatrix is repeated, where the test on one eigenbasis is not
