@@ -64,6 +64,11 @@ std::string SemismoothNewtonSettings::validate() const {
   if (!(stagnation_gradient >= 0 && stagnation_gradient < 1))
     return bad("stagnation_gradient", stagnation_gradient, "in [0, 1)");
   if (proximal_stages < 0) return bad("proximal_stages", proximal_stages, ">= 0");
+  if (!(smoothing_start > 0 && std::isfinite(smoothing_start)))
+    return bad("smoothing_start", smoothing_start, "> 0 and finite");
+  if (!(smoothing_reduction > 0 && smoothing_reduction < 1))
+    return bad("smoothing_reduction", smoothing_reduction, "in (0, 1)");
+  if (smoothing_min_pairs < 0) return bad("smoothing_min_pairs", smoothing_min_pairs, ">= 0");
   if (stagnation_iterations < 0) return bad("stagnation_iterations", stagnation_iterations, ">= 0");
   if (!(stagnation_decrease > 0 && stagnation_decrease < 1))
     return bad("stagnation_decrease", stagnation_decrease, "in (0, 1)");
@@ -74,7 +79,27 @@ std::string SemismoothNewtonSettings::validate() const {
 
 SemismoothNewtonSettings random_start_settings(SemismoothNewtonSettings s) {
   s.proximal_stages = 0;
+  s.smoothing = SmoothingPhase::Off;
   return s;
+}
+
+int bounded_components(const Mcp& p) {
+  int k = 0;
+  for (Eigen::Index i = 0; i < p.dimension(); ++i)
+    k += std::isfinite(p.lower()(i)) || std::isfinite(p.upper()(i)) ? 1 : 0;
+  return k;
+}
+
+const char* to_string(SmoothingPhase s) {
+  switch (s) {
+    case SmoothingPhase::Auto:
+      return "auto";
+    case SmoothingPhase::On:
+      return "on";
+    case SmoothingPhase::Off:
+      return "off";
+  }
+  return "?";
 }
 
 void set_fail_fast(SemismoothNewtonSettings& s, int steps) {
@@ -132,13 +157,27 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // converges linearly (a singular solution) and is polished with up to kPolishSteps more steps.
 constexpr double kSlowConvergence = 0.05;
 constexpr int kPolishSteps = 100;
+// The smoothing phase ends (plain Fischer-Burmeister from there) when mu falls below this
+// fraction of its start; mu falls at most by kSmoothingMaxDecrease per step.
+constexpr double kSmoothingEnd = 1e-10;
+constexpr double kSmoothingMaxDecrease = 0.1;
 
-// phi(a, b) and its partial derivatives (an element of the B-subdifferential at (0, 0)).
+// phi(a, b) and its partial derivatives (an element of the B-subdifferential at (0, 0)). With
+// a smoothing parameter mu > 0, sqrt(a^2 + b^2 + 2 mu^2) - a - b (Kanzow 1996): smooth, with
+// roots on the curve ab = mu^2, a, b > 0 (the central path of an interior-point method).
 struct Phi {
   bool penalized;
   double lambda;
+  double mu = 0.0;
+  double radius(double a, double b) const {
+    return mu > 0 ? std::hypot(std::hypot(a, b), std::sqrt(2.0) * mu) : std::hypot(a, b);
+  }
+  // d phi / d mu.
+  double dmu(double a, double b) const {
+    return mu > 0 ? (penalized ? lambda : 1.0) * 2 * mu / radius(a, b) : 0.0;
+  }
   void operator()(double a, double b, double& v, double& da, double& db) const {
-    const double r = std::hypot(a, b);
+    const double r = radius(a, b);
     double ga, gb;
     if (r > 0) {
       ga = a / r - 1;
@@ -148,8 +187,11 @@ struct Phi {
     }
     // For a, b > 0, r - a - b cancels: 1 - 1e-17 - 1 is 0, so a component with a = 1e-17 and
     // b = 1 would count as solved and hold its neighbours 1e-17^(1/4) off their root (quarquad).
-    // -2ab / (r + a + b) is the same number without the cancellation.
-    v = a > 0 && b > 0 ? -2 * a * (b / (r + a + b)) : r - a - b;  // b / (...) < 1: no overflow
+    // -2ab / (r + a + b) is the same number without the cancellation (2 mu^2 - 2ab smoothed).
+    if (a > 0 && b > 0)
+      v = 2 * mu * (mu / (r + a + b)) - 2 * a * (b / (r + a + b));  // b / (...) < 1: no overflow
+    else
+      v = r - a - b;
     if (!penalized) {
       da = ga;
       db = gb;
@@ -167,6 +209,9 @@ class Solver {
   Solver(const Mcp& p, const SemismoothNewtonSettings& s)
       : p_(p), s_(s), phi_{s.penalized, s.penalty_lambda}, l_(p.lower()), u_(p.upper()) {
     n_ = p.dimension();
+    smoothing_ =
+        s.smoothing == SmoothingPhase::On ||
+        (s.smoothing == SmoothingPhase::Auto && bounded_components(p) >= s.smoothing_min_pairs);
     J_ = p.jacobian_pattern();
     J_.makeCompressed();
     dense_ = s.linear_solver == LinearSolverChoice::DenseLu ||
@@ -195,7 +240,7 @@ class Solver {
         z_ = polished_z;
         F_ = polished_F;
         snap_to_box(res);
-        merit_ = phi_values(z_, F_, Phi_);
+        merit_ = merit_of(z_, F_, Phi_);
         res.merit = merit_;
         st = SolveStatus::Solved;
         msg = "natural residual below tolerance (polished " + std::to_string(polish_steps) +
@@ -235,7 +280,8 @@ class Solver {
       if (!F_.allFinite())
         return finish(SolveStatus::NumericalFailure, "F is not finite at the start");
     }
-    merit_ = phi_values(z_, F_, Phi_) * deflation_square(z_);
+    start_smoothing();
+    merit_ = merit_of(z_, F_, Phi_);
     std::deque<double> history{merit_};
     Eigen::VectorXd d, grad, z_trial, F_trial, Phi_trial;
     // Watchdog: when the nonmonotone search has not improved on the best point for M iterations,
@@ -244,9 +290,22 @@ class Solver {
     double previous_step = 1.0;
     double best_merit = merit_;
     Eigen::VectorXd best_z = z_, best_F = F_, best_Phi = Phi_;
+    // The smoothing phase is over: plain FB with the nonmonotone search from this point.
+    auto end_smoothing = [&] {
+      phi_.mu = 0.0;
+      merit_ = merit_of(z_, F_, Phi_);
+      history.assign(1, merit_);
+      memory = s_.nonmonotone_memory;
+      best_merit = merit_;
+      best_z = z_;
+      best_F = F_;
+      best_Phi = Phi_;
+      since_best = stalled = 0;
+    };
     for (;;) {
       natural_residual(z_, F_, l_, u_, r_);
       res.natural_residual = r_.size() ? r_.lpNorm<Eigen::Infinity>() : 0.0;
+      if (phi_.mu > 0 && res.natural_residual <= s_.tolerance) end_smoothing();
       res.merit = merit_;
       if (polishing) {
         if (res.natural_residual <= polished_residual) {
@@ -286,6 +345,18 @@ class Solver {
         p_.jacobian(z_, J_);
       }
       jacobian_current = false;
+      if (phi_.mu > 0) {
+        double t = 1.0;
+        if (smoothing_step(res, d, z_trial, F_trial, Phi_trial, t)) {
+          previous_step = t;
+          last_step = t * d.lpNorm<Eigen::Infinity>();
+          previous_residual = res.natural_residual;
+          ++res.smoothing_steps;
+          if (phi_.mu <= kSmoothingEnd * mu_bar_) end_smoothing();
+          continue;
+        }
+        end_smoothing();  // the smoothing path is lost: plain FB from the same point
+      }
       newton_matrix();
       if (dense_)
         grad.noalias() = Hd_.transpose() * Phi_;
@@ -295,6 +366,7 @@ class Solver {
       // Jacobian shows in n numbers, without a pass over its nonzeros per iteration.
       if (!grad.allFinite())
         return finish(SolveStatus::NumericalFailure, "the Jacobian is not finite");
+      rhs_ = -Phi_;
       bool newton = solve_newton(d, res);
       if (deflation_) {
         // Merit m^2 |Phi|^2 / 2: gradient m^2 (H' Phi + |Phi|^2 grad log m); step d / (1 - g'd).
@@ -336,7 +408,7 @@ class Solver {
           p_.evaluate(z_trial, F_trial);
           ++res.function_evaluations;
           if (!F_trial.allFinite()) continue;
-          const double m = phi_values(z_trial, F_trial, Phi_trial) * deflation_square(z_trial);
+          const double m = merit_of(z_trial, F_trial, Phi_trial);
           if (m <= reference + s_.armijo_sigma * t * slope) {
             accepted = true;
             merit_ = m;
@@ -400,6 +472,62 @@ class Solver {
   void set_deadline(Clock::time_point t) { deadline_ = t; }
 
  private:
+  // The merit 1/2 |Phi_mu|^2 M^2 + 1/2 mu^2 (mu = 0 outside the smoothing phase).
+  double merit_of(const Eigen::VectorXd& z, const Eigen::VectorXd& F, Eigen::VectorXd& out) {
+    return phi_values(z, F, out) * deflation_square(z) + 0.5 * phi_.mu * phi_.mu;
+  }
+
+  void start_smoothing() {
+    phi_.mu = mu_bar_ = 0.0;
+    if (!smoothing_ || deflation_) return;
+    phi_values(z_, F_, Phi_);
+    mu_bar_ = s_.smoothing_start * Phi_.lpNorm<Eigen::Infinity>();
+    phi_.mu = mu_bar_;
+    merit_ref_ = merit_of(z_, F_, Phi_);
+  }
+
+  // One step of the smoothing Newton method of Qi, Sun and Zhou (2000) on (mu, Phi_mu(z)) = 0:
+  // mu moves towards smoothing_reduction * mu_0 * min(1, merit / merit_0) (so it falls with the
+  // residual, quadratically near a solution) and z by the Newton step of Phi_mu for that move,
+  // both scaled by one Armijo search on 1/2 (mu^2 + |Phi_mu|^2). False (nothing changed) when
+  // no step length is accepted or the Newton matrix is singular.
+  bool smoothing_step(SemismoothNewtonResult& res, Eigen::VectorXd& d, Eigen::VectorXd& z_trial,
+                      Eigen::VectorXd& F_trial, Eigen::VectorXd& Phi_trial, double& t) {
+    const double mu = phi_.mu;
+    newton_matrix();
+    // Off the smoothed path (|Phi_mu|_inf > mu) mu is held (a centring step): measured on the
+    // swap (docs/solver.md), a mu that falls while the iterates lag behind leaves them at a
+    // kink of the plain function, where the steps shrink as in plain FB.
+    const double target =
+        Phi_.lpNorm<Eigen::Infinity>() > mu
+            ? mu
+            : std::max(kSmoothingMaxDecrease * mu,
+                       s_.smoothing_reduction * mu_bar_ * std::min(1.0, merit_ / merit_ref_));
+    const double dmu = std::min(target, mu) - mu;
+    rhs_ = -Phi_ - dmu * Dm_;
+    if (!solve_newton(d, res)) return false;
+    const double slope = mu * dmu - Phi_.squaredNorm();
+    if (!(slope < 0)) return false;
+    for (t = 1.0; t >= s_.min_step; t *= s_.backtrack) {
+      z_trial = z_ + t * d;
+      p_.evaluate(z_trial, F_trial);
+      ++res.function_evaluations;
+      if (!F_trial.allFinite()) continue;
+      phi_.mu = mu + t * dmu;
+      const double m = merit_of(z_trial, F_trial, Phi_trial);
+      if (m <= merit_ + s_.armijo_sigma * t * slope) {
+        merit_ = m;
+        z_.swap(z_trial);
+        F_.swap(F_trial);
+        Phi_.swap(Phi_trial);
+        ++res.newton_steps;
+        return true;
+      }
+    }
+    phi_.mu = mu;
+    return false;
+  }
+
   // M(z)^2 (1 without deflation) and, when asked, grad log M(z).
   double deflation_square(const Eigen::VectorXd& z, Eigen::VectorXd* glog = nullptr) const {
     if (glog) glog->setZero(z.size());
@@ -424,32 +552,37 @@ class Solver {
     if (derivatives) {
       Da_.resize(n_);
       Db_.resize(n_);
+      Dm_.resize(n_);
     }
     for (int i = 0; i < n_; ++i) {
       const bool lo = std::isfinite(l_(i)), hi = std::isfinite(u_(i));
-      double v, da = 0, db = 0;
+      double v, da = 0, db = 0, dm = 0;
       if (!lo && !hi) {
         v = -F(i);
         db = -1;
       } else if (lo && !hi) {
         phi_(z(i) - l_(i), F(i), v, da, db);
+        if (derivatives) dm = phi_.dmu(z(i) - l_(i), F(i));
       } else if (!lo && hi) {
         double pa, pb;
         phi_(u_(i) - z(i), -F(i), v, pa, pb);
         v = -v;
         da = pa;
         db = pb;
+        if (derivatives) dm = -phi_.dmu(u_(i) - z(i), -F(i));
       } else {
         double s, sa, sb, pa, pb;
         phi_(u_(i) - z(i), -F(i), s, sa, sb);
         phi_(z(i) - l_(i), s, v, pa, pb);
         da = pa - pb * sa;
         db = -pb * sb;
+        if (derivatives) dm = phi_.dmu(z(i) - l_(i), s) + pb * phi_.dmu(u_(i) - z(i), -F(i));
       }
       out(i) = v;
       if (derivatives) {
         Da_(i) = da;
         Db_(i) = db;
+        Dm_(i) = dm;
       }
     }
     return 0.5 * out.squaredNorm();
@@ -523,9 +656,10 @@ class Solver {
 
   bool factor_and_solve(Eigen::VectorXd& d) {
     const bool factored = dense_ ? linear_->factor(Hd_) : linear_->factor(H_);
-    return factored && linear_->solve(-Phi_, d) && d.allFinite();
+    return factored && linear_->solve(rhs_, d) && d.allFinite();
   }
 
+  // Solves H d = rhs_ (-Phi unless the smoothing phase set it).
   bool solve_newton(Eigen::VectorXd& d, SemismoothNewtonResult& res) {
     if (factor_and_solve(d)) return true;
     // Singular: proximal shifts H + delta I with growing delta.
@@ -561,7 +695,10 @@ class Solver {
   const Eigen::VectorXd& l_;
   const Eigen::VectorXd& u_;
   int n_ = 0;
-  Eigen::VectorXd z_, F_, Phi_, Da_, Db_, r_;
+  Eigen::VectorXd z_, F_, Phi_, Da_, Db_, Dm_, r_, rhs_;
+  // The smoothing phase: mu now, its start, and its target scale.
+  double mu_bar_ = 0.0, merit_ref_ = 0.0;
+  bool smoothing_ = false;  // the phase runs (the settings ask for it, for this problem)
   double merit_ = 0.0;
   Eigen::SparseMatrix<double> J_, H_;  // H: the sparse path's Newton matrix
   Eigen::MatrixXd Hd_;                 // the dense path's
@@ -596,7 +733,9 @@ SemismoothNewtonResult SemismoothNewtonSolver::solve(const Eigen::VectorXd& z0,
 }
 
 namespace {
+// The restarts are plain FB: the smoothing phase belongs to the first attempt.
 SemismoothNewtonSettings with(SemismoothNewtonSettings s, bool penalized, int memory) {
+  s.smoothing = SmoothingPhase::Off;
   if (penalized) s.penalized = true;
   if (memory > 0) s.nonmonotone_memory = memory;
   return s;
@@ -663,7 +802,7 @@ SemismoothNewtonResult RestartingSolver::solve(const Eigen::VectorXd& z0) {
   }
   if (settings_.proximal_stages > 0) {
     if (!proximal_) {
-      proximal_ = std::make_unique<ProximalPerturbationSolver>(problem_, settings_);
+      proximal_ = std::make_unique<ProximalPerturbationSolver>(problem_, with(settings_, false, 0));
       proximal_->set_deadline(deadline);
     }
     SemismoothNewtonResult again = proximal_->solve(z0);

@@ -32,6 +32,8 @@ enum class SolveStatus {
 const char* to_string(SolveStatus s);
 
 enum class LinearSolverChoice { Automatic, DenseLu, Klu };
+enum class SmoothingPhase { Auto, On, Off };
+const char* to_string(SmoothingPhase s);
 const char* to_string(LinearSolverChoice c);
 
 struct SemismoothNewtonSettings {
@@ -71,8 +73,21 @@ struct SemismoothNewtonSettings {
   int stagnation_iterations = 5;
   double stagnation_decrease = 0.01;
   double stagnation_step = 1e-2;
-  bool penalized = false;        // penalised Fischer-Burmeister (Chen, Chen, Kanzow)
-  double penalty_lambda = 0.95;  // its weight of the FB part, in (0, 1)
+  // Smoothing phase (a homotopy, docs/solver.md): the first steps are the smoothing Newton
+  // method of Qi, Sun and Zhou (2000) on phi_mu, phi with sqrt(a^2 + b^2 + 2 mu^2), from
+  // mu_0 = smoothing_start |Phi(z0)|_inf down to 1e-10 mu_0 or a solution, then plain FB.
+  // Every pair's active set changes at once along the smoothed path, where plain FB on a long
+  // horizon moves a contact one stage per step: on the constrained swap from a path guess,
+  // 20 / 24 / 43 iterations at T = 100 / 300 / 1000 against 15 / 79 / 267 + 136. On the small
+  // standard MCPs it takes more iterations than plain FB and reaches another point of
+  // Mathiesen's continuum, so Auto runs it for problems with at least smoothing_min_pairs
+  // bounded components, and only for given starts (random_start_settings turns it off).
+  SmoothingPhase smoothing = SmoothingPhase::Auto;
+  int smoothing_min_pairs = 200;
+  double smoothing_start = 0.5;
+  double smoothing_reduction = 0.2;  // mu's target: this * mu_0 * min(1, merit / merit_0)
+  bool penalized = false;            // penalised Fischer-Burmeister (Chen, Chen, Kanzow)
+  double penalty_lambda = 0.95;      // its weight of the FB part, in (0, 1)
   // RestartingSolver's last resort after its restarts failed: at most this many stages of
   // proximal perturbation (proximal_perturbation.hpp); 0 disables it. The searches use it for
   // given starts only (random_start_settings).
@@ -84,9 +99,13 @@ struct SemismoothNewtonSettings {
   std::string validate() const;
 };
 
-// The settings for random starts of a search: no proximal perturbation (a failed random start is
-// one of many and cheap to drop; a given start is the user's guess and gets every fallback).
+// The settings for random starts of a search: no proximal perturbation and no smoothing phase (a
+// failed random start is one of many and cheap to drop; a given start is the user's guess and
+// gets every fallback). Random starts keep plain FB so that searches find what they found.
 SemismoothNewtonSettings random_start_settings(SemismoothNewtonSettings s);
+
+// Components with a finite bound (complementarity pairs): what SmoothingPhase::Auto counts.
+int bounded_components(const Mcp& p);
 
 // Fail fast after `steps` monotone steps without progress (the default 5), or not at all: 0 turns
 // off both stagnation tests. What the problem file's `stagnation_iterations` sets.
@@ -100,6 +119,7 @@ struct SemismoothNewtonResult {
   std::vector<double> residual_per_condition;  // max natural residual in each condition group
   double merit = 0.0;                          // 1/2 ||Phi||^2
   int iterations = 0, newton_steps = 0, gradient_steps = 0, regularized_steps = 0;
+  int smoothing_steps = 0;  // iterations of the smoothing phase (counted in newton_steps too)
   // Iterations of every attempt and stage that led to this result (RestartingSolver: the
   // failed attempts too; a single solve: `iterations`). Evaluations and seconds count them all.
   int total_iterations = 0;
