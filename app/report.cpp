@@ -111,7 +111,12 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     json given = json::array();
     for (const auto& g : a.given)
       given.push_back({{"status", g.status},
+                       {"message", g.message},
                        {"iterations", g.iterations},
+                       {"final_attempt_iterations", g.final_attempt_iterations},
+                       {"smoothing_steps", g.smoothing_steps},
+                       {"attempts", g.attempts},
+                       {"seconds", g.seconds},
                        {"solution", g.solution >= 0 ? json(g.solution) : json(nullptr)}});
     r["starts"]["given"] = given;
   }
@@ -218,6 +223,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
            {"iterations", s.solve.iterations},
            {"newton_steps", s.solve.newton_steps},
            {"gradient_steps", s.solve.gradient_steps},
+           {"smoothing_steps", s.solve.smoothing_steps},
            {"linear_solver", to_string(s.solve.linear_solver)}}},
          {"evidence",
           {{"threshold", c.verdict.threshold},

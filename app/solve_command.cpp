@@ -86,8 +86,9 @@ int run_solve(const std::vector<std::string>& args) {
       "check", "exit 3 unless every given start solves and every known solution is found")(
       "out,o", po::value<std::string>()->default_value("out"), "output directory for report.json")(
       "quiet,q", "no table");
-  add_setting_options(d, {"starts", "seed", "scale", "deflation_starts", "tolerance",
-                          "max_iterations", "stagnation_iterations", "proximal_stages"});
+  add_setting_options(d,
+                      {"starts", "seed", "scale", "deflation_starts", "tolerance", "max_iterations",
+                       "stagnation_iterations", "proximal_stages", "smoothing"});
   po::variables_map vm;
   if (!parse_command_line(
           args, d, "file",
@@ -177,6 +178,7 @@ int run_solve(const std::vector<std::string>& args) {
                   {"natural_residual", g.solve.natural_residual},
                   {"iterations", g.solve.total_iterations},
                   {"final_attempt_iterations", g.solve.iterations},
+                  {"smoothing_steps", g.solve.smoothing_steps},
                   {"attempts", g.solve.attempts},
                   {"function_evaluations", g.solve.function_evaluations},
                   {"jacobian_evaluations", g.solve.jacobian_evaluations},

@@ -97,8 +97,9 @@ void solve_given_starts(const problems::CompiledGame& game, const AnalysisSettin
     const auto [r, id] =
         solvers::add_given_start(game, settings.multistart, solver, z0, a.multistart);
     const bool non_finite = r.status == solvers::SolveStatus::Solved && id < 0;
-    a.given.push_back(
-        {non_finite ? solvers::kNonFiniteCost : solvers::to_string(r.status), r.iterations, id});
+    a.given.push_back({non_finite ? solvers::kNonFiniteCost : solvers::to_string(r.status),
+                       r.message, r.total_iterations, r.iterations, r.smoothing_steps, r.attempts,
+                       r.seconds, id});
   }
   if (a.multistart.solutions.size() == before) return;
   if (settings.multistart.symmetry_completion)

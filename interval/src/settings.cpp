@@ -253,6 +253,21 @@ std::vector<SettingSpec> build_table() {
                       [nw](R& r) -> int& { return nw(r).nonmonotone_memory; }));
   t.push_back(
       flag("penalized", "newton", "penalized", [nw](R& r) -> bool& { return nw(r).penalized; }));
+  t.push_back(
+      with_option(choice<solvers::SmoothingPhase>(
+                      "smoothing", "newton", "smoothing", {"auto", "on", "off"},
+                      [nw](R& r) -> solvers::SmoothingPhase& { return nw(r).smoothing; },
+                      "smoothing phase for given starts: auto (default: problems with at least "
+                      "smoothing_min_pairs bounded components), on, off"),
+                  "smoothing"));
+  t.push_back(integer("smoothing_min_pairs", "newton", "smoothing_min_pairs", 0, kIntMax,
+                      "a number of bounded components (an integer >= 0)",
+                      [nw](R& r) -> int& { return nw(r).smoothing_min_pairs; }));
+  t.push_back(positive("smoothing_start", "newton", "smoothing_start",
+                       [nw](R& r) -> double& { return nw(r).smoothing_start; }));
+  t.push_back(number("smoothing_reduction", "newton", "smoothing_reduction", 0, true, 1, true,
+                     "a number in (0, 1)",
+                     [nw](R& r) -> double& { return nw(r).smoothing_reduction; }));
   t.push_back(choice<solvers::LinearSolverChoice>(
       "linear_solver", "newton", "linear_solver", {"automatic", "dense-lu", "klu"},
       [nw](R& r) -> solvers::LinearSolverChoice& { return nw(r).linear_solver; }));

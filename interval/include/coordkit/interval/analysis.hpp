@@ -64,7 +64,12 @@ struct IntervalResult {
 // What a given start reached.
 struct GivenStartResult {
   std::string status;  // the solve's status, or solvers::kNonFiniteCost
-  int iterations = 0;
+  std::string message;
+  int iterations = 0;                // over every attempt (restarts and fallbacks)
+  int final_attempt_iterations = 0;  // of the attempt that returned
+  int smoothing_steps = 0;
+  int attempts = 1;
+  double seconds = 0.0;
   int solution = -1;  // the solution id when it converged
 };
 
