@@ -5,7 +5,8 @@ add_executable(coordkit_tests
   test_threads.cpp test_builder.cpp test_modules.cpp test_cli.cpp test_mcp.cpp test_analysis.cpp test_cone.cpp
   test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
   test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
-  test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp)
+  test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
+  test_smoothing.cpp)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)
 target_compile_definitions(coordkit_tests PRIVATE

@@ -896,6 +896,40 @@ TEST(CliSolve, WarmStartsFromAPreviousReport) {
   std::filesystem::remove_all(dir);
 }
 
+// A path guess of a long horizon: the smoothing phase runs by default (the MCP has more than 200
+// bounded components), --smoothing off is plain FB; both reach the same solution, reported with
+// iterations over every attempt and the smoothing steps among them.
+TEST(CliAnalyze, SmoothingPhaseForAGivenPathGuess) {
+  const std::string file = coordkit::test::data_path("robots/swap_2d.yaml");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_smoothing";
+  std::filesystem::remove_all(dir);
+  double cost[2] = {0, 0};
+  for (int off = 0; off < 2; ++off) {
+    const auto out = dir / std::to_string(off);
+    const CliRun r =
+        run("analyze " + file + " --horizon 300 --param dt=0.0166666666666667 --starts 1" +
+            " --no-interior-point-rescue" + " --quiet --smoothing " + (off ? "off" : "auto") +
+            " --start a.px=-2:2,a.py=0.1:0.9:0.1,b.px=2:-2,b.py=-0.1:-0.9:-0.1" + " --out " +
+            out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    const auto rep = nlohmann::json::parse(std::ifstream(out / "report.json"));
+    EXPECT_EQ(rep["settings"]["newton"]["smoothing"], off ? "off" : "auto");
+    const auto& g = rep["starts"]["given"][0];
+    ASSERT_EQ(g["status"], "solved") << g.dump();
+    EXPECT_GE(g["iterations"].get<int>(), g["final_attempt_iterations"].get<int>());
+    if (off) {
+      EXPECT_EQ(g["smoothing_steps"], 0);
+    } else {
+      EXPECT_EQ(g["attempts"], 1);
+      EXPECT_GT(g["smoothing_steps"].get<int>(), 0);
+      EXPECT_LE(g["iterations"].get<int>(), 50);
+    }
+    cost[off] = rep["solutions"][g["solution"].get<size_t>()]["team_cost"].get<double>();
+  }
+  EXPECT_NEAR(cost[0], cost[1], 1e-9 * cost[1]);
+  std::filesystem::remove_all(dir);
+}
+
 // Non-isolated solutions: Mathiesen's roots form the segment (t, 0, 0, 0), 0 <= t <= 3; every
 // distinct solution found is on one set of dimension 1. Kojima-Shindo's two roots are isolated,
 // and so is DIS61's singular root (1, 0) of F1 = (z1 - 1)^2, where J is rank-deficient.
