@@ -2,6 +2,7 @@
 // classification, coordination intervals and p*, checked against the paper's statements.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -409,6 +410,44 @@ TEST(Multistart, FailedStartsAreRestartedWithOtherSettings) {
   EXPECT_GE(rescued.converged, restarted.converged);
   EXPECT_EQ(rescued.converged, s.starts);
   for (const auto& sol : rescued.solutions) EXPECT_LE(sol.solve.natural_residual, 1e-10);
+}
+
+TEST(CompiledGame, FollowDynamicsInOnePassIsTheStageByStageRollout) {
+  // The reference: per stage, evaluate every constraint and move each stage-(t+1) state by its
+  // dynamics residual, clamped into its bounds (O(T) evaluations of O(T) each). The compiled
+  // roll-out must give the same numbers to the bit, on linear dynamics and on the unicycles'
+  // cos/sin dynamics with a bounded speed (controls drawn large so that the clamp acts).
+  for (const char* file : {"robots/swap_2d.yaml", "robots/doorway_unicycles.yaml"}) {
+    const auto g = coordkit::test::compile_data(file);
+    ASSERT_EQ(g.formulation(), cp::Formulation::Constrained);
+    std::vector<double> x = coordkit::test::random_point(g.num_variables(), 17, 3.0);
+    std::vector<double> reference = x;
+    auto ws = g.make_workspace();
+    std::vector<double> f(g.num_objectives()), c(g.num_constraints());
+    int clamped = 0;
+    for (int t = 1; t <= g.horizon(); ++t) {
+      g.evaluate(reference, f, c, ws);
+      for (size_t j = 0; j < c.size(); ++j) {
+        const auto& con = g.constraints()[j];
+        if (con.origin != cp::ConstraintOrigin::Dynamics || con.stage != t) continue;
+        for (size_t v = 0; v < g.num_variables(); ++v) {
+          const auto& info = g.variables()[v];
+          // The state this dynamics row defines: its label is "dynamics a.s[t+1]".
+          if (info.kind != cp::VariableInfo::Kind::State || info.stage != t + 1 ||
+              con.label != "dynamics " + info.label)
+            continue;
+          const double moved = reference[v] - c[j];
+          reference[v] = std::clamp(moved, info.bounds.lower, info.bounds.upper);
+          clamped += reference[v] != moved ? 1 : 0;
+        }
+      }
+    }
+    g.follow_dynamics(x, ws);
+    EXPECT_EQ(x, reference) << file;
+    if (std::string(file).find("doorway") != std::string::npos) {
+      EXPECT_GT(clamped, 0);
+    }
+  }
 }
 
 TEST(Multistart, ConstrainedStartsFollowTheDynamics) {

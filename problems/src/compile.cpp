@@ -260,6 +260,7 @@ class Compiler {
         }
       }
     }
+    if (formulation_ == Formulation::Constrained) build_rollout();
     for (size_t a = 0; a < N; ++a) {
       const AgentSpec& ag = game_.agents[a];
       for (size_t s = 0; s < ag.states.size(); ++s) {
@@ -286,6 +287,34 @@ class Compiler {
       }
       objective_nodes_.push_back(graph_.sum(std::move(parts)));
     }
+  }
+
+  // The constrained formulation's roll-out (CompiledGame::follow_dynamics): the dynamics unrolled
+  // a second time on rolled states r, r_{t+1} = clamp(x_{t+1} - h(r_t, u_t)) with
+  // h = x_{t+1} - next the dynamics constraint, so that one pass does what a pass per stage of
+  // "x_{t+1} -= h(x)" did, to the bit.
+  void build_rollout() {
+    const size_t N = game_.agents.size();
+    const auto variables = state_node_;
+    for (int t = 1; t <= T_; ++t) {
+      for (size_t a = 0; a < N; ++a) {
+        const AgentSpec& ag = game_.agents[a];
+        for (size_t s = 0; s < ag.states.size(); ++s) {
+          const StateSpec& st = ag.states[s];
+          Context c{static_cast<int>(a), t, t, &st.where_next};
+          const NodeId x = variables[a][s][static_cast<size_t>(t) + 1];
+          NodeId r = graph_.sub(x, graph_.sub(x, instantiate(st.next, c)));
+          if (std::isfinite(st.bounds.upper))
+            r = graph_.binary(Op::Min, r, graph_.constant(st.bounds.upper));
+          if (std::isfinite(st.bounds.lower))
+            r = graph_.binary(Op::Max, graph_.constant(st.bounds.lower), r);
+          state_node_[a][s][static_cast<size_t>(t) + 1] = r;
+          out_.rollout_slots_.push_back(state_slot_[a][s][static_cast<size_t>(t) + 1]);
+          rollout_outputs_.push_back(r);
+        }
+      }
+    }
+    state_node_ = variables;
   }
 
   void add_constraint(NodeId node, ConstraintKind kind, int owner, int stage,
@@ -523,6 +552,7 @@ class Compiler {
     out_.first_ = std::make_shared<const Tape>(graph_, first_nodes);
     out_.hessian_ = std::make_shared<const Tape>(graph_, hessian_nodes);
     out_.states_tape_ = std::make_shared<const Tape>(graph_, state_outputs_);
+    out_.rollout_ = std::make_shared<const Tape>(graph_, rollout_outputs_);
     build_mcp(diff, objective_rows, constraint_rows);
     out_.stats_.graph_nodes = graph_.size();
     out_.stats_.value_instructions = out_.values_->num_instructions();
@@ -539,7 +569,7 @@ class Compiler {
   CompiledGame out_;
   std::vector<std::vector<std::vector<int>>> control_slot_, state_slot_;  // [agent][var][stage]
   std::vector<std::vector<std::vector<NodeId>>> state_node_;
-  std::vector<NodeId> objective_nodes_, constraint_nodes_, state_outputs_;
+  std::vector<NodeId> objective_nodes_, constraint_nodes_, state_outputs_, rollout_outputs_;
   std::vector<Sharing> sharing_;  // of each user constraint instance, in order
 };
 

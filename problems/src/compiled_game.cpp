@@ -21,6 +21,7 @@ CompiledGame::Workspace CompiledGame::make_workspace() const {
   ws.hessian = hessian_->make_workspace();
   ws.states = states_tape_->make_workspace();
   ws.mcp = mcp_->make_workspace();
+  if (rollout_) ws.rollout = rollout_->make_workspace();
   ws.mcp_F.assign(mcp_dimension(), 0.0);
   ws.inputs.assign(num_variables() + num_objectives() + num_constraints(), 0.0);
   ws.outputs.assign(
@@ -113,6 +114,14 @@ void CompiledGame::state_trajectory(std::span<const double> x, std::span<double>
   require_size(x, num_variables(), "x");
   require_size(values, states_.size(), "state values");
   states_tape_->evaluate(x, values, ws.states);
+}
+
+void CompiledGame::follow_dynamics(std::span<double> x, Workspace& ws) const {
+  require_size(x, num_variables(), "x");
+  if (!rollout_ || rollout_slots_.empty()) return;
+  std::vector<double> rolled(rollout_slots_.size());
+  rollout_->evaluate(x, rolled, ws.rollout);
+  for (size_t k = 0; k < rolled.size(); ++k) x[static_cast<size_t>(rollout_slots_[k])] = rolled[k];
 }
 
 }  // namespace coordkit::problems

@@ -132,35 +132,10 @@ std::vector<int> constraint_permutation(const problems::CompiledGame& g, const s
 
 void follow_dynamics(const problems::CompiledGame& g, std::span<double> x) {
   if (g.formulation() != problems::Formulation::Constrained) return;
-  // Each dynamics constraint h = x_{t+1} - f(x_t, u_t) defines the state variable of stage t + 1
-  // in its Jacobian row; setting that variable to itself - h makes h = 0.
-  const auto& p = g.jacobian_pattern();
-  std::vector<std::vector<std::pair<int, int>>> by_stage(static_cast<size_t>(g.horizon()) + 2);
-  for (size_t j = 0; j < g.num_constraints(); ++j) {
-    const auto& c = g.constraints()[j];
-    if (c.origin != problems::ConstraintOrigin::Dynamics) continue;
-    for (int e = p.row_start[j]; e < p.row_start[j + 1]; ++e) {
-      const auto& v = g.variables()[static_cast<size_t>(p.col[static_cast<size_t>(e)])];
-      if (v.kind == problems::VariableInfo::Kind::State && v.stage == c.stage + 1 &&
-          v.agent == c.owner)
-        by_stage[static_cast<size_t>(c.stage)].emplace_back(static_cast<int>(j),
-                                                            p.col[static_cast<size_t>(e)]);
-    }
-  }
-  // One evaluation per stage (the tape evaluates every constraint): O(T) evaluations.
+  // One pass of the compiled roll-out: O(T) (a constraint evaluation per stage was O(T^2)).
   auto ws = g.make_workspace();
-  std::vector<double> f(g.num_objectives()), c(g.num_constraints());
   const std::vector<double> drawn(x.begin(), x.end());
-  for (const auto& stage : by_stage) {
-    if (stage.empty()) continue;
-    g.evaluate(x, f, c, ws);
-    for (const auto& [j, v] : stage) {
-      // Within the state's bounds, so that the solver's clamp does not break the chain later.
-      const auto& b = g.variables()[static_cast<size_t>(v)].bounds;
-      x[static_cast<size_t>(v)] =
-          std::clamp(x[static_cast<size_t>(v)] - c[static_cast<size_t>(j)], b.lower, b.upper);
-    }
-  }
+  g.follow_dynamics(x, ws);
   // Dynamics that blow up from these controls: keep the drawn states instead.
   if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
     std::copy(drawn.begin(), drawn.end(), x.begin());

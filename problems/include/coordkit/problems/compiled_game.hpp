@@ -68,7 +68,7 @@ class CompiledGame {
 
    private:
     friend class CompiledGame;
-    TapeWorkspace values, first, hessian, states, mcp;
+    TapeWorkspace values, first, hessian, states, mcp, rollout;
     std::vector<double> inputs, outputs;
     std::vector<double> mcp_z, mcp_F;  // the z of the last F evaluation, scratch for F
   };
@@ -144,6 +144,11 @@ class CompiledGame {
   // Every state at every stage (states() order): the trajectory that x produces.
   void state_trajectory(std::span<const double> x, std::span<double> values, Workspace& ws) const;
 
+  // Constrained formulation: x's state variables set, stage by stage from the initial states, to
+  // the dynamics of x's controls, each clamped into its bounds; one pass over the stages (a tape
+  // of the unrolled dynamics). Nothing for the substituted formulation.
+  void follow_dynamics(std::span<double> x, Workspace& ws) const;
+
  private:
   friend class Compiler;
   std::string name_;
@@ -162,7 +167,8 @@ class CompiledGame {
   SparsePattern gradient_pattern_, jacobian_pattern_, hessian_pattern_;
   ColumnPattern mcp_pattern_;
   // Shared so that copies of a CompiledGame are cheap; tapes are immutable after compile().
-  std::shared_ptr<const Tape> values_, first_, hessian_, states_tape_, mcp_;
+  std::shared_ptr<const Tape> values_, first_, hessian_, states_tape_, mcp_, rollout_;
+  std::vector<int> rollout_slots_;  // the state variable of each roll-out output
 };
 
 // Validates `game`, resolves every reference at every stage and compiles it. Throws InputError
