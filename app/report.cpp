@@ -203,12 +203,15 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
         hessian.push_back(row);
       }
     }
+    const auto& dims = a.solution_sets.local_dimension;
+    const int local_dimension = static_cast<size_t>(id) < dims.size() ? dims[id] : -1;
     sols.push_back(
         {{"id", id},
          {"class", classify::to_string(c.verdict.solution_class)},
          {"team_cost", s.team_cost},
          {"agent_costs", agent_costs},
          {"hits", s.hits},
+         {"local_dimension", local_dimension >= 0 ? json(local_dimension) : json(nullptr)},
          {"origin", s.origin},
          {"first_start", s.first_start},
          {"mirrors", s.mirrors},
@@ -269,6 +272,10 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     }
   }
   r["solutions"] = sols;
+  json sets = json::array();
+  for (const auto& set : a.solution_sets.sets)
+    sets.push_back({{"dimension", set.dimension}, {"solutions", set.members}});
+  r["non_isolated_sets"] = sets;
   if (n == 2) r["landscape"] = landscape(game, a);
   json intervals = json::array();
   for (const auto& I : a.intervals) {
@@ -357,6 +364,12 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
     os << line;
   }
   os << '\n';
+  for (const auto& set : a.solution_sets.sets) {
+    os << "not isolated: solutions";
+    for (int m : set.members) os << ' ' << m;
+    os << " lie on one set of dimension " << set.dimension
+       << " (a continuum of equilibria: its points count as distinct solutions below)\n";
+  }
   if (a.deflation.starts > 0)
     os << "deflation: " << a.deflation.found << " new solutions from " << a.deflation.starts
        << " starts in " << a.deflation.solves << " Newton solves (" << a.deflation.polish_failed

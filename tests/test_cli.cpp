@@ -956,6 +956,47 @@ TEST(CliSolve, NonIsolatedSolutionsFormOneSet) {
   std::filesystem::remove_all(dir);
 }
 
+// analyze on a game with a continuum of equilibria: the team cost (a.u + b.u - 1)^2 is minimised
+// on the whole line a.u + b.u = 1, so every start reaches another point of it; the report puts
+// them on one set of dimension 1 (and says so in the summary). The swap's solutions are isolated.
+TEST(CliAnalyze, AContinuumOfEquilibriaIsOneNonIsolatedSet) {
+  const std::string file = temp_file("line.yaml", R"(name: a line of optima
+horizon: 1
+agents:
+  - name: a
+    controls: [u]
+  - name: b
+    controls: [u]
+objective:
+  - name: sum
+    over: controls
+    expr: "(a.u + b.u - 1)^2"
+)");
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_line";
+  std::filesystem::remove_all(dir);
+  const CliRun r = run("analyze " + file + " --starts 12 --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("lie on one set of dimension 1"), std::string::npos) << r.out;
+  const auto rep = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  ASSERT_GE(rep["solutions"].size(), 5u);
+  for (const auto& s : rep["solutions"]) {
+    EXPECT_EQ(s["local_dimension"], 1);
+    EXPECT_NEAR(
+        s["variables"]["a"]["u"][0].get<double>() + s["variables"]["b"]["u"][0].get<double>(), 1.0,
+        1e-9);
+  }
+  ASSERT_EQ(rep["non_isolated_sets"].size(), 1u);
+  EXPECT_EQ(rep["non_isolated_sets"][0]["dimension"], 1);
+  EXPECT_EQ(rep["non_isolated_sets"][0]["solutions"].size(), rep["solutions"].size());
+  const CliRun swap = run("analyze " + coordkit::test::data_path("robots/swap_2d.yaml") +
+                          " --starts 4 --quiet --out " + dir.string());
+  ASSERT_EQ(swap.exit_code, 0) << swap.out;
+  const auto sw = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  EXPECT_TRUE(sw["non_isolated_sets"].empty());
+  for (const auto& s : sw["solutions"]) EXPECT_EQ(s["local_dimension"], 0);
+  std::filesystem::remove_all(dir);
+}
+
 // analyze --start: an initial guess solved after the random starts. From one random start the
 // static game's uncoordinated saddle at the origin is not found; a guess near it adds it (origin
 // "given start"), numbered after the random starts' solutions, and the report says what the

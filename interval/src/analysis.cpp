@@ -132,6 +132,13 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     solvers::link_mirrors(game, settings.multistart, a.multistart);
   }
   solve_given_starts(game, settings, a);
+  {
+    const solvers::GameMcp mcp(game);
+    std::vector<Eigen::VectorXd> points;
+    for (const auto& sol : a.multistart.solutions) points.push_back(sol.z);
+    a.solution_sets =
+        solvers::solution_sets(mcp, points, 10 * settings.multistart.newton.tolerance);
+  }
   const int T = game.horizon();
   int inexact = 0, degenerate = 0;
   std::string reason;

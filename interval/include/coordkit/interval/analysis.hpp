@@ -11,6 +11,7 @@
 #include "coordkit/interval/interval.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/solvers/multistart.hpp"
+#include "coordkit/solvers/solution_set.hpp"
 
 namespace coordkit::interval {
 
@@ -78,6 +79,9 @@ struct Analysis {
   std::vector<GivenStartResult> given;   // per settings.given_starts
   solvers::MultistartResult multistart;  // every distinct solution, whatever found it
   solvers::DeflationStats deflation;
+  // Per distinct solution its local dimension (-1: too large to tell), and the non-isolated sets
+  // (solvers/solution_set.hpp): a continuum of equilibria found as many "distinct" points.
+  solvers::SolutionSets solution_sets;
   std::vector<ClassifiedSolution> classified;  // per distinct solution
   bool classified_second_order = true;  // false when some cone test was inconclusive (see note)
   std::string classification_note;
