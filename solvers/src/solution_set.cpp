@@ -5,11 +5,12 @@
 #include <cmath>
 #include <vector>
 
+#include "coordkit/solvers/linear_solver.hpp"
+
 namespace coordkit::solvers {
 
 int local_dimension(const Mcp& mcp, const Eigen::VectorXd& z) {
   const int n = mcp.dimension();
-  if (n > kLocalDimensionLimit) return -1;
   Eigen::VectorXd F;
   mcp.evaluate(z, F);
   Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
@@ -23,10 +24,28 @@ int local_dimension(const Mcp& mcp, const Eigen::VectorXd& z) {
     if (!at_bound || std::abs(F(i)) <= 1e-8 * scale) movable.push_back(i);
   }
   if (movable.empty()) return 0;
-  const Eigen::MatrixXd D(J);
-  Eigen::MatrixXd R(movable.size(), movable.size());
-  for (size_t r = 0; r < movable.size(); ++r)
-    for (size_t c = 0; c < movable.size(); ++c) R(r, c) = D(movable[r], movable[c]);
+  // J on the movable rows and columns, sparse. A nonsingular one (the common case: KLU factors it
+  // with a pivot ratio above 1e-14) means an isolated solution by the inverse function theorem,
+  // at the cost of a sparse factorisation; a singular one goes to the rank-revealing test.
+  std::vector<int> position(static_cast<size_t>(n), -1);
+  for (size_t k = 0; k < movable.size(); ++k)
+    position[static_cast<size_t>(movable[k])] = static_cast<int>(k);
+  std::vector<Eigen::Triplet<double>> entries;
+  double largest = 0;
+  for (int c = 0; c < J.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(J, c); it; ++it) {
+      const int pr = position[static_cast<size_t>(it.row())], pc = position[static_cast<size_t>(c)];
+      if (pr < 0 || pc < 0 || it.value() == 0) continue;
+      entries.emplace_back(pr, pc, it.value());
+      largest = std::max(largest, std::abs(it.value()));
+    }
+  const auto m = static_cast<Eigen::Index>(movable.size());
+  Eigen::SparseMatrix<double> S(m, m);
+  S.setFromTriplets(entries.begin(), entries.end());
+  S.makeCompressed();
+  if (largest > 0 && make_linear_solver(LinearSolverKind::Klu)->factor(S)) return 0;
+  if (n > kLocalDimensionLimit) return -1;
+  const Eigen::MatrixXd R(S);
   // The kernel of R to first order (rank-revealing LU, pivots below 1e-8 of the largest are
   // zero); a kernel direction counts when a step of 1e-3 along it (either way) stays a solution
   // to 100 times the residual at z: F = (z - 1)^2 has a singular but isolated root at 1.

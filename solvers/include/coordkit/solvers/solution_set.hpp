@@ -14,8 +14,9 @@
 
 namespace coordkit::solvers {
 
-// The local dimension at z, or -1 when the problem is too large for the dense rank test
-// (more than kLocalDimensionLimit components).
+// The local dimension at z, or -1 when J is singular there and the problem is too large for the
+// dense rank test (more than kLocalDimensionLimit components). A sparse LU first: a nonsingular
+// J (most solutions) is an isolated solution at any size.
 inline constexpr int kLocalDimensionLimit = 1000;
 int local_dimension(const Mcp& mcp, const Eigen::VectorXd& z);
 
