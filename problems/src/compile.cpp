@@ -241,25 +241,17 @@ class Compiler {
                 graph_.input(state_slot_[a][s][static_cast<size_t>(t)]);
       }
     }
-    // Unroll the dynamics stage by stage (every agent's stage-t states exist before t + 1).
-    for (int t = 1; t <= T_; ++t) {
-      for (size_t a = 0; a < N; ++a) {
-        const AgentSpec& ag = game_.agents[a];
-        for (size_t s = 0; s < ag.states.size(); ++s) {
-          const StateSpec& st = ag.states[s];
-          Context c{static_cast<int>(a), t, t, &st.where_next};
-          const NodeId next = instantiate(st.next, c);
-          if (formulation_ == Formulation::Substituted) {
-            state_node_[a][s][static_cast<size_t>(t) + 1] = next;
-          } else {
-            const NodeId h = graph_.sub(state_node_[a][s][static_cast<size_t>(t) + 1], next);
-            add_constraint(
-                h, ConstraintKind::Equality, static_cast<int>(a), t, ConstraintOrigin::Dynamics, -1,
-                "dynamics " + ag.name + "." + st.name + "[" + std::to_string(t + 1) + "]");
-          }
-        }
+    unroll_dynamics([&](size_t a, size_t s, int t, NodeId next) {
+      const AgentSpec& ag = game_.agents[a];
+      if (formulation_ == Formulation::Substituted) {
+        state_node_[a][s][static_cast<size_t>(t) + 1] = next;
+      } else {
+        const NodeId h = graph_.sub(state_node_[a][s][static_cast<size_t>(t) + 1], next);
+        add_constraint(
+            h, ConstraintKind::Equality, static_cast<int>(a), t, ConstraintOrigin::Dynamics, -1,
+            "dynamics " + ag.name + "." + ag.states[s].name + "[" + std::to_string(t + 1) + "]");
       }
-    }
+    });
     if (formulation_ == Formulation::Constrained) build_rollout();
     for (size_t a = 0; a < N; ++a) {
       const AgentSpec& ag = game_.agents[a];
@@ -289,31 +281,36 @@ class Compiler {
     }
   }
 
+  // Unrolls the dynamics stage by stage (every agent's stage-t states exist before t + 1):
+  // step(agent, state, t, next) with next the state's `next` expression on the current
+  // state_node_ at stage t.
+  template <class Step>
+  void unroll_dynamics(Step step) {
+    for (int t = 1; t <= T_; ++t)
+      for (size_t a = 0; a < game_.agents.size(); ++a)
+        for (size_t s = 0; s < game_.agents[a].states.size(); ++s) {
+          const StateSpec& st = game_.agents[a].states[s];
+          Context c{static_cast<int>(a), t, t, &st.where_next};
+          step(a, s, t, instantiate(st.next, c));
+        }
+  }
+
   // The constrained formulation's roll-out (CompiledGame::follow_dynamics): the dynamics unrolled
   // a second time on rolled states r, r_{t+1} = clamp(x_{t+1} - h(r_t, u_t)) with
   // h = x_{t+1} - next the dynamics constraint, so that one pass does what a pass per stage of
   // "x_{t+1} -= h(x)" did, to the bit.
   void build_rollout() {
-    const size_t N = game_.agents.size();
     const auto variables = state_node_;
-    for (int t = 1; t <= T_; ++t) {
-      for (size_t a = 0; a < N; ++a) {
-        const AgentSpec& ag = game_.agents[a];
-        for (size_t s = 0; s < ag.states.size(); ++s) {
-          const StateSpec& st = ag.states[s];
-          Context c{static_cast<int>(a), t, t, &st.where_next};
-          const NodeId x = variables[a][s][static_cast<size_t>(t) + 1];
-          NodeId r = graph_.sub(x, graph_.sub(x, instantiate(st.next, c)));
-          if (std::isfinite(st.bounds.upper))
-            r = graph_.binary(Op::Min, r, graph_.constant(st.bounds.upper));
-          if (std::isfinite(st.bounds.lower))
-            r = graph_.binary(Op::Max, graph_.constant(st.bounds.lower), r);
-          state_node_[a][s][static_cast<size_t>(t) + 1] = r;
-          out_.rollout_slots_.push_back(state_slot_[a][s][static_cast<size_t>(t) + 1]);
-          rollout_outputs_.push_back(r);
-        }
-      }
-    }
+    unroll_dynamics([&](size_t a, size_t s, int t, NodeId next) {
+      const Bounds& b = game_.agents[a].states[s].bounds;
+      const NodeId x = variables[a][s][static_cast<size_t>(t) + 1];
+      NodeId r = graph_.sub(x, graph_.sub(x, next));
+      if (std::isfinite(b.upper)) r = graph_.binary(Op::Min, r, graph_.constant(b.upper));
+      if (std::isfinite(b.lower)) r = graph_.binary(Op::Max, graph_.constant(b.lower), r);
+      state_node_[a][s][static_cast<size_t>(t) + 1] = r;
+      out_.rollout_slots_.push_back(state_slot_[a][s][static_cast<size_t>(t) + 1]);
+      rollout_outputs_.push_back(r);
+    });
     state_node_ = variables;
   }
 
