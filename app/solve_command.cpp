@@ -246,9 +246,12 @@ int run_solve(const std::vector<std::string>& args) {
                 r.solutions.size(), r.solves);
     for (size_t k = 0; k < r.given.size(); ++k) {
       const auto& g = r.given[k].solve;
-      std::printf("  start %s: %s after %d iterations (%d attempts), residual %.1e, %.3f s\n",
+      const std::string smoothing =
+          g.smoothing_steps > 0 ? ", " + std::to_string(g.smoothing_steps) + " smoothing steps"
+                                : "";
+      std::printf("  start %s: %s after %d iterations (%d attempts%s), residual %.1e, %.3f s\n",
                   starts[k].name.c_str(), solvers::to_string(g.status), g.total_iterations,
-                  g.attempts, g.natural_residual, g.seconds);
+                  g.attempts, smoothing.c_str(), g.natural_residual, g.seconds);
       if (!starts[k].clamped.empty())
         std::printf("    note: %zu components were outside their bounds and were clamped\n",
                     starts[k].clamped.size());
