@@ -496,7 +496,7 @@ class Solver {
     const double mu = phi_.mu;
     newton_matrix();
     // Off the smoothed path (|Phi_mu|_inf > mu) mu is held (a centring step): measured on the
-    // swap (docs/solver.md), a mu that falls while the iterates lag behind leaves them at a
+    // swap (README, How it solves), a mu that falls while the iterates lag behind leaves them at a
     // kink of the plain function, where the steps shrink as in plain FB.
     const double target =
         Phi_.lpNorm<Eigen::Infinity>() > mu
@@ -696,7 +696,7 @@ class Solver {
   const Eigen::VectorXd& u_;
   int n_ = 0;
   Eigen::VectorXd z_, F_, Phi_, Da_, Db_, Dm_, r_, rhs_;
-  // The smoothing phase: mu now, its start, and its target scale.
+  // The smoothing phase (mu itself is phi_.mu): mu_0 and the merit at the start.
   double mu_bar_ = 0.0, merit_ref_ = 0.0;
   bool smoothing_ = false;  // the phase runs (the settings ask for it, for this problem)
   double merit_ = 0.0;

@@ -31,19 +31,17 @@ int local_dimension(const Mcp& mcp, const Eigen::VectorXd& z) {
   for (size_t k = 0; k < movable.size(); ++k)
     position[static_cast<size_t>(movable[k])] = static_cast<int>(k);
   std::vector<Eigen::Triplet<double>> entries;
-  double largest = 0;
   for (int c = 0; c < J.outerSize(); ++c)
     for (Eigen::SparseMatrix<double>::InnerIterator it(J, c); it; ++it) {
       const int pr = position[static_cast<size_t>(it.row())], pc = position[static_cast<size_t>(c)];
       if (pr < 0 || pc < 0 || it.value() == 0) continue;
       entries.emplace_back(pr, pc, it.value());
-      largest = std::max(largest, std::abs(it.value()));
     }
   const auto m = static_cast<Eigen::Index>(movable.size());
   Eigen::SparseMatrix<double> S(m, m);
   S.setFromTriplets(entries.begin(), entries.end());
   S.makeCompressed();
-  if (largest > 0 && make_linear_solver(LinearSolverKind::Klu)->factor(S)) return 0;
+  if (!entries.empty() && make_linear_solver(LinearSolverKind::Klu)->factor(S)) return 0;
   if (n > kLocalDimensionLimit) return -1;
   const Eigen::MatrixXd R(S);
   // The kernel of R to first order (rank-revealing LU, pivots below 1e-8 of the largest are

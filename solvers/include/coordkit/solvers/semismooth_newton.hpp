@@ -73,7 +73,7 @@ struct SemismoothNewtonSettings {
   int stagnation_iterations = 5;
   double stagnation_decrease = 0.01;
   double stagnation_step = 1e-2;
-  // Smoothing phase (a homotopy, docs/solver.md): the first steps are the smoothing Newton
+  // Smoothing phase (a homotopy, README "How it solves"): the first steps are the smoothing Newton
   // method of Qi, Sun and Zhou (2000) on phi_mu, phi with sqrt(a^2 + b^2 + 2 mu^2), from
   // mu_0 = smoothing_start |Phi(z0)|_inf down to 1e-10 mu_0 or a solution, then plain FB.
   // Every pair's active set changes at once along the smoothed path, where plain FB on a long
