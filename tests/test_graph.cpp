@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <functional>
+#include <vector>
 
 #include "coordkit/problems/graph.hpp"
 #include "coordkit/problems/tape.hpp"
@@ -204,4 +206,53 @@ TEST(Tape, GroupsContinueFromTheRegistersOfTheGroupsBefore) {
     EXPECT_DOUBLE_EQ(J[0], ex * in[1]);
     EXPECT_DOUBLE_EQ(J[1], ex * in[0]);
   }
+}
+
+// A stage-structured program, as compile() makes them: a chain (a run that reads its own
+// results), per-stage terms built forwards and backwards (positive and negative register
+// strides), constants, and outputs that repeat a register or read a stretch backwards. The tape
+// must give the numbers of the same operations done one by one, to the bit, and run most of it
+// in strided runs.
+TEST(Tape, StridedRunsGiveTheValuesOfOneOperationAtATime) {
+  constexpr int T = 40;
+  cp::Graph g;
+  std::vector<cp::NodeId> x, y;
+  for (int t = 0; t < T; ++t) x.push_back(g.input(2 * t));
+  for (int t = 0; t < T; ++t) y.push_back(g.input(2 * t + 1));
+  const auto rho = g.constant(1.5), two = g.constant(2.0);
+  std::vector<cp::NodeId> chain, term(T), back(T);
+  cp::NodeId s = g.zero();
+  for (int t = 0; t < T; ++t) chain.push_back(s = g.add(s, g.mul(two, x[t])));
+  for (int t = 0; t < T; ++t)
+    term[t] = g.unary(cp::Op::Exp, g.neg(g.unary(cp::Op::Sq, g.div(g.sub(x[t], y[t]), rho))));
+  for (int t = T - 1; t >= 0; --t) back[t] = g.mul(term[t], g.sub(chain[t], y[t]));
+  std::vector<cp::NodeId> out;
+  for (int t = 0; t < T; ++t) out.push_back(back[t]);
+  for (int t = T - 1; t >= 0; --t) out.push_back(term[t]);
+  for (int t = 0; t < T; ++t) out.push_back(chain[T / 2]);
+  for (int t = 0; t < T; t += 3) out.push_back(chain[t]);
+  const cp::Tape tape(g, out);
+  EXPECT_GT(tape.num_strided_instructions(), tape.num_instructions() / 2);
+
+  std::vector<double> in(2 * T);
+  for (int k = 0; k < 2 * T; ++k) in[k] = std::sin(0.7 * k + 0.3) * (k % 5 == 0 ? 1e-3 : 2.0);
+  std::vector<double> got(out.size());
+  auto ws = tape.make_workspace();
+  tape.evaluate(in, got, ws);
+
+  std::vector<double> c(T), e(T), b(T);
+  double run = 0.0;
+  for (int t = 0; t < T; ++t) c[t] = run = run + 2.0 * in[2 * t];
+  for (int t = 0; t < T; ++t) {
+    const double q = (in[2 * t] - in[2 * t + 1]) / 1.5;
+    e[t] = std::exp(-(q * q));
+    b[t] = e[t] * (c[t] - in[2 * t + 1]);
+  }
+  std::vector<double> want;
+  for (int t = 0; t < T; ++t) want.push_back(b[t]);
+  for (int t = T - 1; t >= 0; --t) want.push_back(e[t]);
+  for (int t = 0; t < T; ++t) want.push_back(c[T / 2]);
+  for (int t = 0; t < T; t += 3) want.push_back(c[t]);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k], want[k]) << "output " << k;
 }
