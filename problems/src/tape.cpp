@@ -240,7 +240,7 @@ void Tape::split_outputs(size_t first) {
   // Hessians and Jacobians repeat a register along a row or read a stretch of registers at a
   // fixed stride (a stage-structured derivative): a fill, a block copy or a strided copy there,
   // the gather elsewhere.
-  constexpr size_t kMinStretch = 8;
+  constexpr size_t kMinStretch = 16;
   size_t gather_begin = first, k = first;
   auto close_gather = [&](size_t end) {
     if (end > gather_begin) output_runs_.push_back({gather_begin, end, OutputRun::kGather});
