@@ -1,5 +1,5 @@
 add_executable(coordkit_cli main.cpp cli.cpp check_command.cpp eval_command.cpp point_file.cpp analyze_command.cpp report.cpp plot_command.cpp
-                           figures.cpp report_reader.cpp verify_command.cpp regress_command.cpp solve_command.cpp
+                           figures.cpp interrupt_guard.cpp report_reader.cpp verify_command.cpp regress_command.cpp solve_command.cpp
                            settings_options.cpp start_option.cpp)
 set_target_properties(coordkit_cli PROPERTIES OUTPUT_NAME coordkit)
 target_link_libraries(coordkit_cli PRIVATE coordkit::coordkit Boost::program_options

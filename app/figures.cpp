@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "cli.hpp"
 #include "command_failure.hpp"
 #include "coordkit/problems/input_error.hpp"
+#include "interrupt_guard.hpp"
 #include "report_reader.hpp"
 
 extern char** environ;
@@ -526,6 +528,8 @@ bool has_robots(const Report& r) {
   return false;
 }
 
+struct Interrupted {};  // a signal arrived while a figure rendered
+
 int run_gnuplot(const std::string& gnuplot, const fs::path& script, const fs::path& cwd) {
   const std::string script_s = script.string();
   std::vector<char*> argv{const_cast<char*>(gnuplot.c_str()), const_cast<char*>(script_s.c_str()),
@@ -537,8 +541,11 @@ int run_gnuplot(const std::string& gnuplot, const fs::path& script, const fs::pa
   const int rc = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) return -1;
+  InterruptGuard::set_child(pid);
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  InterruptGuard::set_child(0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -591,6 +598,9 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
   }
 
   ensure_directory(dir);
+  // Killed midway (Ctrl-C, kill, a closed terminal), plot stops gnuplot, removes its temporary
+  // directory and ends by the same signal: no half-written figures, no gnuplot left running.
+  const InterruptGuard guard;
   std::error_code ec;
   const fs::path tmp = fs::absolute(fs::path(dir) / (".coordkit-plot-" + std::to_string(getpid())));
   fs::remove_all(tmp, ec);
@@ -608,6 +618,7 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
       }
       gp.close();
       const int rc = run_gnuplot(gnuplot, tmp / (f.name + ".gp"), tmp);
+      if (InterruptGuard::interrupted()) throw Interrupted{};
       if (rc != 0)
         throw CommandFailure("gnuplot failed on " + f.name + ".gp (exit code " +
                              std::to_string(rc) + ")");
@@ -622,9 +633,11 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
       }
   } catch (...) {
     fs::remove_all(tmp, ec);
+    if (InterruptGuard::interrupted()) InterruptGuard::reraise();
     throw;
   }
   fs::remove_all(tmp, ec);
+  if (InterruptGuard::interrupted()) InterruptGuard::reraise();
   return outputs;
 }
 

@@ -269,6 +269,26 @@ TEST(CliPlot, MissingGnuplotNamesThePackage) {
   EXPECT_FALSE(std::filesystem::exists(out / "trajectories.png"));
 }
 
+// plot killed while gnuplot runs (a stand-in that sleeps): gnuplot is stopped, the temporary
+// directory removed, nothing written, and plot ends by the signal it got (143 = 128 + SIGTERM).
+TEST(CliPlot, KilledPlotStopsGnuplotAndLeavesNothingBehind) {
+  const auto report = t6_report("killed");
+  const auto dir = report.parent_path();
+  const auto bin = dir / "bin", out = dir / "figures", pid = dir / "gnuplot.pid";
+  std::filesystem::create_directories(bin);
+  std::ofstream(bin / "gnuplot") << "#!/bin/sh\necho $$ > " << pid.string() << "\nexec sleep 60\n";
+  std::filesystem::permissions(bin / "gnuplot", std::filesystem::perms::owner_all);
+  const CliRun r = run_shell(
+      "PATH=" + bin.string() + ":$PATH " + std::string(COORDKIT_CLI) + " plot " + report.string() +
+      " --out " + out.string() + " >/dev/null 2>&1 & ck=$!; for i in $(seq 200); do [ -s " +
+      pid.string() + " ] && break; sleep 0.05; done; kill -TERM $ck; wait $ck; echo \"rc=$?\"; " +
+      "kill -0 $(cat " + pid.string() + ") 2>/dev/null && echo gnuplot-running; true");
+  EXPECT_NE(r.out.find("rc=143"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("gnuplot-running"), std::string::npos) << r.out;
+  ASSERT_TRUE(std::filesystem::exists(pid)) << "the stand-in gnuplot never ran";
+  EXPECT_EQ(files_in(out), 0u) << "no temporary directory, no figure";
+}
+
 namespace {
 std::filesystem::path write_json(const std::filesystem::path& p, const nlohmann::json& j) {
   std::ofstream(p) << j.dump(1);
