@@ -4,6 +4,7 @@
 
 #include "coordkit/problems/input_error.hpp"
 #include "report.hpp"
+#include "report_schema.hpp"
 
 namespace coordkit::app {
 
@@ -27,6 +28,8 @@ ReportReader::ReportReader(std::string path) : path_(std::move(path)) {
   if (version != kReportSchemaVersion)
     fail("schema_version", "version " + std::to_string(version) + " is not supported (expected " +
                                std::to_string(kReportSchemaVersion) + ")");
+  // Every field's type and range before any command reads one (docs/report.schema.json).
+  if (const auto v = report_schema().first_violation(j_)) fail(v->path, v->message);
 }
 
 void ReportReader::fail(const std::string& where, const std::string& what) const {

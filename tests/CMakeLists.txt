@@ -6,12 +6,14 @@ add_executable(coordkit_tests
   test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
   test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
   test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
-  test_smoothing.cpp)
+  test_smoothing.cpp test_json_schema.cpp ${PROJECT_SOURCE_DIR}/app/json_schema.cpp)
+target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)
 target_compile_definitions(coordkit_tests PRIVATE
   COORDKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   COORDKIT_TEST_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/inputs"
+  COORDKIT_REPORT_SCHEMA="${PROJECT_SOURCE_DIR}/docs/report.schema.json"
   COORDKIT_CLI="$<TARGET_FILE:coordkit_cli>")
 add_dependencies(coordkit_tests coordkit_cli)
 gtest_discover_tests(coordkit_tests DISCOVERY_TIMEOUT 60)

@@ -356,24 +356,29 @@ TEST(CliVerify, OutOfRangeStagesAndIndicesInAReportAreErrors) {
   size_t k = 0;
   while (original["solutions"][k]["maximal_coordinated_sets"].empty()) ++k;
   const std::string w = "solutions[" + std::to_string(k) + "]";
-  auto huge_set = original;
-  huge_set["solutions"][k]["maximal_coordinated_sets"][0]["set"] = {1, 2147483647};
-  const auto huge_set_file = write_json(dir / "huge_set.json", huge_set).string();
-  for (const std::string& command :
-       {"verify " + huge_set_file,
-        "plot " + huge_set_file + " --out " + (dir / "plots").string()}) {
-    const CliRun r = run(command);
-    EXPECT_EQ(r.exit_code, 1) << command << r.out;
-    EXPECT_NE(r.out.find(w + ".maximal_coordinated_sets: stage 2147483647 is outside 1..6"),
-              std::string::npos)
-        << r.out;
+  // Beyond any horizon: the schema's bound (stages up to 10^6 + 1); beyond this report's
+  // horizon only: the readers' check against T.
+  for (const auto& [stage, message] :
+       {std::pair{2147483647, w + ".maximal_coordinated_sets[0].set[1]: expected at most "
+                                  "1000001, got 2147483647"},
+        std::pair{7, w + ".maximal_coordinated_sets: stage 7 is outside 1..6"}}) {
+    auto huge_set = original;
+    huge_set["solutions"][k]["maximal_coordinated_sets"][0]["set"] = {1, stage};
+    const auto huge_set_file = write_json(dir / "huge_set.json", huge_set).string();
+    for (const std::string& command :
+         {"verify " + huge_set_file,
+          "plot " + huge_set_file + " --out " + (dir / "plots").string()}) {
+      const CliRun r = run(command);
+      EXPECT_EQ(r.exit_code, 1) << command << r.out;
+      EXPECT_NE(r.out.find(message), std::string::npos) << r.out;
+    }
   }
   auto huge_horizon = original;
   huge_horizon["problem"]["horizon"] = 2000000000;
   const CliRun h = run("plot " + write_json(dir / "huge_horizon.json", huge_horizon).string() +
                        " --out " + (dir / "plots").string());
   EXPECT_EQ(h.exit_code, 1) << h.out;
-  EXPECT_NE(h.out.find("problem.horizon: a horizon of 2000000000 is outside 1..1000000"),
+  EXPECT_NE(h.out.find("problem.horizon: expected at most 1000000, got 2000000000"),
             std::string::npos)
       << h.out;
   auto mirror = original;
