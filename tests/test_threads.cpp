@@ -9,6 +9,8 @@
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/multistart.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 #include "test_support.hpp"
 
@@ -105,5 +107,39 @@ TEST(ThreadSafety, ParallelForRethrowsAWorkersException) {
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_STREQ(e.what(), "index 7");
+  }
+}
+
+// Starts are solved in chunks (4 096) and merged in start order: past a chunk boundary every
+// start still lands on the solution that start reaches when solved on its own, the hits add up,
+// and two thread counts agree start by start.
+TEST(ThreadSafety, ChunkedStartsKeepEveryStartInOrder) {
+  namespace cs = coordkit::solvers;
+  const cp::CompiledGame g =
+      cp::compile(cp::load_game(coordkit::test::data_path("paper/dynamic_T6.yaml")));
+  cs::MultistartSettings s;
+  s.starts = 4096 + 600;
+  s.symmetry_completion = false;
+  s.interior_point_rescue = false;
+  s.threads = 2;
+  const auto two = cs::run_multistart(g, s);
+  s.threads = 1;
+  const auto one = cs::run_multistart(g, s);
+  ASSERT_EQ(two.solution_of_start.size(), static_cast<size_t>(s.starts));
+  EXPECT_EQ(two.solution_of_start, one.solution_of_start);
+  int hits = 0, converged = 0;
+  for (const auto& sol : two.solutions) hits += sol.hits;
+  for (int id : two.solution_of_start) converged += id >= 0 ? 1 : 0;
+  EXPECT_EQ(hits, two.converged);
+  EXPECT_EQ(converged, two.converged);
+  const cs::GameMcp mcp(g);
+  cs::RestartingSolver solver(mcp, cs::random_start_settings(s.newton));
+  for (int i = 4086; i < 4106; ++i) {
+    const auto r = solver.solve(cs::start_point(g, s, i));
+    const int id = two.solution_of_start[static_cast<size_t>(i)];
+    ASSERT_EQ(r.status == cs::SolveStatus::Solved, id >= 0) << "start " << i;
+    if (id < 0) continue;
+    const auto& z = two.solutions[static_cast<size_t>(id)].z;
+    EXPECT_LT((r.z - z).lpNorm<Eigen::Infinity>(), 1e-6) << "start " << i;
   }
 }

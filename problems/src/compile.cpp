@@ -35,6 +35,20 @@ class Compiler {
                        "the horizon must be from 1 to " + std::to_string(kMaxHorizon) + ", got " +
                            std::to_string(T_));
     formulation_ = options.formulation.value_or(game.formulation);
+    long long variables = 0;
+    for (const auto& a : game.agents)
+      variables +=
+          static_cast<long long>(T_) *
+          static_cast<long long>(a.controls.size() +
+                                 (formulation_ == Formulation::Constrained ? a.states.size() : 0));
+    if (variables > kMaxDecisionVariables) {
+      const std::string what = "the problem unrolls to " + std::to_string(variables) +
+                               " decision variables over " + std::to_string(T_) +
+                               " stages: at most " + std::to_string(kMaxDecisionVariables) +
+                               " are supported";
+      if (!game.source_file.empty()) throw InputError(game.source_file, 0, 0, "", what);
+      throw InputError(SourceLocation::named("problem size"), -1, what);
+    }
     // Agents by name for the expressions (a search per variable reference was quadratic).
     for (size_t i = 0; i < game.agents.size(); ++i)
       agent_of_name_.emplace(game.agents[i].name, static_cast<int>(i));

@@ -299,16 +299,35 @@ std::pair<SemismoothNewtonResult, int> add_given_start(const problems::CompiledG
   return {std::move(r), id};
 }
 
+// Starts solved between two merges (a chunk's results, z included, are held at once).
+constexpr int kStartsPerChunk = 4096;
+
+void merge_starts(const problems::CompiledGame& g, const MultistartSettings& s, int begin,
+                  std::vector<SemismoothNewtonResult>& results, MultistartResult& out);
+
 void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, int end,
                 MultistartResult& out, const std::function<void(int, int)>& progress, int total) {
   const int begin = static_cast<int>(out.solution_of_start.size());
   if (end <= begin) return;
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  // The threads that ran (fewer when the system could not create them all).
-  int threads = std::max(out.threads_used, std::min(s.threads > 0 ? s.threads : hw, end - begin));
-  auto results = solve_starts(g, s, begin, end, threads, progress, total);
-  out.threads_used = std::max(out.threads_used, threads);
+  // Chunks of starts, each merged before the next is solved: the results held at once (each
+  // with its z) stay bounded for any number of starts; the merge order, and so the outcome, is
+  // that of one pass.
+  for (int chunk = begin, chunk_end; chunk < end; chunk = chunk_end) {
+    chunk_end = chunk + std::min(kStartsPerChunk, end - chunk);
+    // The threads that ran (fewer when the system could not create them all).
+    int threads =
+        std::max(out.threads_used, std::min(s.threads > 0 ? s.threads : hw, chunk_end - chunk));
+    auto results = solve_starts(g, s, chunk, chunk_end, threads, progress, total);
+    out.threads_used = std::max(out.threads_used, threads);
+    merge_starts(g, s, chunk, results, out);
+  }
+}
+
+void merge_starts(const problems::CompiledGame& g, const MultistartSettings& s, int begin,
+                  std::vector<SemismoothNewtonResult>& results, MultistartResult& out) {
   // Merge in start order: deterministic whatever the scheduling was.
+  const int end = begin + static_cast<int>(results.size());
   for (int i = begin; i < end; ++i) {
     SemismoothNewtonResult& r = results[static_cast<size_t>(i - begin)];
     if (r.status != SolveStatus::Solved) {

@@ -122,6 +122,9 @@ struct NamedPoint {
 // The longest horizon a problem may have: beyond it the unrolled graph alone would take more
 // memory than a machine has (a horizon of 2e9 used to run until killed).
 inline constexpr int kMaxHorizon = 1000000;
+// The most decision variables (controls at every stage, and states in the constrained form) a
+// problem may unroll to; checked from the counts before anything is instantiated.
+inline constexpr long long kMaxDecisionVariables = 10000000;
 
 // One `key: value` of a problem file's analysis section as written. The loader keeps them;
 // interval/settings.hpp (one table of every setting: type, range, default, CLI option, report
