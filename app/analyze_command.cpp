@@ -101,14 +101,8 @@ int run_analyze(const std::vector<std::string>& args) {
   }
   // The report is written either way; no solution or a failed cross-check is a failed
   // computation (exit 3).
-  if (analysis.multistart.solutions.empty()) {
-    std::string why;
-    for (const auto& [status, count] : analysis.multistart.failures_by_status)
-      why += (why.empty() ? "" : ", ") + std::to_string(count) + " " + status;
-    throw CommandFailure("no solution: none of the " +
-                         std::to_string(analysis.multistart.solution_of_start.size()) +
-                         " starts converged (" + (why.empty() ? "no starts" : why) + ")");
-  }
+  if (analysis.multistart.solutions.empty())
+    throw CommandFailure(no_solution_message(analysis.multistart));
   if (checks && !checks->all_passed) return kFailure;
   return kOk;
 }

@@ -106,6 +106,13 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                  {"threads", a.multistart.threads_used},
                  {"seconds", a.multistart.seconds},
                  {"interchangeable_agents", pairs}};
+  if (a.multistart.first_infeasible_start >= 0) {
+    const auto& t = a.multistart.first_infeasible;
+    r["starts"]["infeasibility"] = {{"start", a.multistart.first_infeasible_start},
+                                    {"max_violation", t.max_violation},
+                                    {"constraint", t.worst},
+                                    {"stationarity", t.stationarity}};
+  }
   // Only when there were given starts: reports of random starts alone keep their form.
   if (!a.given.empty()) {
     json given = json::array();
@@ -325,6 +332,23 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                        {"kkt_residual", a.coordination_kkt_residual},
                        {"multiplier", a.coordination_multiplier}};
   return r;
+}
+
+std::string no_solution_message(const solvers::MultistartResult& m) {
+  std::string why;
+  for (const auto& [status, count] : m.failures_by_status)
+    why += (why.empty() ? "" : ", ") + std::to_string(count) + " " + status;
+  std::string message = "no solution: none of the " + std::to_string(m.solution_of_start.size()) +
+                        " starts converged (" + (why.empty() ? "no starts" : why) + ")";
+  if (m.first_infeasible_start >= 0) {
+    char v[32];
+    std::snprintf(v, sizeof v, "%.3g", m.first_infeasible.max_violation);
+    message += "; the constraints look infeasible: start " +
+               std::to_string(m.first_infeasible_start) +
+               " ended where their violation has a positive local minimum (largest violation " + v +
+               ", at '" + m.first_infeasible.worst + "')";
+  }
+  return message;
 }
 
 std::string general_sum_note(const problems::CompiledGame& game) {

@@ -16,6 +16,10 @@ nlohmann::ordered_json make_report(const problems::CompiledGame& game,
                                    const interval::Analysis& analysis,
                                    const interval::CrossChecks* checks = nullptr);
 
+// Why an analysis found no solution: the failed starts by status and, when starts ended at
+// points of local infeasibility, the first of them with its largest violation.
+std::string no_solution_message(const solvers::MultistartResult& m);
+
 // A short human-readable summary (solutions and the intervals with the most mass).
 // For a general-sum game, whether it is a potential game, in words (one line; "" for a team game).
 std::string general_sum_note(const problems::CompiledGame& game);

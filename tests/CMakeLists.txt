@@ -6,7 +6,7 @@ add_executable(coordkit_tests
   test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
   test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
   test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
-  test_smoothing.cpp test_json_schema.cpp ${PROJECT_SOURCE_DIR}/app/json_schema.cpp)
+  test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp ${PROJECT_SOURCE_DIR}/app/json_schema.cpp)
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)

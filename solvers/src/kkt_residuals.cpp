@@ -49,7 +49,8 @@ KktResiduals kkt_residuals(const problems::CompiledGame& g, std::span<const doub
   r.stationarity.assign(g.num_agents(), 0.0);
   for (size_t v = 0; v < vars.size(); ++v) {
     const auto& b = vars[v].bounds;
-    const double s = std::abs(x[v] - std::clamp(x[v] - dL[v], b.lower, b.upper));
+    // mid(x - u, dL, x - l): x - mid(l, u, x - dL) without losing dL against a huge x.
+    const double s = std::abs(std::max(x[v] - b.upper, std::min(dL[v], x[v] - b.lower)));
     auto& slot = r.stationarity[static_cast<size_t>(vars[v].agent)];
     slot = std::max(slot, s);
     r.bound_violation = std::max({r.bound_violation, b.lower - x[v], x[v] - b.upper});

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/infeasibility.hpp"
 #include "coordkit/solvers/interior_point_rescue.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 
@@ -214,12 +215,28 @@ std::vector<std::pair<int, int>> interchangeable_agents(const problems::Compiled
 
 namespace {
 
+// Why a start failed, in the words of failures_by_status: the solver's status, or what the end
+// point shows: "diverging" (the iterate left every sensible scale) or "locally infeasible" (the
+// constraints' violation is at a positive local minimum there: infeasibility.hpp).
+std::string failure_of(const problems::CompiledGame& g, const SemismoothNewtonResult& r,
+                       InfeasibilityTest& test) {
+  const auto n = static_cast<Eigen::Index>(g.num_variables());
+  if (r.z.size() < n) return to_string(r.status);
+  const Eigen::VectorXd x = r.z.head(n);
+  if (!x.allFinite() || x.lpNorm<Eigen::Infinity>() > kDivergedScale) return kDiverging;
+  test = local_infeasibility(g, x);
+  return test.locally_infeasible ? kLocallyInfeasible : to_string(r.status);
+}
+
 std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g,
                                                  const MultistartSettings& s, int begin, int end,
                                                  int& threads,
                                                  const std::function<void(int, int)>& progress,
-                                                 int total) {
+                                                 int total, std::vector<std::string>& failures,
+                                                 std::vector<InfeasibilityTest>& tests) {
   std::vector<SemismoothNewtonResult> results(static_cast<size_t>(end - begin));
+  failures.assign(results.size(), "");
+  tests.assign(results.size(), {});
   int done = begin;
   std::mutex progress_mutex;
   // Per thread: the MCP (it owns the evaluation workspace) and the solvers, set up once.
@@ -238,6 +255,8 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
         results[k] = s.restart_on_failure ? t->restarting.solve(z0) : t->plain.solve(z0);
         if (results[k].status != SolveStatus::Solved && s.interior_point_rescue)
           results[k] = interior_point_rescue(g, t->plain, z0, std::move(results[k]));
+        if (results[k].status != SolveStatus::Solved)
+          failures[k] = failure_of(g, results[k], tests[k]);
         if (progress) {
           std::lock_guard<std::mutex> lock(progress_mutex);
           progress(++done, total);
@@ -303,7 +322,8 @@ std::pair<SemismoothNewtonResult, int> add_given_start(const problems::CompiledG
 constexpr int kStartsPerChunk = 4096;
 
 void merge_starts(const problems::CompiledGame& g, const MultistartSettings& s, int begin,
-                  std::vector<SemismoothNewtonResult>& results, MultistartResult& out);
+                  std::vector<SemismoothNewtonResult>& results,
+                  const std::vector<std::string>& failures, MultistartResult& out);
 
 void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, int end,
                 MultistartResult& out, const std::function<void(int, int)>& progress, int total) {
@@ -318,20 +338,28 @@ void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, in
     // The threads that ran (fewer when the system could not create them all).
     int threads =
         std::max(out.threads_used, std::min(s.threads > 0 ? s.threads : hw, chunk_end - chunk));
-    auto results = solve_starts(g, s, chunk, chunk_end, threads, progress, total);
+    std::vector<std::string> failures;
+    std::vector<InfeasibilityTest> tests;
+    auto results = solve_starts(g, s, chunk, chunk_end, threads, progress, total, failures, tests);
     out.threads_used = std::max(out.threads_used, threads);
-    merge_starts(g, s, chunk, results, out);
+    for (size_t k = 0; k < tests.size(); ++k)
+      if (tests[k].locally_infeasible && out.first_infeasible_start < 0) {
+        out.first_infeasible_start = chunk + static_cast<int>(k);
+        out.first_infeasible = tests[k];
+      }
+    merge_starts(g, s, chunk, results, failures, out);
   }
 }
 
 void merge_starts(const problems::CompiledGame& g, const MultistartSettings& s, int begin,
-                  std::vector<SemismoothNewtonResult>& results, MultistartResult& out) {
+                  std::vector<SemismoothNewtonResult>& results,
+                  const std::vector<std::string>& failures, MultistartResult& out) {
   // Merge in start order: deterministic whatever the scheduling was.
   const int end = begin + static_cast<int>(results.size());
   for (int i = begin; i < end; ++i) {
     SemismoothNewtonResult& r = results[static_cast<size_t>(i - begin)];
     if (r.status != SolveStatus::Solved) {
-      ++out.failures_by_status[to_string(r.status)];
+      ++out.failures_by_status[failures[static_cast<size_t>(i - begin)]];
       out.solution_of_start.push_back(-1);
       continue;
     }

@@ -144,9 +144,12 @@ PatternWithDiagonal with_diagonal(const Eigen::SparseMatrix<double>& J) {
 
 void natural_residual(const Eigen::VectorXd& z, const Eigen::VectorXd& F, const Eigen::VectorXd& l,
                       const Eigen::VectorXd& u, Eigen::VectorXd& r) {
+  // z - mid(l, u, z - F) written as mid(z - u, F, z - l): the same number without subtracting F
+  // from z, which loses F entirely when |z| dwarfs it (a free z of -1.8e20 with F = 1 had
+  // residual 0 and counted as a solution).
   r.resize(z.size());
   for (Eigen::Index i = 0; i < z.size(); ++i)
-    r(i) = std::abs(z(i) - std::clamp(z(i) - F(i), l(i), u(i)));
+    r(i) = std::abs(std::max(z(i) - u(i), std::min(F(i), z(i) - l(i))));
 }
 
 namespace {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/solvers/infeasibility.hpp"
 #include "coordkit/solvers/semismooth_newton.hpp"
 
 namespace coordkit::solvers {
@@ -95,6 +96,9 @@ struct MultistartResult {
   int rescued_by_restart = 0;  // failed starts that converged when solved again with other settings
   int mirror_solutions_added = 0;
   int symmetry_solves = 0;  // Newton polishes spent on mirror images
+  // The first start that ended at a point of local infeasibility (-1: none), and what showed it.
+  int first_infeasible_start = -1;
+  InfeasibilityTest first_infeasible;
 };
 
 // A Good-Turing estimate above this is reported as a warning: the search is probably incomplete.
@@ -117,6 +121,12 @@ std::vector<std::pair<int, int>> interchangeable_agents(const problems::Compiled
 // or -1 when a cost is not finite there (no solution; the multistart counts the start as failed
 // with status kNonFiniteCost).
 inline constexpr const char* kNonFiniteCost = "non-finite cost";
+// Failed starts counted by what their end point shows rather than by the solver's status: the
+// iterate beyond kDivergedScale (or not finite), or a positive local minimum of the constraints'
+// violation (solvers/infeasibility.hpp).
+inline constexpr const char* kDiverging = "diverging";
+inline constexpr const char* kLocallyInfeasible = "locally infeasible";
+inline constexpr double kDivergedScale = 1e10;
 int add_solution(const problems::CompiledGame& game, const MultistartSettings& s,
                  MultistartResult& out, SemismoothNewtonResult&& r, const std::string& origin,
                  int start);
