@@ -10,6 +10,7 @@
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/parallel_for.hpp"
 #include "figures.hpp"
 #include "report.hpp"
 #include "settings_options.hpp"
@@ -66,6 +67,10 @@ int run_analyze(const std::vector<std::string>& args) {
   if (settings.multistart.distribution.around_given && settings.given_starts.empty())
     throw UsageError("start_centre: given perturbs initial guesses: give them with --start");
   const bool quiet = vm.count("quiet") > 0;
+  if (!quiet && settings.multistart.threads > solvers::hardware_threads())
+    std::cerr << "note: " << settings.multistart.threads << " threads asked for, "
+              << solvers::hardware_threads() << " used (the machine has "
+              << solvers::hardware_threads() << "; the results do not depend on the count)\n";
   const bool bar = !quiet && isatty(STDERR_FILENO);
   auto progress = [bar](int done, int total) {
     if (!bar || (done % std::max(1, total / 100) != 0 && done != total)) return;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include "test_support.hpp"
@@ -643,7 +645,7 @@ TEST(CliAnalyze, VerifyReadsEverySettingBackFromTheReport) {
 // Threads the system cannot create (here: 1000 thread stacks in a 400 MB address space) are not
 // used; the analysis runs on those it has, with the same solutions. It used to terminate with
 // "terminate called without an active exception".
-TEST(Cli, ThreadsThatCannotBeCreatedAreNotUsed) {
+TEST(Cli, AThousandThreadsUnderAMemoryLimitGiveTheSameResults) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   GTEST_SKIP() << "a sanitizer's shadow memory alone exceeds the address-space limit";
 #endif
@@ -659,9 +661,10 @@ TEST(Cli, ThreadsThatCannotBeCreatedAreNotUsed) {
   ASSERT_EQ(plain.exit_code, 0) << plain.out;
   auto a = nlohmann::json::parse(std::ifstream(dir / "a" / "report.json"));
   auto b = nlohmann::json::parse(std::ifstream(dir / "b" / "report.json"));
+  // 1000 asked for: the machine's threads run (ThreadSafety.ThreadsThatCannotBeCreatedAreNotUsed
+  // tests the pool itself beyond what the system can create).
   const int threads = a["starts"]["threads"];
-  EXPECT_GT(threads, 2);
-  EXPECT_LT(threads, 1000);
+  EXPECT_EQ(threads, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   for (auto* j : {&a, &b}) {
     (*j)["starts"].erase("threads");
     (*j)["starts"].erase("seconds");
@@ -1048,4 +1051,20 @@ TEST(CliAnalyze, AGivenStartAddsTheSolutionItReaches) {
                           " --start standard --quiet --out " + (dir / "none").string());
   EXPECT_EQ(none.exit_code, 2) << none.out;
   EXPECT_NE(none.out.find("has no start:"), std::string::npos) << none.out;
+}
+
+// More threads than the machine has are clamped to what it has, with a note; the report records
+// the threads that ran.
+TEST(CliAnalyze, MoreThreadsThanTheMachineHasAreClampedWithANote) {
+  const auto dir = std::filesystem::temp_directory_path() / "coordkit_cli_threads_clamped";
+  std::filesystem::remove_all(dir);
+  const CliRun r = run("analyze " + coordkit::test::data_path("paper/dynamic_T6.yaml") +
+                       " --starts 50 --threads 4096 --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  EXPECT_NE(r.out.find("note: 4096 threads asked for, " + std::to_string(hw) + " used"),
+            std::string::npos)
+      << r.out;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+  EXPECT_EQ(j["starts"]["threads"].get<int>(), std::min(hw, 50));
 }

@@ -1,6 +1,10 @@
 // One compiled game evaluated from many threads gives bit-identical results.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 #include <stdexcept>
@@ -142,4 +146,30 @@ TEST(ThreadSafety, ChunkedStartsKeepEveryStartInOrder) {
     const auto& z = two.solutions[static_cast<size_t>(id)].z;
     EXPECT_LT((r.z - z).lpNorm<Eigen::Infinity>(), 1e-6) << "start " << i;
   }
+}
+
+// The pool under an address-space limit that leaves room for a few thread stacks only: the
+// threads the system cannot create are not used and every index is still done once (in a child
+// process, so that the limit stays there).
+TEST(ThreadSafety, ThreadsThatCannotBeCreatedAreNotUsed) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "a sanitizer's shadow memory alone exceeds the address-space limit";
+#endif
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    rlimit limit{};
+    getrlimit(RLIMIT_AS, &limit);
+    limit.rlim_cur = 400ul << 20;
+    setrlimit(RLIMIT_AS, &limit);
+    std::vector<int> done(1000, 0);
+    const int ran = coordkit::solvers::parallel_for(
+        done.size(), 1000, [] { return 0; }, [&](int, size_t i) { ++done[i]; });
+    const bool once = std::all_of(done.begin(), done.end(), [](int d) { return d == 1; });
+    std::_Exit(once && ran > 1 && ran < 1000 ? 0 : 1);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }

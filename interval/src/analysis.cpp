@@ -143,9 +143,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   int inexact = 0, degenerate = 0;
   std::string reason;
   const classify::ClassificationSettings cls = settings.classification();
-  const int threads = settings.multistart.threads > 0
-                          ? settings.multistart.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = solvers::usable_threads(settings.multistart.threads);
   a.classified = classify_all(game, a.multistart.solutions, cls, threads);
   for (const auto& c : a.classified) {
     degenerate += c.active.degenerate() ? 1 : 0;

@@ -329,15 +329,14 @@ void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, in
                 MultistartResult& out, const std::function<void(int, int)>& progress, int total) {
   const int begin = static_cast<int>(out.solution_of_start.size());
   if (end <= begin) return;
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int wanted = usable_threads(s.threads);
   // Chunks of starts, each merged before the next is solved: the results held at once (each
   // with its z) stay bounded for any number of starts; the merge order, and so the outcome, is
   // that of one pass.
   for (int chunk = begin, chunk_end; chunk < end; chunk = chunk_end) {
     chunk_end = chunk + std::min(kStartsPerChunk, end - chunk);
     // The threads that ran (fewer when the system could not create them all).
-    int threads =
-        std::max(out.threads_used, std::min(s.threads > 0 ? s.threads : hw, chunk_end - chunk));
+    int threads = std::max(out.threads_used, std::min(wanted, chunk_end - chunk));
     std::vector<std::string> failures;
     std::vector<InfeasibilityTest> tests;
     auto results = solve_starts(g, s, chunk, chunk_end, threads, progress, total, failures, tests);

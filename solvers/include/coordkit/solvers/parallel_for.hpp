@@ -6,7 +6,7 @@
 // first in index order, after every thread has finished (an exception leaving a std::thread would
 // terminate the program). A thread the system cannot create (a process limit, no memory for its
 // stack) is simply not used: the others do its share, with the same results. Returns the number
-// of threads that ran.
+// of threads that ran. Callers clamp their requests with usable_threads().
 #include <algorithm>
 #include <atomic>
 #include <exception>
@@ -15,6 +15,17 @@
 #include <vector>
 
 namespace coordkit::solvers {
+
+// The threads the machine has (at least 1).
+inline int hardware_threads() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// Threads to use for a request: 0 means all the machine has; more than it has is clamped to that
+// (more would only share the same cores, and results do not depend on the count).
+inline int usable_threads(int requested) {
+  return requested > 0 ? std::min(requested, hardware_threads()) : hardware_threads();
+}
 
 // make_state() -> the thread's state; body(state, i) for each index i.
 template <class MakeState, class Body>
