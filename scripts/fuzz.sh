@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Fuzzes the expression parser and the problem-file loader with libFuzzer (clang, ASan + UBSan):
-# each target runs for SECONDS (default 60) from a seed corpus (tests/fuzz/corpus/ and every
-# problem file in data/). A crash, a leak, a sanitizer report or an input slower than 10 s fails
-# the run and leaves the input in build-fuzz/findings/ (make it a tests/inputs/hostile/ case).
+# Fuzzes the expression parser, the problem-file loader and the report readers with libFuzzer
+# (clang, ASan + UBSan): each target runs for SECONDS (default 60) from a seed corpus
+# (tests/fuzz/corpus/, every problem file in data/, small reports). A crash, a leak, a sanitizer
+# report or an input slower than 10 s fails the run and leaves the input in build-fuzz/findings/
+# (make it a tests/inputs/hostile/ case).
 #   scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,9 +19,11 @@ scripts/setup.sh --deps-only >/dev/null
 BUILD_DIR=${COORDKIT_FUZZ_DIR:-build-fuzz}
 CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCOORDKIT_BUILD_FUZZ=ON -DCOORDKIT_BUILD_TESTS=OFF -DCOORDKIT_BUILD_APP=OFF >/dev/null
-cmake --build "$BUILD_DIR" --target fuzz_expression fuzz_problem_file -j "$(nproc)" >/dev/null
-mkdir -p "$BUILD_DIR/findings" "$BUILD_DIR/corpus/expression" "$BUILD_DIR/corpus/problem"
+cmake --build "$BUILD_DIR" --target fuzz_expression fuzz_problem_file fuzz_report -j "$(nproc)" >/dev/null
+mkdir -p "$BUILD_DIR/findings" "$BUILD_DIR/corpus/expression" "$BUILD_DIR/corpus/problem" \
+  "$BUILD_DIR/corpus/report"
 cp tests/fuzz/corpus/expression/* "$BUILD_DIR/corpus/expression/"
+cp tests/fuzz/corpus/report/* "$BUILD_DIR/corpus/report/"
 cp data/*/*.yaml "$BUILD_DIR/corpus/problem/"
 run() {  # target corpus [dictionary]
   local dict=()
@@ -32,3 +35,4 @@ run() {  # target corpus [dictionary]
 }
 run fuzz_expression expression tests/fuzz/expression.dict
 run fuzz_problem_file problem
+run fuzz_report report

@@ -293,10 +293,13 @@ TEST(LoaderErrors, HostileStagesHorizonsDocumentsAndBytes) {
                "at most 1000000 are supported");
   // A second document was ignored.
   expect_error(std::string(kValid) + "---\nagents: []\n", "---", 0, "a second YAML document");
-  // A NUL byte inside an expression: named by its code (printed raw it cut the message short).
+  // A NUL byte (here inside an expression): named where it is, and not printed raw (that cut
+  // the message short).
   const std::string nul = with("a.z - b.z >= 0.1", std::string("a.z - b.z >= 0.1") + '\0');
   const Failure f = load_and_compile(nul);
-  EXPECT_NE(f.message.find("unexpected byte 0"), std::string::npos) << f.what;
+  EXPECT_NE(f.message.find("a NUL byte: a problem file is text"), std::string::npos) << f.what;
+  EXPECT_NE(f.what.find("game.yaml:21:28: error"), std::string::npos) << f.what;
+  EXPECT_EQ(f.what.find('\0'), std::string::npos);
 }
 
 TEST(LoaderErrors, IntegersThatWouldWrap) {

@@ -222,6 +222,18 @@ class Loader {
 
   // The file's one YAML document; a second one ('---') would be ignored silently otherwise.
   YAML::Node parse() const {
+    // A problem file is text: a NUL byte (a binary file, a truncated copy) is named where it is
+    // (yaml-cpp reported it as an unknown escape character on the next line).
+    if (const size_t nul = text_.find('\0'); nul != std::string::npos) {
+      const size_t line_start = text_.rfind('\n', nul);
+      const int line = 1 + static_cast<int>(std::count(text_.begin(), text_.begin() + nul, '\n'));
+      const int column =
+          static_cast<int>(nul - (line_start == std::string::npos ? 0 : line_start + 1)) + 1;
+      std::string excerpt = line_text(line);
+      std::replace(excerpt.begin(), excerpt.end(), '\0', ' ');
+      throw InputError(file_, line, column, excerpt,
+                       "a NUL byte: a problem file is text (a binary or truncated file?)");
+    }
     // A bounded scan first: yaml-cpp 0.7's LoadAll can loop without end (allocating until the
     // machine runs out) on some malformed text after a first document; found by fuzzing.
     DocumentScan scan(4 * text_.size() + 64);
