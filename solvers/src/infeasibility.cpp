@@ -87,17 +87,31 @@ InfeasibilityTest local_infeasibility(const problems::CompiledGame& game, const 
   double lambda = 1e-3;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
   Eigen::VectorXd gradient = v.J.transpose() * v.r;
-  for (; out.iterations < max_iterations && v.theta > 0.0; ++out.iterations) {
-    // Levenberg-Marquardt on the violated rows, projected onto the bounds.
-    Eigen::SparseMatrix<double> A = v.J.transpose() * v.J;
+  // Within the violation that counts as feasible the answer is known: stop there (most failed
+  // starts of feasible problems end near feasibility, and the descent is their only cost).
+  auto feasible = [&] {
+    return v.r.size() == 0 || v.r.lpNorm<Eigen::Infinity>() <= kInfeasibleViolation;
+  };
+  Eigen::SparseMatrix<double> identity(v.J.cols(), v.J.cols());
+  identity.setIdentity();
+  for (; out.iterations < max_iterations && !feasible(); ++out.iterations) {
+    // Levenberg-Marquardt on the violated rows, projected Newton style: a variable at a bound
+    // that the gradient pushes against is held there (its column dropped), the rest step freely
+    // and are clamped into their bounds.
+    Eigen::VectorXd free = Eigen::VectorXd::Ones(x.size());
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      if ((x(i) <= d.lower_(i) && gradient(i) > 0) || (x(i) >= d.upper_(i) && gradient(i) < 0))
+        free(i) = 0.0;
+    const Eigen::SparseMatrix<double> Jf = v.J * free.asDiagonal();
+    const Eigen::SparseMatrix<double> A = Jf.transpose() * Jf;
+    const Eigen::VectorXd rhs = Jf.transpose() * v.r;
     const double scale = std::max(1.0, A.diagonal().cwiseAbs().maxCoeff());
+    ldlt.analyzePattern(A + identity);
     bool accepted = false;
     for (int tries = 0; tries < 8 && !accepted; ++tries, lambda *= 10) {
-      Eigen::SparseMatrix<double> M = A;
-      for (int i = 0; i < M.rows(); ++i) M.coeffRef(i, i) += lambda * scale;
-      ldlt.compute(M);
+      ldlt.factorize(A + (lambda * scale) * identity);
       if (ldlt.info() != Eigen::Success) continue;
-      const Eigen::VectorXd trial = d.clamp(x - ldlt.solve(gradient));
+      const Eigen::VectorXd trial = d.clamp(x - ldlt.solve(rhs));
       Violation w;
       if (d.evaluate(trial, w, false) && w.theta < v.theta * (1 - 1e-12)) {
         x = trial;

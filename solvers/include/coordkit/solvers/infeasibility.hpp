@@ -27,6 +27,6 @@ inline constexpr double kInfeasibleViolation = 1e-6;
 
 // `x` holds the decision variables (the first num_variables() entries of an MCP point).
 InfeasibilityTest local_infeasibility(const problems::CompiledGame& game, const Eigen::VectorXd& x,
-                                      int max_iterations = 40);
+                                      int max_iterations = 20);
 
 }  // namespace coordkit::solvers
