@@ -27,6 +27,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(cmake/CoordkitDependencies.cmake)
+include(cmake/CoordkitReportSchema.cmake)
 include(GNUInstallDirs)
 
 # Warnings are errors in no one's build but are kept at zero (see README).

@@ -9,11 +9,10 @@ endforeach()
 
 # The report readers of the command line (app/), with the schema compiled in as there.
 set(app_dir ${PROJECT_SOURCE_DIR}/app)
-file(READ ${PROJECT_SOURCE_DIR}/docs/report.schema.json REPORT_SCHEMA)
-configure_file(${app_dir}/report_schema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/report_schema.cpp @ONLY)
+coordkit_report_schema_source(report_schema_source)
 add_executable(fuzz_report fuzz_report.cpp ${app_dir}/report_reader.cpp ${app_dir}/json_schema.cpp
                            ${app_dir}/figures.cpp ${app_dir}/interrupt_guard.cpp ${app_dir}/cli.cpp
-                           ${CMAKE_CURRENT_BINARY_DIR}/report_schema.cpp)
+                           ${report_schema_source})
 target_include_directories(fuzz_report PRIVATE ${app_dir})
 target_link_libraries(fuzz_report PRIVATE coordkit::coordkit Boost::program_options
                                           nlohmann_json::nlohmann_json)
