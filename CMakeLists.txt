@@ -15,6 +15,11 @@ endif()
 if(COORDKIT_SANITIZE)
   add_compile_options(-fsanitize=${COORDKIT_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
+  # Recoverable, so that tests/sanitizers/ubsan.supp can name Eigen's null + offset for blocks of
+  # empty matrices; any other report still halts (UBSAN_OPTIONS=halt_on_error=1).
+  if(COORDKIT_SANITIZE MATCHES "undefined" AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_options(-fsanitize-recover=pointer-overflow)
+  endif()
   add_link_options(-fsanitize=${COORDKIT_SANITIZE})
 endif()
 
@@ -28,6 +33,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(cmake/CoordkitDependencies.cmake)
 include(cmake/CoordkitReportSchema.cmake)
+include(cmake/CoordkitPrecompiledHeaders.cmake)
 include(GNUInstallDirs)
 
 # Warnings are errors in no one's build but are kept at zero (see README).
@@ -36,6 +42,13 @@ add_library(coordkit_warnings INTERFACE)
 # concatenation at -O2 and above.
 target_compile_options(coordkit_warnings INTERFACE -Wall -Wextra -Wpedantic
                                                    $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+# With precompiled headers GCC 12 loses the system-header status of libstdc++'s string code and
+# reports that family's false positives from it (std::string operator+, push_back of a literal);
+# without them (-DCOORDKIT_PRECOMPILED_HEADERS=OFF) these warnings stay on.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND COORDKIT_PRECOMPILED_HEADERS)
+  target_compile_options(coordkit_warnings INTERFACE -Wno-stringop-overflow -Wno-stringop-overread
+                                                     -Wno-array-bounds)
+endif()
 
 add_subdirectory(problems)
 add_subdirectory(solvers)

@@ -8,4 +8,5 @@ target_include_directories(coordkit_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(coordkit_cli PROPERTIES OUTPUT_NAME coordkit)
 target_link_libraries(coordkit_cli PRIVATE coordkit::coordkit Boost::program_options
                                            nlohmann_json::nlohmann_json coordkit_warnings)
+coordkit_precompile_headers(coordkit_cli <Eigen/Dense> <Eigen/SparseCore> <nlohmann/json.hpp> <string> <vector> <algorithm> <cmath>)
 install(TARGETS coordkit_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

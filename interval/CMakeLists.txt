@@ -5,3 +5,4 @@ target_include_directories(coordkit_interval PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(coordkit_interval PUBLIC coordkit_classify PRIVATE $<BUILD_INTERFACE:coordkit_warnings>)
+coordkit_precompile_headers(coordkit_interval <Eigen/Dense> <Eigen/SparseCore> <string> <vector> <algorithm> <cmath>)

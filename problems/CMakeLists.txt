@@ -17,3 +17,4 @@ target_include_directories(coordkit_problems PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(coordkit_problems PUBLIC Eigen3::Eigen PRIVATE yaml-cpp $<BUILD_INTERFACE:coordkit_warnings>)
+coordkit_precompile_headers(coordkit_problems <Eigen/Dense> <Eigen/SparseCore> <string> <vector> <algorithm> <cmath>)

@@ -8,3 +8,4 @@ target_include_directories(coordkit_solvers PUBLIC
 target_link_libraries(coordkit_solvers
   PUBLIC coordkit_problems Eigen3::Eigen
   PRIVATE Threads::Threads SuiteSparse::KLU Ipopt::Ipopt NLopt::nlopt $<BUILD_INTERFACE:coordkit_warnings>)
+coordkit_precompile_headers(coordkit_solvers <Eigen/Dense> <Eigen/SparseCore> <string> <vector> <algorithm> <cmath>)

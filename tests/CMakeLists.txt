@@ -10,6 +10,7 @@ add_executable(coordkit_tests
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)
+coordkit_precompile_headers(coordkit_tests <gtest/gtest.h> <Eigen/Dense> <Eigen/SparseCore> <nlohmann/json.hpp> <string> <vector> <algorithm> <cmath>)
 target_compile_definitions(coordkit_tests PRIVATE
   COORDKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   COORDKIT_TEST_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/inputs"

@@ -12,6 +12,7 @@
 #include "coordkit/classify/definiteness.hpp"
 #include "coordkit/classify/null_space.hpp"
 #include "coordkit/classify/spectral_radius.hpp"
+#include "coordkit/classify/symmetric_matrices.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/parse.hpp"
@@ -88,10 +89,10 @@ double face_minimum(const Eigen::MatrixXd& H, const Eigen::MatrixXd& A, const Ei
   for (std::uint32_t mask = 0; mask < (1u << w); ++mask) {
     const Eigen::MatrixXd Z = face_basis(A, B, mask);
     if (Z.cols() == 0) continue;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Z.transpose() * H * Z);
-    const Eigen::VectorXd d = Z * eig.eigenvectors().col(0);
+    const cc::SymmetricEigen eig = cc::symmetric_eigen(Z.transpose() * H * Z);
+    const Eigen::VectorXd d = Z * eig.vectors.col(0);
     for (double sign : {1.0, -1.0})
-      if (((sign * B * d).array() >= -1e-10).all()) best = std::min(best, eig.eigenvalues()(0));
+      if (((sign * B * d).array() >= -1e-10).all()) best = std::min(best, eig.values(0));
   }
   return best;
 }
@@ -375,10 +376,7 @@ TEST(SpectralRadius, LanczosAgreesWithTheDenseEigensolver) {
       }
       Eigen::SparseMatrix<double> H(n, n);
       H.setFromTriplets(t.begin(), t.end());
-      const double exact = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(H))
-                               .eigenvalues()
-                               .cwiseAbs()
-                               .maxCoeff();
+      const double exact = cc::symmetric_eigenvalues(Eigen::MatrixXd(H)).cwiseAbs().maxCoeff();
       EXPECT_NEAR(cc::spectral_radius(H), exact, 1e-11 * exact)
           << "n = " << n << " shift " << shift;
     }

@@ -12,6 +12,7 @@
 
 #include "coordkit/classify/definiteness.hpp"
 #include "coordkit/classify/staged_intervals.hpp"
+#include "coordkit/classify/symmetric_matrices.hpp"
 
 namespace cc = coordkit::classify;
 
@@ -94,7 +95,7 @@ bool reference_cholesky(const Problem& p, double tau, double delta, int s, int e
   for (size_t i = 0; i < keep.size(); ++i)
     for (size_t j = 0; j < keep.size(); ++j)
       Ms(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = M(keep[i], keep[j]);
-  return Eigen::LLT<Eigen::MatrixXd>(Ms).info() == Eigen::Success;
+  return cc::cholesky_succeeds(Ms);
 }
 
 // The smallest eigenvalue of H - tau I on the null space of the interval's rows.
@@ -110,9 +111,7 @@ double reduced_min_eigenvalue(const Problem& p, double tau, int s, int e) {
   const Eigen::MatrixXd Z = cc::null_space_basis(Cs);
   if (Z.cols() == 0) return std::numeric_limits<double>::infinity();
   const Eigen::MatrixXd R = Z.transpose() * Hs * Z;
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (R + R.transpose()))
-             .eigenvalues()(0) -
-         tau;
+  return cc::symmetric_eigenvalues(0.5 * (R + R.transpose()))(0) - tau;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "coordkit/classify/definiteness.hpp"
 #include "coordkit/classify/spectral_radius.hpp"
 #include "coordkit/classify/staged_intervals.hpp"
+#include "coordkit/classify/symmetric_matrices.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
 
 namespace coordkit::classify {
@@ -370,8 +371,7 @@ void classify_unconstrained(const problems::CompiledGame& game, std::span<const 
   set_class(c);
   if (c.verdict.solution_class == SolutionClass::Uncoordinated && c.team.satisfied &&
       H.rows() <= settings.cone.dense_limit) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (H + H.transpose()));
-    const Eigen::VectorXd d = eig.eigenvectors().col(0);
+    const Eigen::VectorXd d = symmetric_eigen(0.5 * (H + H.transpose())).vectors.col(0);
     c.improving_direction = d / d.lpNorm<Eigen::Infinity>();
     c.improving_order = "second";
   }

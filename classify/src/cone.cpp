@@ -6,6 +6,7 @@
 
 #include "coordkit/classify/definiteness.hpp"
 #include "coordkit/classify/null_space.hpp"
+#include "coordkit/classify/symmetric_matrices.hpp"
 
 namespace coordkit::classify {
 
@@ -194,11 +195,11 @@ class DenseRoute {
       t.min_eigenvalue = std::numeric_limits<double>::infinity();
       return t;
     }
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (M + M.transpose()));
-    const double m = eig.eigenvalues()(0);
+    const SymmetricEigen eig = symmetric_eigen(0.5 * (M + M.transpose()));
+    const double m = eig.values(0);
     t.positive_definite = m > 0;
     t.min_eigenvalue = m + tau_;
-    t.direction = basis * eig.eigenvectors().col(0);
+    t.direction = basis * eig.vectors.col(0);
     return t;
   }
   double tau_;
@@ -238,14 +239,14 @@ class SparseRoute {
     rhs.topRows(n) = Eigen::MatrixXd(c_.B.transpose());
     const Eigen::MatrixXd PBt = Eigen::MatrixXd(projector.solve(rhs)).topRows(n);
     const Eigen::MatrixXd G = c_.B * PBt;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (G + G.transpose()));
-    const double top = std::max(0.0, eig.eigenvalues().maxCoeff());
+    const SymmetricEigen eig = symmetric_eigen(0.5 * (G + G.transpose()));
+    const double top = std::max(0.0, eig.values.maxCoeff());
     std::vector<Eigen::Index> keep;
     for (Eigen::Index i = 0; i < w; ++i)
-      if (eig.eigenvalues()(i) > 1e-9 * top && top > 0) keep.push_back(i);
+      if (eig.values(i) > 1e-9 * top && top > 0) keep.push_back(i);
     out.U.resize(w, static_cast<Eigen::Index>(keep.size()));
     for (size_t j = 0; j < keep.size(); ++j)
-      out.U.col(static_cast<Eigen::Index>(j)) = eig.eigenvectors().col(keep[j]);
+      out.U.col(static_cast<Eigen::Index>(j)) = eig.vectors.col(keep[j]);
     Eigen::MatrixXd v = Eigen::MatrixXd::Zero(n + ma + w, out.U.cols());
     v.bottomRows(w) = out.U;
     // Iterative refinement towards the unregularised system (the -delta I blocks removed), so
@@ -315,10 +316,10 @@ bool strictly_copositive(const Eigen::MatrixXd& S, bool* ambiguous) {
     for (Eigen::Index i = 0; i < k; ++i)
       for (Eigen::Index j = 0; j < k; ++j)
         M(i, j) = S(idx[static_cast<size_t>(i)], idx[static_cast<size_t>(j)]);
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
-    const Eigen::VectorXd& ev = eig.eigenvalues();
+    const SymmetricEigen eig = symmetric_eigen(M);
+    const Eigen::VectorXd& ev = eig.values;
     for (Eigen::Index e = 0; e < k && ev(e) <= 0.0; ++e) {
-      const Eigen::VectorXd u = eig.eigenvectors().col(e);
+      const Eigen::VectorXd u = eig.vectors.col(e);
       if ((u.array() > 0).all() || (u.array() < 0).all()) return false;
       if (ambiguous && e + 1 < k && ev(e + 1) - ev(e) <= 1e-12 * scale) *ambiguous = true;
     }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "coordkit/classify/symmetric_matrices.hpp"
+
 namespace coordkit::classify {
 
 namespace {
@@ -12,8 +14,7 @@ Definiteness of_symmetric(const Eigen::MatrixXd& M, const DefinitenessSettings& 
     d.positive_definite = true;
     return d;
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M, Eigen::EigenvaluesOnly);
-  const Eigen::VectorXd& ev = eig.eigenvalues();
+  const Eigen::VectorXd ev = symmetric_eigenvalues(M);
   d.min_eigenvalue = ev.minCoeff();
   d.max_abs_eigenvalue = ev.cwiseAbs().maxCoeff();
   d.positive_definite =

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "coordkit/classify/definiteness.hpp"
+#include "coordkit/classify/symmetric_matrices.hpp"
 
 namespace coordkit::classify {
 
@@ -38,9 +39,7 @@ Eigen::MatrixXd sub(const Eigen::MatrixXd& H, const std::vector<int>& idx) {
 
 double min_eig(const Eigen::MatrixXd& M) {
   if (M.rows() == 0) return std::numeric_limits<double>::infinity();
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly)
-      .eigenvalues()
-      .minCoeff();
+  return symmetric_eigenvalues(M).minCoeff();
 }
 
 std::vector<int> variables_of(const StageVariables& stages, const std::vector<int>& stage_list) {
@@ -59,9 +58,9 @@ JointVerdict classify_joint(const Eigen::MatrixXd& H,
   const Eigen::MatrixXd Hs = 0.5 * (H + H.transpose());
   double scale = 1.0;
   if (Hs.rows() > 0) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hs, Eigen::EigenvaluesOnly);
-    scale = std::max(1.0, eig.eigenvalues().cwiseAbs().maxCoeff());
-    v.full.min_eigenvalue = eig.eigenvalues().minCoeff();
+    const Eigen::VectorXd ev = symmetric_eigenvalues(Hs);
+    scale = std::max(1.0, ev.cwiseAbs().maxCoeff());
+    v.full.min_eigenvalue = ev.minCoeff();
   }
   v.threshold = s.relative_tolerance * scale;
   v.full.positive_definite = Hs.rows() == 0 || v.full.min_eigenvalue > v.threshold;
@@ -104,12 +103,12 @@ class WindowFactor {
     D.diagonal().array() -= threshold_;
     const Eigen::MatrixXd X =
         m ? Eigen::MatrixXd(L_.triangularView<Eigen::Lower>().solve(C)) : Eigen::MatrixXd(0, k);
-    Eigen::LLT<Eigen::MatrixXd> llt(D - X.transpose() * X);
-    if (llt.info() != Eigen::Success) return false;
+    const Cholesky llt(D - X.transpose() * X);
+    if (!llt.ok()) return false;
     Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(m + k, m + k);
     grown.topLeftCorner(m, m) = L_;
     grown.bottomLeftCorner(k, m) = X.transpose();
-    grown.bottomRightCorner(k, k) = llt.matrixL();
+    grown.bottomRightCorner(k, k) = llt.lower();
     L_.swap(grown);
     idx_.insert(idx_.end(), add.begin(), add.end());
     return true;
@@ -180,7 +179,7 @@ std::vector<bool> subset_coordination(const Eigen::MatrixXd& H, const StageVaria
       if ((mask >> t) & 1u) list.push_back(t + 1);
     Eigen::MatrixXd M = sub(H, variables_of(stages, list));
     M.diagonal().array() -= threshold;
-    pd[mask] = M.rows() == 0 || Eigen::LLT<Eigen::MatrixXd>(M).info() == Eigen::Success;
+    pd[mask] = cholesky_succeeds(M);
   }
   return pd;
 }

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "coordkit/classify/symmetric_matrices.hpp"
+
 namespace coordkit::classify {
 
 namespace {
@@ -24,12 +26,7 @@ Eigen::VectorXd start_vector(Eigen::Index n) {
 double spectral_radius(const Eigen::SparseMatrix<double>& H) {
   const Eigen::Index n = H.rows();
   if (n == 0) return 0.0;
-  if (n <= kDenseLimit)
-    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(H),
-                                                          Eigen::EigenvaluesOnly)
-        .eigenvalues()
-        .cwiseAbs()
-        .maxCoeff();
+  if (n <= kDenseLimit) return symmetric_eigenvalues(Eigen::MatrixXd(H)).cwiseAbs().maxCoeff();
   Eigen::MatrixXd V(n, n);  // columns filled as the Krylov space grows
   Eigen::VectorXd alpha(n), beta(n), w(n);
   V.col(0) = start_vector(n);
@@ -43,13 +40,12 @@ double spectral_radius(const Eigen::SparseMatrix<double>& H) {
       w -= V.leftCols(k + 1) * (V.leftCols(k + 1).transpose() * w);
     beta(k) = w.norm();
     const Eigen::Index m = k + 1;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> tri;
-    tri.computeFromTridiagonal(alpha.head(m), beta.head(m - 1), Eigen::ComputeEigenvectors);
-    const Eigen::VectorXd& theta = tri.eigenvalues();
+    const SymmetricEigen tri = tridiagonal_eigen(alpha.head(m), beta.head(m - 1));
+    const Eigen::VectorXd& theta = tri.values;
     radius = std::max(std::abs(theta(0)), std::abs(theta(m - 1)));
     // Residual of Ritz pair i: |beta_k * (last component of its eigenvector of T)|.
-    const double r_low = std::abs(beta(k) * tri.eigenvectors()(m - 1, 0));
-    const double r_high = std::abs(beta(k) * tri.eigenvectors()(m - 1, m - 1));
+    const double r_low = std::abs(beta(k) * tri.vectors(m - 1, 0));
+    const double r_high = std::abs(beta(k) * tri.vectors(m - 1, m - 1));
     // An invariant Krylov space (beta = 0) holds every eigenvalue the start vector meets.
     if (m == n || beta(k) <= kResidual * std::max(radius, 1e-300)) break;
     if (std::max(r_low, r_high) <= kResidual * radius && m >= 4) break;

@@ -1,7 +1,8 @@
 #include "coordkit/classify/staged_intervals.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
+
+#include "coordkit/classify/symmetric_matrices.hpp"
 
 namespace coordkit::classify {
 
@@ -36,8 +37,8 @@ Matrix schur_onto_leading(const Matrix& K, Index keep, bool* ok) {
   const Index r = K.rows() - keep;
   *ok = true;
   if (r == 0) return K;
-  const Eigen::LLT<Matrix> llt(K.bottomRightCorner(r, r));
-  if (llt.info() != Eigen::Success) {
+  const Cholesky llt(K.bottomRightCorner(r, r));
+  if (!llt.ok()) {
     *ok = false;
     return Matrix();
   }
@@ -46,9 +47,7 @@ Matrix schur_onto_leading(const Matrix& K, Index keep, bool* ok) {
   return 0.5 * (S + S.transpose());
 }
 
-bool positive_definite_matrix(const Matrix& K) {
-  return K.rows() == 0 || Eigen::LLT<Matrix>(K).info() == Eigen::Success;
-}
+bool positive_definite_matrix(const Matrix& K) { return cholesky_succeeds(K); }
 
 }  // namespace
 
