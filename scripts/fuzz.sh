@@ -1,25 +1,17 @@
 #!/usr/bin/env bash
 # Fuzzes the expression parser, the problem-file loader and the report readers with libFuzzer
-# (clang, ASan + UBSan): each target runs for SECONDS (default 60) from a seed corpus
-# (tests/fuzz/corpus/, every problem file in data/, small reports). A crash, a leak, a sanitizer
-# report or an input slower than 10 s fails the run and leaves the input in build-fuzz/findings/
-# (make it a tests/inputs/hostile/ case).
+# (clang, ASan + UBSan; the targets live in scripts/sanitize.sh's build, build-asan): each target
+# runs for SECONDS (default 60) from a seed corpus (tests/fuzz/corpus/, every problem file in
+# data/, small reports). A crash, a leak, a sanitizer report or an input slower than 10 s fails
+# the run and leaves the input in build-asan/findings/ (make it a tests/inputs/hostile/ case).
 #   scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
-# clang with its runtime (libFuzzer, the sanitizers).
-for p in clang libclang-rt-14-dev; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || {
-    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-rt-14-dev
-    break
-  }
-done
-scripts/setup.sh --deps-only >/dev/null
-BUILD_DIR=${COORDKIT_FUZZ_DIR:-build-fuzz}
-CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCOORDKIT_BUILD_FUZZ=ON -DCOORDKIT_BUILD_TESTS=OFF -DCOORDKIT_BUILD_APP=OFF >/dev/null
-cmake --build "$BUILD_DIR" --target fuzz_expression fuzz_problem_file fuzz_report -j "$(nproc)" >/dev/null
+scripts/setup.sh --with-clang --deps-only >/dev/null
+source scripts/clang_build.sh
+BUILD_DIR=${COORDKIT_FUZZ_DIR:-build-asan}
+clang_build "$BUILD_DIR" address,undefined -- fuzz_expression fuzz_problem_file fuzz_report >/dev/null
 mkdir -p "$BUILD_DIR/findings" "$BUILD_DIR/corpus/expression" "$BUILD_DIR/corpus/problem" \
   "$BUILD_DIR/corpus/report"
 cp tests/fuzz/corpus/expression/* "$BUILD_DIR/corpus/expression/"
@@ -31,7 +23,12 @@ run() {  # target corpus [dictionary]
   echo "fuzz: $1 for ${seconds} s"
   "$BUILD_DIR/tests/fuzz/$1" "$BUILD_DIR/corpus/$2" "${dict[@]}" -max_total_time="$seconds" \
     -timeout=10 -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$BUILD_DIR/findings/$1-" \
-    -print_final_stats=1 2>&1 | tail -n 12
+    -print_final_stats=1 >"$BUILD_DIR/findings/$1.log" 2>&1 || {
+    tail -n 40 "$BUILD_DIR/findings/$1.log"
+    echo "fuzz: $1 found an input that fails (in $BUILD_DIR/findings/)" >&2
+    return 1
+  }
+  tail -n 12 "$BUILD_DIR/findings/$1.log"
 }
 run fuzz_expression expression tests/fuzz/expression.dict
 run fuzz_problem_file problem

@@ -3,6 +3,7 @@
 # there) and builds Release into ${COORDKIT_BUILD_DIR:-build}. Idempotent.
 #   COORDKIT_CMAKE_ARGS  extra arguments for the CMake configure step
 #   scripts/setup.sh --deps-only   installs the packages only
+#   scripts/setup.sh --with-clang --deps-only   also clang (sanitizer and fuzzing builds)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,6 +14,10 @@ PACKAGES=(
   googletest libgtest-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev gnuplot-nox
 )
+
+# --with-clang: also clang and its runtime (libFuzzer, the sanitizers), for scripts/sanitize.sh
+# and scripts/fuzz.sh.
+if [ "${1:-}" = "--with-clang" ]; then PACKAGES+=(clang libclang-rt-14-dev); shift; fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -646,7 +646,7 @@ TEST(CliAnalyze, VerifyReadsEverySettingBackFromTheReport) {
 // used; the analysis runs on those it has, with the same solutions. It used to terminate with
 // "terminate called without an active exception".
 TEST(Cli, AThousandThreadsUnderAMemoryLimitGiveTheSameResults) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef COORDKIT_SANITIZED
   GTEST_SKIP() << "a sanitizer's shadow memory alone exceeds the address-space limit";
 #endif
   const std::string file = coordkit::test::data_path("paper/dynamic_T6.yaml");

@@ -139,11 +139,11 @@ TEST(SemismoothNewton, JosephyFromItsStandardStart) {
 TEST(SemismoothNewton, BoxConstrainedWithFiniteUpperBounds) {
   // F_i = z_i^3 + z_i - b_i + 0.2 (z_{i-1} - z_{i+1}) on [-1, 1]^n: several components end on
   // the bounds with F of the sign complementarity demands.
-  const int n = 12;
+  constexpr int n = 12;
   Eigen::VectorXd b(n);
   for (int i = 0; i < n; ++i) b(i) = 4.0 * std::sin(1.3 * i);
   DenseMcp p(Eigen::VectorXd::Constant(n, -1), Eigen::VectorXd::Constant(n, 1),
-             [b, n](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
+             [b](const Eigen::VectorXd& z, Eigen::VectorXd& F, Eigen::MatrixXd* J) {
                F.resize(n);
                if (J) J->setZero(n, n);
                for (int i = 0; i < n; ++i) {

@@ -13,6 +13,16 @@
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/problems/loader.hpp"
 
+// COORDKIT_SANITIZED: built with ASan or TSan, whose shadow memory needs more address space than
+// a test's limit (GCC defines __SANITIZE_*, clang answers __has_feature).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define COORDKIT_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define COORDKIT_SANITIZED 1
+#endif
+#endif
+
 #ifndef COORDKIT_DATA_DIR
 #error "COORDKIT_DATA_DIR must be defined by the build"
 #endif

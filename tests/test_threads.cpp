@@ -152,7 +152,7 @@ TEST(ThreadSafety, ChunkedStartsKeepEveryStartInOrder) {
 // threads the system cannot create are not used and every index is still done once (in a child
 // process, so that the limit stays there).
 TEST(ThreadSafety, ThreadsThatCannotBeCreatedAreNotUsed) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef COORDKIT_SANITIZED
   GTEST_SKIP() << "a sanitizer's shadow memory alone exceeds the address-space limit";
 #endif
   const pid_t child = fork();
