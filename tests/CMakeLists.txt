@@ -1,12 +1,21 @@
 include(GoogleTest)
 
-add_executable(coordkit_tests
-  test_parse.cpp test_graph.cpp test_loader.cpp test_derivatives.cpp test_closed_forms.cpp
-  test_threads.cpp test_builder.cpp test_modules.cpp test_cli.cpp test_mcp.cpp test_analysis.cpp test_cone.cpp
-  test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
-  test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
-  test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
-  test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp ${PROJECT_SOURCE_DIR}/app/json_schema.cpp)
+# Under TSan (scripts/sanitize.sh thread) only the multithreaded tests are built and run: the
+# pool, the multistart, threaded classification and the cross-checks (a TSan build of all of
+# them would not fit CI's time).
+if(COORDKIT_SANITIZE STREQUAL "thread")
+  set(test_sources test_threads.cpp test_analysis.cpp test_cross_checks.cpp)
+else()
+  set(test_sources
+    test_parse.cpp test_graph.cpp test_loader.cpp test_derivatives.cpp test_closed_forms.cpp
+    test_threads.cpp test_builder.cpp test_modules.cpp test_cli.cpp test_mcp.cpp test_analysis.cpp
+    test_cone.cpp test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
+    test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
+    test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
+    test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp
+    ${PROJECT_SOURCE_DIR}/app/json_schema.cpp)
+endif()
+add_executable(coordkit_tests ${test_sources})
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(coordkit_tests PRIVATE coordkit::coordkit GTest::gtest_main
                                              nlohmann_json::nlohmann_json Ipopt::Ipopt coordkit_warnings)
@@ -16,7 +25,9 @@ target_compile_definitions(coordkit_tests PRIVATE
   COORDKIT_TEST_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/inputs"
   COORDKIT_REPORT_SCHEMA="${PROJECT_SOURCE_DIR}/docs/report.schema.json"
   COORDKIT_CLI="$<TARGET_FILE:coordkit_cli>")
-add_dependencies(coordkit_tests coordkit_cli)
+if(NOT COORDKIT_SANITIZE STREQUAL "thread")
+  add_dependencies(coordkit_tests coordkit_cli)
+endif()
 gtest_discover_tests(coordkit_tests DISCOVERY_TIMEOUT 60)
 
 # The README's builder example, compiled and run.

@@ -28,12 +28,25 @@ namespace {
 // pivoting LU whose pivots agree this well has not lost 6 orders to growth in practice).
 constexpr double kPivotRatioBeyondDoubt = 1e-6;
 
+// The AVX2 or default clone is chosen by an ifunc resolver while the program is loaded, before
+// TSan's runtime is set up; TSan instruments the resolver, which then crashes, so a TSan build
+// keeps the default clone only.
+#if defined(__SANITIZE_THREAD__)
+#define COORDKIT_LU_CLONES
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define COORDKIT_LU_CLONES
+#endif
+#endif
+#ifndef COORDKIT_LU_CLONES
+#define COORDKIT_LU_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
 // The small dense LU's loops on column-major storage, also compiled for AVX2 and chosen at load
 // time. No FMA in either clone, so both round every operation alike: the same results on every
 // machine. In place: L below the diagonal (unit diagonal implied), U on and above; false on an
 // exact zero pivot.
-__attribute__((target_clones("avx2", "default"))) bool lu_in_place(double* a, Eigen::Index n,
-                                                                   Eigen::Index* pivot) {
+COORDKIT_LU_CLONES bool lu_in_place(double* a, Eigen::Index n, Eigen::Index* pivot) {
   for (Eigen::Index k = 0; k < n; ++k) {
     double* ck = a + k * n;
     Eigen::Index p = k;
@@ -56,10 +69,8 @@ __attribute__((target_clones("avx2", "default"))) bool lu_in_place(double* a, Ei
 }
 
 // Solves with lu_in_place's factors: x = P b on entry, the solution on return.
-__attribute__((target_clones("avx2", "default"))) void lu_solve_in_place(const double* a,
-                                                                         Eigen::Index n,
-                                                                         const Eigen::Index* pivot,
-                                                                         double* x) {
+COORDKIT_LU_CLONES void lu_solve_in_place(const double* a, Eigen::Index n,
+                                          const Eigen::Index* pivot, double* x) {
   for (Eigen::Index k = 0; k < n; ++k) std::swap(x[k], x[pivot[k]]);
   for (Eigen::Index c = 0; c < n; ++c) {  // L y = P b, L unit lower
     const double v = x[c];
