@@ -307,3 +307,29 @@ TEST(LoaderErrors, IntegersThatWouldWrap) {
   expect_error(with("horizon: 3", "horizon: 99999999999999999999"), "99999999999999999999", 0,
                "beyond");
 }
+
+// An error in a very long line (a generated expression) shows a window of the line around the
+// column, cut with "...", and the caret under the offending character; the whole line used to be
+// printed (1.7 MB for a product of 10^5 factors).
+TEST(Loader, ErrorsInLongLinesShowAWindowAroundTheColumn) {
+  std::string expr = "a.x";
+  for (int k = 0; k < 20000; ++k) expr += " + a.x";
+  const size_t bad = expr.size() / 2;
+  expr.insert(bad, " + foo(a.x)");
+  const std::string text =
+      "horizon: 1\nagents:\n  - name: a\n    controls: [x]\nobjective:\n"
+      "  - name: c\n    over: controls\n    expr: \"" +
+      expr + "\"\n";
+  const Failure f = load_and_compile(text);
+  EXPECT_NE(f.message.find("foo"), std::string::npos) << f.message;
+  std::vector<std::string> lines;
+  std::istringstream in(f.what);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 3u) << f.what.substr(0, 400);
+  EXPECT_LE(lines[1].size(), 4u + 3u + 100u + 3u);
+  EXPECT_EQ(lines[1].substr(0, 7), "    ...");
+  EXPECT_EQ(lines[1].substr(lines[1].size() - 3), "...");
+  const size_t caret = lines[2].find('^');
+  ASSERT_NE(caret, std::string::npos);
+  EXPECT_EQ(lines[1].substr(caret, 3), "foo") << lines[1] << "\n" << lines[2];
+}

@@ -57,7 +57,7 @@ TEST(Parse, SyntaxErrorsPointAtTheirColumn) {
 }
 
 // Hostile nesting is an error at its place, not a stack overflow (200 000 parentheses used to
-// crash `check`); a long sum is fine: past 256 terms it is built as a balanced tree.
+// crash `check`); a long sum or product is fine: past 256 terms it is built as a balanced tree.
 TEST(Parse, DeepNestingIsAnErrorAndLongSumsAreBalanced) {
   auto error_of = [](const std::string& text) -> std::string {
     try {
@@ -71,9 +71,23 @@ TEST(Parse, DeepNestingIsAnErrorAndLongSumsAreBalanced) {
   EXPECT_NE(error_of(parens).find("nested more than 400 levels"), std::string::npos);
   EXPECT_NE(error_of(std::string(100000, '-') + "x").find("nested more than 400"),
             std::string::npos);
-  std::string product = "x";
-  for (int k = 0; k < 600; ++k) product += "*x";
-  EXPECT_NE(error_of(product).find("factors in a row"), std::string::npos);
+  // A long product is (balanced product of the factors multiplied) / (that of the divisors).
+  std::string product = "x1";
+  for (int k = 2; k <= 10000; ++k) product += (k % 4 ? " * x" : " / x") + std::to_string(k);
+  const cp::Expr p = cp::parse_expression(product);
+  EXPECT_LE(p->depth, 16);
+  int factors = 0, divisions = 0;
+  cp::for_each_node(p, [&](const cp::ExprNode& n) {
+    factors += n.kind == cp::ExprNode::Kind::Symbol;
+    divisions += n.kind == cp::ExprNode::Kind::Apply && n.op == cp::Op::Div;
+  });
+  EXPECT_EQ(factors, 10000);
+  EXPECT_EQ(divisions, 1);
+  ASSERT_EQ(p->op, cp::Op::Div);
+  EXPECT_EQ(cp::to_string(cp::parse_expression("a * b / c * d")), "(((a * b) / c) * d)");
+  // Beyond 10^4 factors: an error at the product (its second derivatives would take minutes).
+  EXPECT_NE(error_of("y + " + product + " * x").find("a product of more than 10000 factors"),
+            std::string::npos);
   // 300 levels parse.
   EXPECT_EQ(error_of(std::string(300, '(') + "x" + std::string(300, ')')), "");
   std::string sum = "x1";

@@ -121,34 +121,66 @@ class Parser {
     } else {
       for (size_t k = 1; k < terms.size(); ++k)
         if (ops[k - 1].first) terms[k] = apply(Op::Neg, {terms[k]}, ops[k - 1].second);
-      while (terms.size() > 1) {
-        std::vector<Expr> next;
-        for (size_t k = 0; k + 1 < terms.size(); k += 2)
-          next.push_back(apply(Op::Add, {terms[k], terms[k + 1]}, terms[k + 1]->pos));
-        if (terms.size() % 2) next.push_back(terms.back());
-        terms.swap(next);
-      }
-      e = terms[0];
+      e = balanced(Op::Add, std::move(terms));
     }
     check_depth(e, start);
     return e;
   }
 
+  // op over the operands as a balanced binary tree (depth log2 of their number).
+  Expr balanced(Op op, std::vector<Expr> operands) {
+    while (operands.size() > 1) {
+      std::vector<Expr> next;
+      for (size_t k = 0; k + 1 < operands.size(); k += 2)
+        next.push_back(apply(op, {operands[k], operands[k + 1]}, operands[k + 1]->pos));
+      if (operands.size() % 2) next.push_back(operands.back());
+      operands.swap(next);
+    }
+    return operands[0];
+  }
+
+  // Up to kLongSum factors a product is the usual left-leaning chain of * and /; a longer one is
+  // (balanced product of the factors multiplied) / (balanced product of those divided by), so
+  // that its depth grows as log2 of its length. Its second derivatives cost about 50 graph nodes
+  // per factor (sums: a few per term), hence a limit on factors: 10^4 compile in seconds.
+  static constexpr size_t kMaxFactors = 10000;
   Expr product() {
     const size_t start = i_;
-    Expr e = unary();
+    std::vector<Expr> factors{unary()};
+    std::vector<std::pair<bool, int>> ops;  // (divide, position) before each further factor
     for (;;) {
       skip_space();
       const size_t pos = i_;
       if (accept('*')) {
-        e = apply(Op::Mul, {e, unary()}, static_cast<int>(pos));
+        ops.emplace_back(false, static_cast<int>(pos));
       } else if (accept('/')) {
-        e = apply(Op::Div, {e, unary()}, static_cast<int>(pos));
+        ops.emplace_back(true, static_cast<int>(pos));
       } else {
-        return e;
+        break;
       }
-      check_depth(e, start);
+      factors.push_back(unary());
+      if (factors.size() > kMaxFactors)
+        fail_at(start,
+                "a product of more than " + std::to_string(kMaxFactors) + " factors: split it");
     }
+    Expr e;
+    if (factors.size() <= kLongSum) {
+      e = factors[0];
+      for (size_t k = 1; k < factors.size(); ++k)
+        e = apply(ops[k - 1].first ? Op::Div : Op::Mul, {e, factors[k]}, ops[k - 1].second);
+    } else {
+      std::vector<Expr> multiplied{factors[0]}, divided;
+      int first_division = -1;
+      for (size_t k = 1; k < factors.size(); ++k) {
+        (ops[k - 1].first ? divided : multiplied).push_back(factors[k]);
+        if (ops[k - 1].first && first_division < 0) first_division = ops[k - 1].second;
+      }
+      e = balanced(Op::Mul, std::move(multiplied));
+      if (!divided.empty())
+        e = apply(Op::Div, {e, balanced(Op::Mul, std::move(divided))}, first_division);
+    }
+    check_depth(e, start);
+    return e;
   }
 
   // Later passes over the tree recurse: a tree deeper than kMaxDepth is an error here, not a
@@ -158,7 +190,7 @@ class Parser {
   void check_depth(const Expr& e, size_t start) const {
     if (e->depth > kMaxDepth)
       fail_at(start, "the expression is nested more than " + std::to_string(kMaxDepth) +
-                         " levels deep (factors in a row, parentheses, signs or powers): split it");
+                         " levels deep (parentheses, signs or powers): split it");
   }
 
   Expr unary() {
