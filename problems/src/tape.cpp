@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <functional>
-#include <map>
 #include <numeric>
 #include <queue>
 #include <stdexcept>
 #include <string>
-#include <tuple>
+#include <unordered_map>
 
 #include "op_eval.hpp"
 
@@ -45,13 +44,51 @@ void run_affine(const double* ra, const double* rb, double* __restrict out, std:
 // Below this length a strided run saves less than its extra dispatch costs.
 constexpr std::int32_t kMinAffineRun = 8;
 
+// The shape of each node the tape needs (group_of >= 0; their operands are needed too): equal for
+// nodes that apply the same operators to the same constants (a term's instances at each stage),
+// numbered in order of first appearance. A run takes its instructions shape by shape, each
+// shape in id order, so that the operands of a shape's instances are consecutive results of an
+// earlier run or inputs at a fixed stride: strided runs (split_affine). Once per tape and only
+// over its nodes: it was once per group over the whole graph, with an ordered map, which was a
+// quarter of the compile time of a long product.
+std::vector<int> node_shapes(const Graph& graph, const std::vector<int>& group_of) {
+  struct Key {
+    Op op;
+    int a, b;
+    double value;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      size_t h = std::hash<double>()(k.value);
+      for (const size_t part :
+           {static_cast<size_t>(k.op), static_cast<size_t>(k.a), static_cast<size_t>(k.b)})
+        h = h * 1000003u ^ part;
+      return h;
+    }
+  };
+  std::vector<int> shape(graph.size(), 0);
+  std::unordered_map<Key, int, KeyHash> shapes;
+  for (size_t id = 0; id < graph.size(); ++id) {
+    if (group_of[id] < 0) continue;
+    const GraphNode& n = graph.node(static_cast<NodeId>(id));
+    const Key key = n.op == Op::Const   ? Key{n.op, 0, 0, n.value}
+                    : n.op == Op::Input ? Key{n.op, 0, 0, 0.0}
+                                        : Key{n.op, shape[static_cast<size_t>(n.a)],
+                                              n.b >= 0 ? shape[static_cast<size_t>(n.b)] : -1, 0.0};
+    shape[id] = shapes.emplace(key, static_cast<int>(shapes.size())).first->second;
+  }
+  return shape;
+}
+
 // Group g's instructions in an order that makes long runs of one operator: repeatedly the
 // operator with the most ready instructions, and within it every instruction in id order, those
 // that become ready on the way included (a run may read what it wrote earlier in the run: the
 // interpreter's loop is sequential). Nodes of earlier groups count as computed. On a chain of
 // alternating operators (the substituted form's states) this needs a fraction of the
 // dispatches of a schedule by dependency level.
-std::vector<NodeId> schedule(const Graph& graph, const std::vector<int>& group_of, int g) {
+std::vector<NodeId> schedule(const Graph& graph, const std::vector<int>& shape,
+                             const std::vector<int>& group_of, int g) {
   auto in_group = [&](NodeId id) {
     return id >= 0 && group_of[static_cast<size_t>(id)] == g && graph.node(id).op != Op::Const &&
            graph.node(id).op != Op::Input;
@@ -79,23 +116,6 @@ std::vector<NodeId> schedule(const Graph& graph, const std::vector<int>& group_o
     for (const NodeId id : members)
       operands(
           id, [&](NodeId c) { readers[static_cast<size_t>(fill[static_cast<size_t>(c)]++)] = id; });
-  }
-  // The shape of each node: equal for nodes that apply the same operators to the same constants
-  // (a term's instances at each stage). A run takes its instructions shape by shape, each shape
-  // in id order, so that the operands of a shape's instances are consecutive results of an
-  // earlier run or inputs at a fixed stride: strided runs (split_affine).
-  std::vector<int> shape(graph.size(), 0);
-  {
-    std::map<std::tuple<Op, int, int, double>, int> shapes;
-    for (size_t id = 0; id < graph.size(); ++id) {
-      const GraphNode& n = graph.node(static_cast<NodeId>(id));
-      const auto key = n.op == Op::Const ? std::tuple{n.op, 0, 0, n.value}
-                       : n.op == Op::Input
-                           ? std::tuple{n.op, 0, 0, 0.0}
-                           : std::tuple{n.op, shape[static_cast<size_t>(n.a)],
-                                        n.b >= 0 ? shape[static_cast<size_t>(n.b)] : -1, 0.0};
-      shape[id] = shapes.emplace(key, static_cast<int>(shapes.size())).first->second;
-    }
   }
   // Ready members per operator, by shape and then smallest id first.
   constexpr size_t kOps = static_cast<size_t>(Op::Gate) + 1;
@@ -174,8 +194,9 @@ void Tape::build(const Graph& graph, const std::vector<std::vector<NodeId>>& gro
   }
   first_result_ = next;
 
+  const std::vector<int> shape = node_shapes(graph, group_of);
   for (size_t g = 0; g < groups.size(); ++g) {
-    const std::vector<NodeId> code = schedule(graph, group_of, static_cast<int>(g));
+    const std::vector<NodeId> code = schedule(graph, shape, group_of, static_cast<int>(g));
     const auto base = static_cast<std::int32_t>(a_.size());
     for (size_t k = 0; k < code.size(); ++k)
       reg[static_cast<size_t>(code[k])] = first_result_ + base + static_cast<std::int32_t>(k);
