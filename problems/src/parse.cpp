@@ -115,15 +115,23 @@ class Parser {
     }
     Expr e;
     if (terms.size() <= kLongSum) {
-      e = terms[0];
-      for (size_t k = 1; k < terms.size(); ++k)
-        e = apply(ops[k - 1].first ? Op::Sub : Op::Add, {e, terms[k]}, ops[k - 1].second);
+      e = left_chain(terms, ops, Op::Add, Op::Sub);
     } else {
       for (size_t k = 1; k < terms.size(); ++k)
         if (ops[k - 1].first) terms[k] = apply(Op::Neg, {terms[k]}, ops[k - 1].second);
       e = balanced(Op::Add, std::move(terms));
     }
     check_depth(e, start);
+    return e;
+  }
+
+  // The operands as the usual left-leaning chain: before operand k + 1, `inverse` (- or /) where
+  // ops[k] says so, else `plain` (+ or *), at the operator's position.
+  Expr left_chain(const std::vector<Expr>& operands, const std::vector<std::pair<bool, int>>& ops,
+                  Op plain, Op inverse) {
+    Expr e = operands[0];
+    for (size_t k = 1; k < operands.size(); ++k)
+      e = apply(ops[k - 1].first ? inverse : plain, {e, operands[k]}, ops[k - 1].second);
     return e;
   }
 
@@ -165,9 +173,7 @@ class Parser {
     }
     Expr e;
     if (factors.size() <= kLongSum) {
-      e = factors[0];
-      for (size_t k = 1; k < factors.size(); ++k)
-        e = apply(ops[k - 1].first ? Op::Div : Op::Mul, {e, factors[k]}, ops[k - 1].second);
+      e = left_chain(factors, ops, Op::Mul, Op::Div);
     } else {
       std::vector<Expr> multiplied{factors[0]}, divided;
       int first_division = -1;
