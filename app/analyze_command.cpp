@@ -55,7 +55,7 @@ int run_analyze(const std::vector<std::string>& args) {
           vm))
     return kOk;
   const std::string file = vm["file"].as<std::string>();
-  const problems::Game game = problems::load_game(file);
+  const problems::Game game = problems::load_game(file, load_options(vm));
   const problems::CompiledGame cg = problems::compile(game, compile_options(vm));
   interval::AnalysisSettings settings = settings_from(game, cg.horizon(), vm);
   if (vm.count("start")) {
@@ -87,7 +87,7 @@ int run_analyze(const std::vector<std::string>& args) {
   write_output((dir / "report.json").string(), [&] {
     auto report = make_report(cg, file, analysis, checks ? &*checks : nullptr);
     // verify recompiles the file with the same horizon only when it was overridden.
-    report["problem"]["horizon_overridden"] = cg.horizon() != game.horizon;
+    report["problem"]["horizon_overridden"] = game.horizon_overridden;
     return report.dump(2) + "\n";
   }());
   if (!quiet)

@@ -157,7 +157,7 @@ int run_check(const std::vector<std::string>& args) {
       std::cout << '\n';
       continue;
     }
-    const problems::Game game = problems::load_game(files[i]);
+    const problems::Game game = problems::load_game(files[i], load_options(vm));
     interval::file_settings(game);
     const problems::CompiledGame cg = problems::compile(game, options);
     check_points(game.starts, game.solutions, solvers::GameMcp(cg).component_labels());

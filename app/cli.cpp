@@ -14,7 +14,8 @@ namespace coordkit::app {
 
 void add_compile_options(po::options_description& d) {
   d.add_options()("param", po::value<std::vector<std::string>>()->composing(),
-                  "override a parameter: NAME=VALUE (repeatable)")(
+                  "override a parameter: NAME=VALUE, VALUE a number or an expression of T and the "
+                  "parameters before NAME (dt=6/T; repeatable)")(
       "formulation", po::value<std::string>(),
       "override the file's formulation: substituted or constrained")(
       "horizon", po::value<int>(), "override the file's horizon T (>= 1)");
@@ -27,6 +28,11 @@ problems::CompileOptions compile_options(const po::variables_map& vm) {
     if (!f) throw UsageError("--formulation must be 'substituted' or 'constrained'");
     o.formulation = *f;
   }
+  return o;
+}
+
+problems::LoadOptions load_options(const po::variables_map& vm) {
+  problems::LoadOptions o;
   if (vm.count("horizon")) {
     o.horizon = vm["horizon"].as<int>();
     if (*o.horizon < 1) throw UsageError("--horizon must be at least 1");
@@ -34,14 +40,12 @@ problems::CompileOptions compile_options(const po::variables_map& vm) {
   if (vm.count("param")) {
     for (const std::string& p : vm["param"].as<std::vector<std::string>>()) {
       const auto eq = p.find('=');
-      if (eq == std::string::npos || eq == 0)
-        throw UsageError("--param expects NAME=VALUE, got '" + p + "'");
-      const std::string value = p.substr(eq + 1);
-      char* end = nullptr;
-      const double v = std::strtod(value.c_str(), &end);
-      if (value.empty() || *end != '\0')
-        throw UsageError("--param " + p + ": '" + value + "' is not a number");
-      o.parameters.emplace_back(p.substr(0, eq), v);
+      if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
+        throw UsageError(
+            "--param expects NAME=VALUE (a number or an expression of T and "
+            "other parameters: dt=6/T), got '" +
+            p + "'");
+      o.parameters.emplace_back(p.substr(0, eq), p.substr(eq + 1));
     }
   }
   return o;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/problems/loader.hpp"
 
 namespace coordkit::app {
 
@@ -26,7 +27,10 @@ namespace po = boost::program_options;
 
 // --param NAME=VALUE (repeatable) and --formulation, shared by every command that compiles.
 void add_compile_options(po::options_description& d);
+// --formulation; --param and --horizon are applied when the file is loaded (load_options), so
+// that bounds, ranges and derived parameters see them.
 problems::CompileOptions compile_options(const po::variables_map& vm);
+problems::LoadOptions load_options(const po::variables_map& vm);
 
 // Parses argv for one command; `--help` prints `usage` and the options and returns false.
 bool parse_command_line(const std::vector<std::string>& args, const po::options_description& d,

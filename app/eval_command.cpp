@@ -163,7 +163,7 @@ int run_eval(const std::vector<std::string>& args) {
     out = evaluate(m, read_point(vm["at"].as<std::string>(), m.names(), {}));
   } else {
     const problems::CompiledGame cg =
-        problems::compile(problems::load_game(file), compile_options(vm));
+        problems::compile(problems::load_game(file, load_options(vm)), compile_options(vm));
     out = evaluate(cg, read_point(vm["at"].as<std::string>(), cg));
   }
   out["problem"] = vm["file"].as<std::string>();

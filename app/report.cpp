@@ -173,6 +173,13 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     }
     for (size_t j = 0; j < game.num_constraints(); ++j)
       multipliers[game.constraints()[j].label] = s.z(n + static_cast<long>(j));
+    json collisions = json::array();
+    for (const auto& e : problems::continuous_collisions(game.geometry(), game.states(), z))
+      collisions.push_back({{"kind", e.pair ? "pair" : "obstacle"},
+                            {"name", e.name},
+                            {"stage", e.stage},
+                            {"fraction", e.fraction},
+                            {"depth", e.depth}});
     json residuals = json::object();
     for (size_t k = 0; k < s.solve.condition_names.size(); ++k)
       residuals[s.solve.condition_names[k]] = s.solve.residual_per_condition[k];
@@ -277,6 +284,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
             {"best_cost", c.ipopt_best_cost}}},
           {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
     }
+    if (!game.geometry().empty()) sols.back()["continuous_collisions"] = collisions;
   }
   r["solutions"] = sols;
   json sets = json::array();
@@ -363,6 +371,41 @@ std::string general_sum_note(const problems::CompiledGame& game) {
          "sum_i w_i f_i, and `coordinated` requires both (team_kkt in the report)\n";
 }
 
+namespace {
+// The solutions whose straight-line motion between samples violates a collision or obstacle
+// constraint that every sample meets (tunnelling): one line each, the deepest violation named.
+std::string collision_lines(const problems::CompiledGame& game, const interval::Analysis& a) {
+  if (game.geometry().empty()) return "";
+  auto ws = game.make_workspace();
+  const size_t n = game.num_variables();
+  std::ostringstream os;
+  size_t flagged = 0;
+  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
+    const auto& s = a.multistart.solutions[id];
+    std::vector<double> x(s.z.data(), s.z.data() + n), z(game.states().size());
+    game.state_trajectory(x, z, ws);
+    const auto events = problems::continuous_collisions(game.geometry(), game.states(), z);
+    if (events.empty()) continue;
+    const auto worst = std::max_element(events.begin(), events.end(),
+                                        [](auto& p, auto& q) { return p.depth < q.depth; });
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "  solution %zu: %zu violation%s between samples, deepest %s between stages %d "
+                  "and %d (depth %.3g)\n",
+                  id, events.size(), events.size() == 1 ? "" : "s", worst->name.c_str(),
+                  worst->stage, worst->stage + 1, worst->depth);
+    os << line;
+    ++flagged;
+  }
+  if (!flagged) return "continuous collision check: every solution keeps clear between samples\n";
+  return "continuous collision check: " + std::to_string(flagged) + " of " +
+         std::to_string(a.multistart.solutions.size()) +
+         " solutions pass through a body or obstacle between samples (substeps: N in the "
+         "file's collisions or obstacles enforces clearance between them)\n" +
+         os.str();
+}
+}  // namespace
+
 std::string summary_table(const problems::CompiledGame& game, const interval::Analysis& a) {
   std::ostringstream os;
   os << general_sum_note(game);
@@ -422,6 +465,7 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
                   mirrors.str().c_str(), sets.str().c_str());
     os << line;
   }
+  os << collision_lines(game, a);
   if (!a.coordination_solved) {
     os << "coordination problem: no solution is coordinated on any interval\n";
     return os.str();

@@ -22,20 +22,25 @@ using nlohmann::json;
 // constraints in the same order; anything else is an error naming what differs.
 problems::CompiledGame matching_problem(const ReportReader& r, const std::string& file) {
   const json& p = r.at(r.document(), "problem", "report");
-  const problems::Game game = problems::load_game(file);
+  problems::LoadOptions load;
+  if (p.contains("horizon_overridden") &&
+      r.get<bool>(p, "horizon_overridden", "problem"))  // analyze --horizon
+    load.horizon = r.get<int>(p, "horizon", "problem");
+  // Every parameter at the report's value, so that everything derived from them follows.
+  const problems::Game as_written = problems::load_game(file);
+  for (const auto& [name, value] :
+       r.get<std::map<std::string, double>>(p, "parameters", "problem")) {
+    if (!as_written.parameter(name))
+      r.fail("problem.parameters", "'" + name + "' is not a parameter of " + file);
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", value);
+    load.parameters.emplace_back(name, text);
+  }
+  const problems::Game game = problems::load_game(file, load);
   problems::CompileOptions o;
   const auto f = problems::formulation_from_string(r.get<std::string>(p, "formulation", "problem"));
   if (!f) r.fail("problem.formulation", "unknown formulation");
   o.formulation = *f;
-  if (p.contains("horizon_overridden") &&
-      r.get<bool>(p, "horizon_overridden", "problem"))  // analyze --horizon
-    o.horizon = r.get<int>(p, "horizon", "problem");
-  for (const auto& [name, value] :
-       r.get<std::map<std::string, double>>(p, "parameters", "problem")) {
-    if (!game.parameter(name))
-      r.fail("problem.parameters", "'" + name + "' is not a parameter of " + file);
-    o.parameters.emplace_back(name, value);
-  }
   problems::CompiledGame g = problems::compile(game, o);
   auto mismatch = [&](const std::string& what) {
     throw problems::InputError(r.path(), 0, 0, "",

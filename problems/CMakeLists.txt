@@ -10,7 +10,10 @@ add_library(coordkit_problems
   src/compile.cpp
   src/compiled_game.cpp
   src/loader.cpp
-  src/mcp_model.cpp)
+  src/mcp_model.cpp
+  src/vector_expansion.cpp
+  src/dynamics_library.cpp
+  src/geometry.cpp)
 add_library(coordkit::problems ALIAS coordkit_problems)
 set_target_properties(coordkit_problems PROPERTIES EXPORT_NAME problems)
 target_include_directories(coordkit_problems PUBLIC

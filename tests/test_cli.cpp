@@ -703,7 +703,7 @@ TEST(Cli, CommandLineItemsAreUsageErrors) {
   const CliRun p =
       run("check " + coordkit::test::data_path("paper/static.yaml") + " --param nosuch=1");
   EXPECT_EQ(p.exit_code, 2) << p.out;
-  EXPECT_NE(p.out.find("coordkit check: parameter override: unknown parameter 'nosuch'"),
+  EXPECT_NE(p.out.find("coordkit check: --param nosuch=1: unknown parameter 'nosuch'"),
             std::string::npos)
       << p.out;
   const CliRun s = run("solve " + coordkit::test::data_path("mcp/josephy.yaml") +

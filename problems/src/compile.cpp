@@ -7,6 +7,8 @@
 #include <unordered_map>
 
 #include "coordkit/problems/compiled_game.hpp"
+#include "geometry.hpp"
+#include "vector_expansion.hpp"
 
 namespace coordkit::problems {
 
@@ -27,8 +29,8 @@ const char* to_string(ConstraintOrigin o) {
 
 class Compiler {
  public:
-  Compiler(const Game& game, const CompileOptions& options) : game_(game) {
-    game.validate();
+  Compiler(const Game& game, const CompileOptions& options)
+      : expanded_(prepared(game, options, out_.geometry_)), game_(expanded_) {
     T_ = options.horizon.value_or(game.horizon);
     if (T_ < 1 || T_ > kMaxHorizon)
       throw InputError(SourceLocation::named("horizon override"), -1,
@@ -177,6 +179,29 @@ class Compiler {
     fail(c, n, "agent '" + ag.name + "' has no control or state named '" + name + "'");
   }
 
+  const StageData* data(const std::string& name) const {
+    for (const auto& d : game_.data)
+      if (d.name == name) return &d;
+    return nullptr;
+  }
+  NodeId data_node(const Context& c, const ExprNode& n, const StageData& d, int stage) {
+    if (stage < 1 || static_cast<size_t>(stage) > d.values.size())
+      fail(c, n,
+           "stage " + std::to_string(stage) + " of data '" + d.name +
+               "' at t = " + std::to_string(c.t) + ": it has values for stages 1.." +
+               std::to_string(d.values.size()));
+    return graph_.constant(d.values[static_cast<size_t>(stage) - 1]);
+  }
+
+  // The stages of a term or constraint; a range that does not fit the horizon is an error at it.
+  std::vector<int> stages_of(const StageSet& s, const SourceLocation& where) const {
+    try {
+      return s.resolve(T_);
+    } catch (const std::domain_error& e) {
+      throw InputError(where, -1, e.what());
+    }
+  }
+
   NodeId instantiate(const Expr& e, const Context& c) {
     const ExprNode& n = *e;
     switch (n.kind) {
@@ -197,6 +222,8 @@ class Compiler {
         }
         const auto it = params_.find(n.name);
         if (it != params_.end()) return graph_.constant(it->second);
+        if (const StageData* d = data(n.name)) return data_node(c, n, *d, c.t);
+        if (const auto k = named_constant(n.name)) return graph_.constant(*k);
         if (agent_of_name_.count(n.name))
           fail(c, n, "'" + n.name + "' is an agent: write " + n.name + ".<variable>");
         fail(c, n,
@@ -206,6 +233,10 @@ class Compiler {
                                : std::string(" (variables need their agent: a." + n.name + ")")));
       }
       case ExprNode::Kind::Var: {
+        if (n.agent.empty() &&
+            !(c.agent >= 0 && game_.agents[static_cast<size_t>(c.agent)].has_variable(n.name)))
+          if (const StageData* d = data(n.name))
+            return data_node(c, n, *d, n.stage.resolve(c.t, T_));
         int a = c.agent;
         if (!n.agent.empty()) {
           const auto it = agent_of_name_.find(n.agent);
@@ -218,6 +249,9 @@ class Compiler {
                    "]' needs its agent here: write <agent>." + n.name);
         return variable_node(c, n, a, n.name, n.stage.resolve(c.t, T_));
       }
+      case ExprNode::Kind::Vector:
+      case ExprNode::Kind::VectorCall:
+        fail(c, n, "a vector here: it should have been expanded (vector_expansion.hpp)");
       case ExprNode::Kind::Apply: {
         const NodeId x = instantiate(n.args[0], c);
         if (n.args.size() == 1) return graph_.unary(n.op, x);
@@ -284,7 +318,7 @@ class Compiler {
     for (size_t k = 0; k < game_.objectives.size(); ++k) {
       std::vector<NodeId> parts;
       for (const Term& term : game_.objectives[k].terms) {
-        for (int t : term.stages.resolve(T_)) {
+        for (int t : stages_of(term.stages, term.where)) {
           Context c{
               game_.is_team_game() ? (game_.agents.size() == 1 ? 0 : -1) : static_cast<int>(k), t,
               0, &term.where};
@@ -345,7 +379,7 @@ class Compiler {
     for (size_t j = 0; j < game_.constraints.size(); ++j) {
       const ConstraintSpec& spec = game_.constraints[j];
       const int owner = spec.sharing == Sharing::Private ? agent_of_name_.at(spec.owner) : -1;
-      for (int t : spec.stages.resolve(T_)) {
+      for (int t : stages_of(spec.stages, spec.where)) {
         Context c{owner >= 0 ? owner : (game_.agents.size() == 1 ? 0 : -1), t, 0, &spec.where};
         const NodeId lhs = instantiate(spec.comparison.lhs, c);
         const NodeId rhs = instantiate(spec.comparison.rhs, c);
@@ -571,13 +605,22 @@ class Compiler {
     out_.stats_.hessian_instructions = out_.hessian_->num_instructions();
   }
 
+  // The game as compile() reads it: validated, its collisions and obstacles lowered into
+  // constraints at the horizon, its vectors expanded into scalars.
+  static Game prepared(const Game& game, const CompileOptions& options, Geometry& geometry) {
+    game.validate();
+    const int T = options.horizon.value_or(game.horizon);
+    if (T < 1 || T > kMaxHorizon) return game;  // reported by the constructor
+    return expand_vectors(lower_geometry(game, T, geometry));
+  }
+  CompiledGame out_;
+  const Game expanded_;
   const Game& game_;
   int T_ = 1;
   Formulation formulation_;
   std::map<std::string, double> params_;
   std::unordered_map<std::string, int> agent_of_name_;
   Graph graph_;
-  CompiledGame out_;
   std::vector<std::vector<std::vector<int>>> control_slot_, state_slot_;  // [agent][var][stage]
   std::vector<std::vector<std::vector<NodeId>>> state_node_;
   std::vector<NodeId> objective_nodes_, constraint_nodes_, state_outputs_, rollout_outputs_;

@@ -130,6 +130,56 @@ Expr apply(Op op, std::vector<Expr> args, int pos) {
   return make(std::move(n));
 }
 
+Expr vector(std::vector<Expr> elements, int pos) {
+  ExprNode n;
+  n.kind = ExprNode::Kind::Vector;
+  n.args = std::move(elements);
+  n.pos = pos;
+  for (const Expr& a : n.args) n.depth = std::max(n.depth, a->depth + 1);
+  return make(std::move(n));
+}
+
+Expr vector_call(std::string function, std::vector<Expr> args, int pos) {
+  ExprNode n;
+  n.kind = ExprNode::Kind::VectorCall;
+  n.name = std::move(function);
+  n.args = std::move(args);
+  n.pos = pos;
+  for (const Expr& a : n.args) n.depth = std::max(n.depth, a->depth + 1);
+  return make(std::move(n));
+}
+
+Expr rewrite_leaves(const Expr& e, const std::function<Expr(const ExprNode&)>& replace) {
+  if (e->args.empty()) {
+    Expr r = replace(*e);
+    return r ? r : e;
+  }
+  std::vector<Expr> args;
+  bool changed = false;
+  for (const Expr& a : e->args) {
+    args.push_back(rewrite_leaves(a, replace));
+    changed = changed || args.back() != a;
+  }
+  if (!changed) return e;
+  ExprNode n = *e;
+  n.args = std::move(args);
+  n.depth = 1;
+  for (const Expr& a : n.args) n.depth = std::max(n.depth, a->depth + 1);
+  return make(std::move(n));
+}
+
+int vector_function_arity(const std::string& name) {
+  if (name == "norm" || name == "sq_norm") return 1;
+  if (name == "dot") return 2;
+  return 0;
+}
+
+std::optional<double> named_constant(const std::string& name) {
+  if (name == "pi") return 3.141592653589793238462643383279502884;
+  if (name == "e") return 2.718281828459045235360287471352662498;
+  return std::nullopt;
+}
+
 std::string to_string(const Expr& e) {
   std::ostringstream os;
   switch (e->kind) {
@@ -150,6 +200,12 @@ std::string to_string(const Expr& e) {
       break;
     case ExprNode::Kind::Horizon:
       os << 'T';
+      break;
+    case ExprNode::Kind::Vector:
+    case ExprNode::Kind::VectorCall:
+      os << (e->kind == ExprNode::Kind::Vector ? "[" : e->name + "(");
+      for (size_t i = 0; i < e->args.size(); ++i) os << (i ? ", " : "") << to_string(e->args[i]);
+      os << (e->kind == ExprNode::Kind::Vector ? "]" : ")");
       break;
     case ExprNode::Kind::Apply:
       if (e->op == Op::Neg) {

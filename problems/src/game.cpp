@@ -1,9 +1,13 @@
 #include "coordkit/problems/game.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <unordered_map>
+
+#include "op_eval.hpp"
 
 namespace coordkit::problems {
 
@@ -32,6 +36,45 @@ AgentSpec& AgentSpec::add_state(std::string state, Expr next, Expr initial, Boun
   return *this;
 }
 
+AgentSpec& AgentSpec::add_vector(std::string vector_name, std::vector<std::string> components) {
+  VectorSpec v;
+  v.name = std::move(vector_name);
+  v.components = std::move(components);
+  vectors.push_back(std::move(v));
+  return *this;
+}
+
+const VectorSpec* AgentSpec::find_vector(const std::string& v) const {
+  for (const auto& x : vectors)
+    if (x.name == v) return &x;
+  return nullptr;
+}
+
+bool AgentSpec::has_variable(const std::string& v) const {
+  return std::any_of(controls.begin(), controls.end(),
+                     [&](const ControlSpec& c) { return c.name == v; }) ||
+         std::any_of(states.begin(), states.end(), [&](const StateSpec& s) { return s.name == v; });
+}
+
+namespace {
+// An end of a stage range at horizon T: numbers, T and arithmetic.
+double range_end(const Expr& e, int horizon) {
+  switch (e->kind) {
+    case ExprNode::Kind::Number:
+      return e->number;
+    case ExprNode::Kind::Horizon:
+      return horizon;
+    case ExprNode::Kind::Apply: {
+      const double a = range_end(e->args[0], horizon);
+      const double b = e->args.size() > 1 ? range_end(e->args[1], horizon) : 0.0;
+      return detail::eval_op(e->op, a, b);
+    }
+    default:
+      throw std::domain_error("the ends of a stage range are integer expressions of T");
+  }
+}
+}  // namespace
+
 std::vector<int> StageSet::resolve(int horizon) const {
   std::vector<int> out;
   switch (kind) {
@@ -47,6 +90,28 @@ std::vector<int> StageSet::resolve(int horizon) const {
     case Kind::List:
       out = list;
       break;
+    case Kind::Range: {
+      const double a = range_end(first, horizon), b = range_end(last, horizon);
+      auto stage = [&](double v) {
+        std::ostringstream os;
+        os << v;
+        if (v != std::floor(v))
+          throw std::domain_error("the stage range " + to_string() + " has an end " + os.str() +
+                                  " at T = " + std::to_string(horizon) + ": expected an integer");
+        if (v < 1 || v > horizon + 1)
+          throw std::domain_error("the stage range " + to_string() + " reaches stage " + os.str() +
+                                  " at T = " + std::to_string(horizon) + ": stages are 1.." +
+                                  std::to_string(horizon + 1));
+        return static_cast<int>(v);
+      };
+      const int s = stage(a), e = stage(b);
+      if (s > e)
+        throw std::domain_error("the stage range " + to_string() +
+                                " is empty at T = " + std::to_string(horizon) + " (" +
+                                std::to_string(s) + " > " + std::to_string(e) + ")");
+      for (int t = s; t <= e; ++t) out.push_back(t);
+      break;
+    }
   }
   return out;
 }
@@ -66,6 +131,8 @@ std::string StageSet::to_string() const {
       os << ']';
       return os.str();
     }
+    case Kind::Range:
+      return problems::to_string(first) + ".." + problems::to_string(last);
   }
   return "?";
 }
@@ -208,6 +275,24 @@ void Game::validate() const {
   for (const auto& o : objectives)
     for (const auto& t : o.terms) check_list(t.stages, t.where);
   for (const auto& c : constraints) check_list(c.stages, c.where);
+}
+
+void for_each_expression(Game& game,
+                         const std::function<void(Expr&, int, const SourceLocation&)>& f) {
+  const int single = game.agents.size() == 1 ? 0 : -1;
+  for (size_t k = 0; k < game.objectives.size(); ++k)
+    for (Term& t : game.objectives[k].terms)
+      f(t.expr, game.is_team_game() ? single : static_cast<int>(k), t.where);
+  for (ConstraintSpec& c : game.constraints) {
+    const int owner = c.sharing == Sharing::Private ? game.agent_index(c.owner) : single;
+    f(c.comparison.lhs, owner, c.where);
+    f(c.comparison.rhs, owner, c.where);
+  }
+  for (size_t a = 0; a < game.agents.size(); ++a)
+    for (StateSpec& s : game.agents[a].states) {
+      if (s.next) f(s.next, static_cast<int>(a), s.where_next);
+      if (s.initial) f(s.initial, static_cast<int>(a), s.where_initial);
+    }
 }
 
 std::pair<std::string, int> split_stage(const std::string& label) {

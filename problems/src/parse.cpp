@@ -272,6 +272,19 @@ class Parser {
     return ref;
   }
 
+  // The arguments of a call, from its '(' to its ')'.
+  std::vector<Expr> arguments(const std::string& function) {
+    ++i_;
+    std::vector<Expr> args;
+    if (!peek(')')) {
+      do {
+        args.push_back(sum());
+      } while (accept(','));
+    }
+    if (!accept(')')) fail("expected ',' or ')' in the arguments of " + function + "()");
+    return args;
+  }
+
   Expr primary() {
     skip_space();
     const size_t pos = i_;
@@ -298,19 +311,28 @@ class Parser {
       if (!accept(')')) fail("expected ')'");
       return e;
     }
+    if (accept('[')) {  // a vector literal [a, b, ...]
+      std::vector<Expr> elements;
+      do {
+        elements.push_back(sum());
+      } while (accept(','));
+      if (!accept(']')) fail("expected ',' or ']' in the vector");
+      return vector(std::move(elements), ipos);
+    }
     if (!ident_start(c)) fail("unexpected " + shown(c) + ": expected a number, a name or '('");
     std::string name = identifier();
+    if (peek('(') && vector_function_arity(name) > 0) {
+      std::vector<Expr> args = arguments(name);
+      const int n = vector_function_arity(name);
+      if (static_cast<int>(args.size()) != n)
+        fail_at(pos, name + "() takes " + std::to_string(n) + " vector" + (n == 1 ? "" : "s") +
+                         ", got " + std::to_string(args.size()) + " arguments");
+      return vector_call(std::move(name), std::move(args), ipos);
+    }
     if (peek('(')) {
       Op op;
       if (!function_from_name(name, op)) fail_at(pos, "unknown function '" + name + "'");
-      ++i_;
-      std::vector<Expr> args;
-      if (!peek(')')) {
-        do {
-          args.push_back(sum());
-        } while (accept(','));
-      }
-      if (!accept(')')) fail("expected ',' or ')' in the arguments of " + name + "()");
+      std::vector<Expr> args = arguments(name);
       if (static_cast<int>(args.size()) != arity(op))
         fail_at(pos, name + "() takes " + std::to_string(arity(op)) + " argument" +
                          (arity(op) == 1 ? "" : "s") + ", got " + std::to_string(args.size()));

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "coordkit/problems/game.hpp"
+#include "coordkit/problems/geometry.hpp"
 #include "coordkit/problems/sparse_pattern.hpp"
 #include "coordkit/problems/tape.hpp"
 
@@ -107,6 +108,8 @@ class CompiledGame {
   // Functions of the language that are not differentiable everywhere (abs, min, max).
   const std::set<std::string>& nonsmooth_functions() const { return nonsmooth_; }
   const CompileStats& stats() const { return stats_; }
+  // The agents' bodies, collision pairs and obstacles (geometry.hpp), resolved at the horizon.
+  const Geometry& geometry() const { return geometry_; }
 
   // Objective values (num_objectives) and constraint values (num_constraints) at x.
   void evaluate(std::span<const double> x, std::span<double> objectives,
@@ -164,6 +167,7 @@ class CompiledGame {
   std::vector<double> team_weights_{1.0};
   std::set<std::string> nonsmooth_;
   CompileStats stats_;
+  Geometry geometry_;
   SparsePattern gradient_pattern_, jacobian_pattern_, hessian_pattern_;
   ColumnPattern mcp_pattern_;
   // Shared so that copies of a CompiledGame are cheap; tapes are immutable after compile().

@@ -2,7 +2,9 @@
 // Stage-templated expressions: the one expression language shared by the C++ builder and the
 // YAML loader. An Expr is an immutable tree; `compile()` instantiates it at every stage of a term
 // into the hash-consed graph (graph.hpp) that is differentiated and flattened into a tape.
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,6 +81,11 @@ class ExprNode {
     StageIndex,  // t
     Horizon,     // T
     Apply,       // an operator or function applied to args
+    // Vectors (problem files): a literal [a, b, ...] and the vector functions norm, sq_norm and
+    // dot. The loader expands them into scalar expressions (expand.hpp); compile() never sees
+    // them.
+    Vector,
+    VectorCall,  // name: "norm", "sq_norm" or "dot"
   };
   Kind kind = Kind::Number;
   double number = 0.0;
@@ -98,9 +105,19 @@ Expr var(std::string agent, std::string name, StageRef stage = {}, int pos = -1)
 Expr stage_index(int pos = -1);
 Expr horizon(int pos = -1);
 Expr apply(Op op, std::vector<Expr> args, int pos = -1);
+Expr vector(std::vector<Expr> elements, int pos = -1);
+Expr vector_call(std::string function, std::vector<Expr> args, int pos = -1);
+// The number of arguments of a vector function ("norm": 1, "dot": 2), 0 when there is none.
+int vector_function_arity(const std::string& name);
+// The named constants of the language: pi and e.
+std::optional<double> named_constant(const std::string& name);
 
 // Renders an expression back to the language (fully parenthesised where needed).
 std::string to_string(const Expr& e);
+
+// `e` with every leaf for which `replace` returns an expression replaced by it (nullptr keeps the
+// leaf); subtrees without a replaced leaf are shared, not copied.
+Expr rewrite_leaves(const Expr& e, const std::function<Expr(const ExprNode&)>& replace);
 
 // Calls `visit` on every node of `e` (pre-order).
 template <class F>

@@ -2,6 +2,7 @@
 // The symbolic game model: agents with per-stage controls and states, dynamics, objectives,
 // constraints and bounds over a horizon T. Built in C++ (this header and builder.hpp) or by the
 // YAML loader (loader.hpp); turned into numbers by compile() (compiled_game.hpp).
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -35,11 +36,24 @@ struct StateSpec {
   SourceLocation where_next, where_initial;
 };
 
+// A vector of an agent's variables, by name: `p` for (px, py). In expressions `a.p` (or `p` in
+// the agent's context) stands for the vector of its components at that stage, for norm(),
+// sq_norm(), dot() and elementwise + - and scalar * / (docs/problem-format.md, "Vectors").
+struct VectorSpec {
+  std::string name;
+  std::vector<std::string> components;  // controls or states of the agent
+  SourceLocation where;
+};
+
 struct AgentSpec {
   std::string name;
   std::string type;  // the agent type it was made from ("" when defined inline)
   std::vector<ControlSpec> controls;
   std::vector<StateSpec> states;
+  std::vector<VectorSpec> vectors;
+  // The agent's body for collision primitives: its position vector and radius (0: none).
+  std::string position;  // a vector name; "" when the agent has none
+  double radius = 0.0;
   // w_i in the team objective sum_i w_i f_i of a general-sum game (its first- and second-order
   // tests of coordination); a team game has one objective and no weights.
   double weight = 1.0;
@@ -47,18 +61,25 @@ struct AgentSpec {
 
   AgentSpec& add_control(std::string control, Bounds b = {});
   AgentSpec& add_state(std::string state, Expr next, Expr initial, Bounds b = {});
+  AgentSpec& add_vector(std::string vector_name, std::vector<std::string> components);
+  const VectorSpec* find_vector(const std::string& v) const;  // nullptr when there is none
+  bool has_variable(const std::string& v) const;              // a control or state named v
 };
 
 // The stages a term or constraint is summed or imposed over.
 struct StageSet {
-  enum class Kind { Controls, States, Final, List };
+  enum class Kind { Controls, States, Final, List, Range };
   Kind kind = Kind::Controls;
   std::vector<int> list;  // Kind::List only, 1-based
+  Expr first, last;       // Kind::Range only: integer expressions of numbers and T (2..T+1)
 
-  static StageSet controls() { return {Kind::Controls, {}}; }
-  static StageSet states() { return {Kind::States, {}}; }
-  static StageSet final_stage() { return {Kind::Final, {}}; }
-  static StageSet of(std::vector<int> stages) { return {Kind::List, std::move(stages)}; }
+  static StageSet controls() { return {Kind::Controls, {}, {}, {}}; }
+  static StageSet states() { return {Kind::States, {}, {}, {}}; }
+  static StageSet final_stage() { return {Kind::Final, {}, {}, {}}; }
+  static StageSet of(std::vector<int> stages) { return {Kind::List, std::move(stages), {}, {}}; }
+  static StageSet range(Expr first, Expr last) { return {Kind::Range, {}, first, last}; }
+  // The stages at horizon T; a range whose ends are not integers in 1..T+1 with first <= last
+  // throws std::domain_error saying why.
   std::vector<int> resolve(int horizon) const;
   std::string to_string() const;
 };
@@ -147,10 +168,50 @@ struct AnalysisSettings {
   }
 };
 
+// Per-stage data (`data:` in a problem file): a reference path, a time-varying weight. In
+// expressions `name[t]`, `name[t+1]`, `name[3]`, or `name` for name[t]; values[k] is stage k + 1.
+struct StageData {
+  std::string name;
+  std::vector<double> values;
+  SourceLocation where;
+};
+
+// Agents kept apart (`collisions:`): for every pair, the distance between their positions (an
+// agent's `position` vector) at least the sum of their radii at every stage of `stages`, and with
+// substeps > 1 also at substeps - 1 evenly spaced points of the straight segment between
+// consecutive samples. compile() lowers it into shared constraints NAME/a/b (geometry.hpp).
+struct CollisionSpec {
+  std::string name = "collision";
+  std::vector<std::pair<std::string, std::string>> pairs;
+  StageSet stages = StageSet::states();
+  int substeps = 1;
+  SourceLocation where;
+};
+
+// A static obstacle or boundary (`obstacles:`), kept clear by the listed agents' bodies.
+struct ObstacleSpec {
+  enum class Shape { Circle, Box, Polygon, Superellipse, HalfPlane, Lane };
+  std::string name;
+  Shape shape = Shape::Circle;
+  std::vector<double> centre;                 // circle (a sphere in 3-D), box, superellipse
+  double radius = 0.0;                        // circle
+  std::vector<double> size;                   // box: widths; superellipse: semi-axes
+  double exponent = 4.0;                      // superellipse: an even integer >= 2
+  std::vector<std::vector<double>> vertices;  // polygon: convex, counter-clockwise
+  std::vector<double> normal;                 // half_plane: stay where normal . p <= upper;
+  double lower = 0.0, upper = 0.0;            // lane: lower <= normal . p <= upper
+  std::vector<std::string> agents;            // the agents that avoid it
+  StageSet stages = StageSet::states();
+  int substeps = 1;
+  SourceLocation where;
+};
+const char* to_string(ObstacleSpec::Shape s);
+
 class Game {
  public:
   std::string name;
   int horizon = 1;
+  bool horizon_overridden = false;  // the horizon is not the file's (LoadOptions::horizon)
   Formulation formulation = Formulation::Substituted;
   std::vector<std::pair<std::string, double>> parameters;
   std::vector<AgentSpec> agents;
@@ -158,6 +219,9 @@ class Game {
   // a general-sum game.
   std::vector<Objective> objectives;
   std::vector<ConstraintSpec> constraints;
+  std::vector<StageData> data;
+  std::vector<CollisionSpec> collisions;
+  std::vector<ObstacleSpec> obstacles;
   AnalysisSettings analysis;
   // The problem's standard starting points: `start:` (named "standard") or `starts:` (by name).
   std::vector<NamedPoint> starts;
@@ -182,5 +246,12 @@ class Game {
   // References inside expressions are checked by compile(), which knows every stage.
   void validate() const;
 };
+
+// Calls f(expression, agent, where) on every expression of the game with the agent in whose
+// context it is read (bare names are that agent's variables; -1: none): an agent's objective
+// terms, dynamics and initial values, a constraint with an owner, and, in a game of one agent,
+// everything.
+void for_each_expression(Game& game,
+                         const std::function<void(Expr&, int, const SourceLocation&)>& f);
 
 }  // namespace coordkit::problems
