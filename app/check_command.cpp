@@ -1,4 +1,5 @@
 // coordkit check FILE: load, validate, compile; print the structure of the compiled game.
+#include <algorithm>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -67,16 +68,29 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
     os << "; " << cg.stats().constant_constraints_dropped
        << " constant instances dropped (they depend on no decision variable and hold)";
   os << '\n';
-  for (const auto& spec : game.constraints) {
-    int n = 0, s = 0;
-    for (const auto& c : cg.constraints())
-      if (c.origin == problems::ConstraintOrigin::User &&
-          game.constraints[static_cast<size_t>(c.spec)].name == spec.name) {
-        ++n;
-        s += c.shared() ? 1 : 0;
-      }
-    os << "  " << spec.name << ": " << n << " instances over " << spec.stages.to_string() << ", "
-       << (s == n ? "shared" : (s == 0 ? "private" : "mixed")) << '\n';
+  // Per user constraint as compiled (the file's, then its collisions and obstacles): instances,
+  // stages and sharing.
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<const problems::ConstraintInfo*>> instances;
+  for (const auto& c : cg.constraints()) {
+    if (c.origin != problems::ConstraintOrigin::User) continue;
+    if (!instances.count(c.name)) names.push_back(c.name);
+    instances[c.name].push_back(&c);
+  }
+  for (const auto& name : names) {
+    const auto& list = instances[name];
+    const auto shared =
+        std::count_if(list.begin(), list.end(), [](auto* c) { return c->shared(); });
+    const auto spec = std::find_if(game.constraints.begin(), game.constraints.end(),
+                                   [&](const auto& s) { return s.name == name; });
+    os << "  " << name << ": " << list.size() << " instances over "
+       << (spec != game.constraints.end() ? spec->stages.to_string()
+                                          : "stages " + std::to_string(list.front()->stage) + ".." +
+                                                std::to_string(list.back()->stage))
+       << ", "
+       << (shared == static_cast<long>(list.size()) ? "shared"
+                                                    : (shared == 0 ? "private" : "mixed"))
+       << '\n';
   }
   size_t bounded = 0;
   for (const auto& v : cg.variables())

@@ -371,6 +371,7 @@ class Compiler {
     info.stage = stage;
     info.origin = origin;
     info.spec = spec;
+    if (spec >= 0) info.name = game_.constraints[static_cast<size_t>(spec)].name;
     out_.constraints_.push_back(std::move(info));
     constraint_nodes_.push_back(node);
   }

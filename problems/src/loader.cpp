@@ -852,6 +852,10 @@ class Loader {
     load_body(item, t, owner);
     AgentSpec a = std::move(t.agent);
     a.name = name;
+    for (auto& st : a.states) {  // an inline agent's own states may use its index k
+      if (st.next) st.next = with_locals(st.next);
+      if (st.initial) st.initial = with_locals(st.initial);
+    }
     a.where = where(item["name"], "agent " + a.name);
     if (item["weight"]) {
       a.weight = constant(item["weight"], "the agent's weight in the team objective");

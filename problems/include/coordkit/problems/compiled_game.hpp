@@ -37,7 +37,10 @@ struct ConstraintInfo {
   int owner = -1;  // -1: shared by all agents (one multiplier); otherwise private to that agent
   int stage = 1;
   ConstraintOrigin origin = ConstraintOrigin::User;
-  int spec = -1;  // index into Game::constraints for user constraints
+  // User constraints: the index into Game::constraints as compile() lowered it (the file's
+  // constraints, then collisions and obstacles, geometry.hpp) and that constraint's name.
+  int spec = -1;
+  std::string name;
   bool shared() const { return owner < 0; }
 };
 
