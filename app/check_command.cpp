@@ -69,27 +69,39 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
        << " constant instances dropped (they depend on no decision variable and hold)";
   os << '\n';
   // Per user constraint as compiled (the file's, then its collisions and obstacles): instances,
-  // stages and sharing.
+  // stages and sharing; the instances of a loop or of a geometric entry (NAME/a, NAME/a/b)
+  // together.
   std::vector<std::string> names;
   std::map<std::string, std::vector<const problems::ConstraintInfo*>> instances;
+  std::map<std::string, std::set<std::string>> members;
   for (const auto& c : cg.constraints()) {
     if (c.origin != problems::ConstraintOrigin::User) continue;
-    if (!instances.count(c.name)) names.push_back(c.name);
-    instances[c.name].push_back(&c);
+    const auto slash = c.name.find('/');
+    const std::string base = c.name.substr(0, slash);
+    if (!instances.count(base)) names.push_back(base);
+    instances[base].push_back(&c);
+    if (slash != std::string::npos) members[base].insert(c.name.substr(slash + 1));
   }
   for (const auto& name : names) {
     const auto& list = instances[name];
-    const auto shared =
-        std::count_if(list.begin(), list.end(), [](auto* c) { return c->shared(); });
+    const auto shared = std::count_if(list.begin(), list.end(), [](auto* c) { return c->shared(); });
     const auto spec = std::find_if(game.constraints.begin(), game.constraints.end(),
-                                   [&](const auto& s) { return s.name == name; });
-    os << "  " << name << ": " << list.size() << " instances over "
-       << (spec != game.constraints.end() ? spec->stages.to_string()
-                                          : "stages " + std::to_string(list.front()->stage) + ".." +
-                                                std::to_string(list.back()->stage))
+                                   [&](const auto& s) { return s.name == list.front()->name; });
+    int first = list.front()->stage, last = first;
+    for (const auto* c : list) first = std::min(first, c->stage), last = std::max(last, c->stage);
+    std::string label = name;
+    if (members.count(name)) {
+      const auto& m = members[name];
+      label = name + "/" + *m.begin();
+      if (m.size() == 2) label += ", " + name + "/" + *m.rbegin();
+      if (m.size() > 2) label += " ... (" + std::to_string(m.size()) + " of them)";
+    }
+    os << "  " << label << ": " << list.size() << " instances over "
+       << (spec != game.constraints.end()
+               ? spec->stages.to_string()
+               : "stages " + std::to_string(first) + ".." + std::to_string(last))
        << ", "
-       << (shared == static_cast<long>(list.size()) ? "shared"
-                                                    : (shared == 0 ? "private" : "mixed"))
+       << (shared == static_cast<long>(list.size()) ? "shared" : (shared == 0 ? "private" : "mixed"))
        << '\n';
   }
   size_t bounded = 0;
