@@ -55,5 +55,6 @@ int run_plot(const std::vector<std::string>& args);
 int run_verify(const std::vector<std::string>& args);
 int run_regress(const std::vector<std::string>& args);
 int run_solve(const std::vector<std::string>& args);
+int run_export(const std::vector<std::string>& args);
 
 }  // namespace coordkit::app

@@ -25,8 +25,9 @@ const char* kMainUsage =
     "  regress REPORT EXPECTED  compare an analysis with a stored expected outcome\n"
     "  solve FILE               a complementarity problem (kind: mcp, or a game's KKT\n"
     "                           system) from its standard start and random starts (JSON)\n"
+    "  export REPORT.json       each solution as a CSV table (--csv DIR)\n"
     "\n"
-    "`coordkit <command> --help` describes a command's options.\n"
+    "`coordkit <command> --help` describes a command's options; `coordkit --version`.\n"
     "exit codes: 0 success, 1 bad input (problem, point or report file), 2 bad command line,\n"
     "            3 a computation or check failed, 4 internal error";
 }
@@ -53,6 +54,10 @@ int main(int argc, char** argv) {
     std::cout << kMainUsage << '\n';
     return args.empty() ? kUsage : kOk;
   }
+  if (args[0] == "--version" || args[0] == "-V" || args[0] == "version") {
+    std::cout << "coordkit " << COORDKIT_VERSION << '\n';
+    return kOk;
+  }
   const std::string command = args[0];
   args.erase(args.begin());
   try {
@@ -63,6 +68,7 @@ int main(int argc, char** argv) {
     if (command == "verify") return run_verify(args);
     if (command == "regress") return run_regress(args);
     if (command == "solve") return run_solve(args);
+    if (command == "export") return run_export(args);
     std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
     return kUsage;
   } catch (const UsageError& e) {

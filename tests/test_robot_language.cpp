@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -427,4 +428,60 @@ TEST(RobotLanguage, AnalyzeReportsTunnellingAndSubstepsEnforceClearance) {
   std::ofstream(sub_file) << sub;
   const double with_substeps = worst_depth(sub_file, dir + "_substeps");
   EXPECT_LT(with_substeps, 0.1);
+}
+
+TEST(RobotLanguage, ExportWritesEachSolutionAsCsvAndVersionPrints) {
+  const std::string cli = COORDKIT_CLI;
+  const std::string dir = ::testing::TempDir() + "coordkit_export";
+  const std::string file = std::string(COORDKIT_TEST_INPUTS) + "/robots/tunnel.yaml";
+  ASSERT_EQ(coordkit::test::run_shell(cli + " analyze " + file + " --quiet --starts 10 --out " +
+                                      dir + " 2>&1")
+                .exit_code,
+            0);
+  std::filesystem::remove_all(dir + "/csv");
+  const auto r = coordkit::test::run_shell(cli + " export " + dir + "/report.json --csv " + dir +
+                                           "/csv 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream in(dir + "/report.json");
+  const auto report = nlohmann::json::parse(in);
+  for (const auto& s : report.at("solutions")) {
+    std::ifstream csv(dir + "/csv/solution_" + std::to_string(s.at("id").get<int>()) + ".csv");
+    std::string header;
+    ASSERT_TRUE(std::getline(csv, header));
+    std::vector<std::string> columns;
+    std::stringstream hs(header);
+    for (std::string c; std::getline(hs, c, ',');) columns.push_back(c);
+    ASSERT_GE(columns.size(), 8u);
+    EXPECT_EQ(columns[0], "t");
+    EXPECT_EQ(columns[1], "time");  // the file has dt
+    const auto a_px = std::find(columns.begin(), columns.end(), "a.px") - columns.begin();
+    const auto b_vx = std::find(columns.begin(), columns.end(), "b.vx") - columns.begin();
+    ASSERT_LT(static_cast<size_t>(b_vx), columns.size());
+    int rows = 0;
+    for (std::string line; std::getline(csv, line); ++rows) {
+      std::vector<std::string> cells;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+      EXPECT_EQ(std::stoi(cells[0]), rows + 1);
+      EXPECT_DOUBLE_EQ(std::stod(cells[1]), rows * 1.0);
+      EXPECT_DOUBLE_EQ(std::stod(cells[static_cast<size_t>(a_px)]),
+                       s.at("states").at("a").at("px").at(static_cast<size_t>(rows)).get<double>());
+      if (rows < 3) {
+        EXPECT_DOUBLE_EQ(
+            std::stod(cells[static_cast<size_t>(b_vx)]),
+            s.at("variables").at("b").at("vx").at(static_cast<size_t>(rows)).get<double>());
+      }
+    }
+    EXPECT_EQ(rows, 4);  // stages 1..T+1
+  }
+  // A report that is not one writes nothing.
+  const std::string bad = ::testing::TempDir() + "coordkit_bad_report.json";
+  std::ofstream(bad) << "{\"schema\": \"nonsense\"}";
+  std::filesystem::remove_all(dir + "/bad");
+  const auto b = coordkit::test::run_shell(cli + " export " + bad + " --csv " + dir + "/bad 2>&1");
+  EXPECT_EQ(b.exit_code, 1) << b.out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad/solution_0.csv"));
+  const auto v = coordkit::test::run_shell(cli + " --version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.out.rfind("coordkit 0.", 0), 0u) << v.out;
 }
