@@ -84,7 +84,8 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
   }
   for (const auto& name : names) {
     const auto& list = instances[name];
-    const auto shared = std::count_if(list.begin(), list.end(), [](auto* c) { return c->shared(); });
+    const auto shared =
+        std::count_if(list.begin(), list.end(), [](auto* c) { return c->shared(); });
     const auto spec = std::find_if(game.constraints.begin(), game.constraints.end(),
                                    [&](const auto& s) { return s.name == list.front()->name; });
     int first = list.front()->stage, last = first;
@@ -101,7 +102,8 @@ std::string describe(const problems::Game& game, const problems::CompiledGame& c
                ? spec->stages.to_string()
                : "stages " + std::to_string(first) + ".." + std::to_string(last))
        << ", "
-       << (shared == static_cast<long>(list.size()) ? "shared" : (shared == 0 ? "private" : "mixed"))
+       << (shared == static_cast<long>(list.size()) ? "shared"
+                                                    : (shared == 0 ? "private" : "mixed"))
        << '\n';
   }
   size_t bounded = 0;

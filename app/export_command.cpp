@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <optional>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "cli.hpp"

@@ -1,6 +1,7 @@
 #include "report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -472,17 +473,41 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
   }
   std::snprintf(line, sizeof line, "coordination problem: objective %.6f, KKT residual %.1e\n",
                 a.coordination_objective, a.coordination_kkt_residual);
-  os << line << "  intervals with the most mass p*:\n";
+  os << line;
+  // When every interval's SOL_S has the same expected cost, coordinating anywhere changes
+  // nothing: p* follows the nominal q and the costs c alone, and listing it says nothing.
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& I : a.intervals)
+    if (!I.excluded) lo = std::min(lo, I.fbar), hi = std::max(hi, I.fbar);
+  if (hi - lo <= 1e-12 * (1 + std::abs(hi))) {
+    std::snprintf(line, sizeof line,
+                  "  coordination does not pay: every interval's solutions have the same expected "
+                  "team cost fbar = %.6f (no solution it rules out is costlier), so p* follows q "
+                  "and the costs c only\n",
+                  hi);
+    os << line;
+    return os.str();
+  }
+  os << "  intervals with the most mass p*:\n";
   std::vector<size_t> top(a.intervals.size());
   for (size_t i = 0; i < top.size(); ++i) top[i] = i;
   std::stable_sort(top.begin(), top.end(),
                    [&](size_t x, size_t y) { return a.intervals[x].p > a.intervals[y].p; });
+  const bool contiguous = a.settings.coordination.family == interval::Family::Contiguous;
   for (size_t k = 0; k < std::min<size_t>(8, top.size()) && a.intervals[top[k]].p > 0; ++k) {
     const auto& I = a.intervals[top[k]];
     std::ostringstream name;
-    for (size_t t = 0; t < I.stages.size(); ++t) name << (t ? "," : "") << I.stages[t];
-    std::snprintf(line, sizeof line, "    p = %.4f  {%s}  |SOL_S| = %zu  fbar = %.6f\n", I.p,
-                  name.str().c_str(), I.members.size(), I.fbar);
+    if (contiguous) {
+      name << '[' << I.stages.front() << ", " << I.stages.back() << ']';
+    } else {
+      name << '{';
+      for (size_t t = 0; t < I.stages.size(); ++t) name << (t ? "," : "") << I.stages[t];
+      name << '}';
+    }
+    std::snprintf(line, sizeof line, "    p = %.4f  ", I.p);
+    os << line << name.str();
+    std::snprintf(line, sizeof line, "  |SOL_S| = %zu  fbar = %.6f  q = %.4f\n", I.members.size(),
+                  I.fbar, I.q);
     os << line;
   }
   return os.str();

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <regex>
 #include <sstream>
 
 #include "coordkit/problems/compiled_game.hpp"
@@ -439,8 +440,8 @@ TEST(RobotLanguage, ExportWritesEachSolutionAsCsvAndVersionPrints) {
                 .exit_code,
             0);
   std::filesystem::remove_all(dir + "/csv");
-  const auto r = coordkit::test::run_shell(cli + " export " + dir + "/report.json --csv " + dir +
-                                           "/csv 2>&1");
+  const auto r =
+      coordkit::test::run_shell(cli + " export " + dir + "/report.json --csv " + dir + "/csv 2>&1");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   std::ifstream in(dir + "/report.json");
   const auto report = nlohmann::json::parse(in);
@@ -484,4 +485,35 @@ TEST(RobotLanguage, ExportWritesEachSolutionAsCsvAndVersionPrints) {
   const auto v = coordkit::test::run_shell(cli + " --version");
   EXPECT_EQ(v.exit_code, 0);
   EXPECT_EQ(v.out.rfind("coordkit 0.", 0), 0u) << v.out;
+}
+
+TEST(RobotLanguage, SummaryNamesIntervalsAndSaysWhenCoordinationDoesNotPay) {
+  // The paper's T = 6 game: intervals as [s, e], one line each, [4, 5] first with p* = 0.1444
+  // (the paper's Figure 3). The tunnel has no uncoordinated solution: one sentence instead.
+  const std::string cli = COORDKIT_CLI;
+  const auto t6 = coordkit::test::run_shell(cli + " analyze " +
+                                            coordkit::test::data_path("paper/dynamic_T6.yaml") +
+                                            " --out " + ::testing::TempDir() + "coordkit_t6s");
+  ASSERT_EQ(t6.exit_code, 0) << t6.out;
+  const std::regex line(
+      R"(    p = \d\.\d{4}  \[\d+, \d+\]  \|SOL_S\| = \d+  fbar = [0-9.]+  q = [0-9.]+)");
+  std::stringstream out(t6.out);
+  int listed = 0;
+  for (std::string l; std::getline(out, l);) {
+    if (l.rfind("    p = ", 0) != 0) continue;
+    EXPECT_TRUE(std::regex_match(l, line)) << l;
+    if (listed++ == 0) {
+      EXPECT_EQ(l.substr(0, 22), "    p = 0.1444  [4, 5]");
+    }
+  }
+  EXPECT_EQ(listed, 8);
+  const auto tunnel = coordkit::test::run_shell(
+      cli + " analyze " + std::string(COORDKIT_TEST_INPUTS) + "/robots/tunnel.yaml --out " +
+      ::testing::TempDir() + "coordkit_tunnel_summary");
+  ASSERT_EQ(tunnel.exit_code, 0) << tunnel.out;
+  EXPECT_NE(tunnel.out.find("coordination does not pay: every interval's solutions have the same "
+                            "expected team cost"),
+            std::string::npos)
+      << tunnel.out;
+  EXPECT_EQ(tunnel.out.find("    p = "), std::string::npos) << tunnel.out;
 }
