@@ -7,6 +7,7 @@
 
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
+#include "robot_report.hpp"
 #include "settings_options.hpp"
 
 namespace coordkit::app {
@@ -92,6 +93,8 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                   {"parameters", params},
                   {"variables", vars},
                   {"constraints", cons}};
+  if (const json geometry = geometry_json(game); !geometry.is_null())
+    r["problem"]["geometry"] = geometry;
   interval::RunSettings settings;
   settings.analysis = a.settings;
   r["settings"] = settings_json(settings);
@@ -286,6 +289,11 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
           {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
     }
     if (!game.geometry().empty()) sols.back()["continuous_collisions"] = collisions;
+    if (const auto w = winding(game, z); !w.empty()) {
+      json turns = json::object();
+      for (const auto& [pair, n] : w) turns[pair] = n;
+      sols.back()["behaviour"] = {{"kind", behaviour_key(w)}, {"winding", turns}};
+    }
   }
   r["solutions"] = sols;
   json sets = json::array();
@@ -372,41 +380,6 @@ std::string general_sum_note(const problems::CompiledGame& game) {
          "sum_i w_i f_i, and `coordinated` requires both (team_kkt in the report)\n";
 }
 
-namespace {
-// The solutions whose straight-line motion between samples violates a collision or obstacle
-// constraint that every sample meets (tunnelling): one line each, the deepest violation named.
-std::string collision_lines(const problems::CompiledGame& game, const interval::Analysis& a) {
-  if (game.geometry().empty()) return "";
-  auto ws = game.make_workspace();
-  const size_t n = game.num_variables();
-  std::ostringstream os;
-  size_t flagged = 0;
-  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
-    const auto& s = a.multistart.solutions[id];
-    std::vector<double> x(s.z.data(), s.z.data() + n), z(game.states().size());
-    game.state_trajectory(x, z, ws);
-    const auto events = problems::continuous_collisions(game.geometry(), game.states(), z);
-    if (events.empty()) continue;
-    const auto worst = std::max_element(events.begin(), events.end(),
-                                        [](auto& p, auto& q) { return p.depth < q.depth; });
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "  solution %zu: %zu violation%s between samples, deepest %s between stages %d "
-                  "and %d (depth %.3g)\n",
-                  id, events.size(), events.size() == 1 ? "" : "s", worst->name.c_str(),
-                  worst->stage, worst->stage + 1, worst->depth);
-    os << line;
-    ++flagged;
-  }
-  if (!flagged) return "continuous collision check: every solution keeps clear between samples\n";
-  return "continuous collision check: " + std::to_string(flagged) + " of " +
-         std::to_string(a.multistart.solutions.size()) +
-         " solutions pass through a body or obstacle between samples (substeps: N in the "
-         "file's collisions or obstacles enforces clearance between them)\n" +
-         os.str();
-}
-}  // namespace
-
 std::string summary_table(const problems::CompiledGame& game, const interval::Analysis& a) {
   std::ostringstream os;
   os << general_sum_note(game);
@@ -466,7 +439,7 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
                   mirrors.str().c_str(), sets.str().c_str());
     os << line;
   }
-  os << collision_lines(game, a);
+  os << robot_summary(game, a);
   if (!a.coordination_solved) {
     os << "coordination problem: no solution is coordinated on any interval\n";
     return os.str();

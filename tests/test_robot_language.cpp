@@ -16,6 +16,7 @@
 #include "coordkit/problems/geometry.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "input_error_support.hpp"
+#include "robot_report.hpp"
 #include "test_support.hpp"
 
 namespace cp = coordkit::problems;
@@ -429,6 +430,35 @@ TEST(RobotLanguage, AnalyzeReportsTunnellingAndSubstepsEnforceClearance) {
   std::ofstream(sub_file) << sub;
   const double with_substeps = worst_depth(sub_file, dir + "_substeps");
   EXPECT_LT(with_substeps, 0.1);
+  // The report with its geometry and violations holds to the schema and verifies.
+  const auto v =
+      coordkit::test::run_shell(std::string(COORDKIT_CLI) + " verify " + dir + "/report.json 2>&1");
+  EXPECT_EQ(v.exit_code, 0) << v.out;
+}
+
+TEST(RobotLanguage, WindingTellsWhoPassesOnWhichSide) {
+  // a and b swap ends in two stages, a over the top and b under: the vector from a to b turns
+  // from 0 through -pi/2 to -pi, one clockwise half-turn (-1); mirrored, +1. c stays far away
+  // and still: the a/c vector turns by less than a quarter-turn (0).
+  const auto g = compile_text(
+      "horizon: 2\nagents:\n"
+      "  - {name: a, model: single_integrator_2d, dt: 1, initial: {px: -1, py: 0}}\n"
+      "  - {name: b, model: single_integrator_2d, dt: 1, initial: {px: 1, py: 0}}\n"
+      "  - {name: c, model: single_integrator_2d, dt: 1, initial: {px: 0, py: 50}}\n"
+      "objective: [{agents: all, expr: \"sq_norm(i.u)\"}]\n");
+  auto ws = g.make_workspace();
+  std::vector<double> z(g.states().size());
+  // controls by agent, then stage: a.vx[1] a.vy[1] a.vx[2] a.vy[2], then b, then c
+  g.state_trajectory(std::vector<double>{1, 1, 1, -1, -1, -1, -1, 1, 0, 0, 0, 0}, z, ws);
+  auto w = coordkit::app::winding(g, z);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w[0], (std::pair<std::string, int>{"a/b", -1}));
+  EXPECT_EQ(w[1].second, 0);
+  EXPECT_EQ(w[2].second, 0);
+  EXPECT_EQ(coordkit::app::behaviour_key(w), "a/b -1");
+  g.state_trajectory(std::vector<double>{1, -1, 1, 1, -1, 1, -1, -1, 0, 0, 0, 0}, z, ws);
+  w = coordkit::app::winding(g, z);
+  EXPECT_EQ(w[0].second, 1);
 }
 
 TEST(RobotLanguage, ExportWritesEachSolutionAsCsvAndVersionPrints) {

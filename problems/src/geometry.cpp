@@ -116,7 +116,10 @@ class Lowering {
 
   Game run() {
     out_ = Geometry{};
-    for (const AgentSpec& a : game_.agents) out_.positions.push_back(position_states(a));
+    for (const AgentSpec& a : game_.agents) {
+      out_.positions.push_back(position_states(a));
+      out_.radii.push_back(a.radius);
+    }
     for (const CollisionSpec& c : game_.collisions) collisions(c);
     for (const ObstacleSpec& o : game_.obstacles) obstacle(o);
     return std::move(lowered_);

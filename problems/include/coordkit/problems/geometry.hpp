@@ -29,6 +29,7 @@ struct ResolvedObstacle {
 struct Geometry {
   // Per agent, the state names of its position ("px", "py"); empty when it has none.
   std::vector<std::vector<std::string>> positions;
+  std::vector<double> radii;  // per agent
   std::vector<ResolvedPair> pairs;
   std::vector<ResolvedObstacle> obstacles;
   bool empty() const { return pairs.empty() && obstacles.empty(); }
