@@ -10,8 +10,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -44,6 +46,25 @@ struct Solution {
   std::vector<double> agent_min_eigenvalues;
   double full_min_eigenvalue = 0, threshold = 0;
   std::vector<double> x;  // the decision variables in problem order (for the landscape)
+  struct Violation {
+    std::string name;
+    int stage = 1;
+    double fraction = 0, depth = 0;
+  };
+  std::vector<Violation> violations;  // continuous_collisions, when the report has them
+  std::string behaviour;              // behaviour.kind, when the report has it
+};
+
+struct Body {
+  std::string px, py;  // the position's state names (2-D only are drawn)
+  double radius = 0;
+};
+
+struct Obstacle {
+  std::string name, shape;
+  std::vector<double> centre, size, normal;
+  std::vector<std::vector<double>> vertices;
+  double radius = 0, exponent = 4, lower = 0, upper = 0;
 };
 
 struct Interval {
@@ -65,6 +86,9 @@ struct Report {
   std::string lx, ly;
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
   std::vector<std::vector<double>> grid;
+  std::map<std::string, Body> bodies;  // problem.geometry.agents (2-D positions)
+  std::vector<Obstacle> obstacles;
+  std::optional<double> dt;  // the parameter dt: time in seconds
 };
 
 class Reader {
@@ -120,6 +144,37 @@ class Reader {
     }
   }
 
+  void read_geometry(const json& g, Report& r) const {
+    const std::string w = "problem.geometry";
+    for (const auto& [agent, b] : at(g, "agents", w).items()) {
+      const auto position = get<std::vector<std::string>>(b, "position", w + ".agents");
+      if (position.size() != 2) continue;
+      r.bodies[agent] = {position[0], position[1], get<double>(b, "radius", w + ".agents")};
+    }
+    for (const json& o : at(g, "obstacles", w)) {
+      Obstacle ob;
+      ob.name = get<std::string>(o, "name", w + ".obstacles");
+      ob.shape = get<std::string>(o, "shape", w + ".obstacles");
+      auto numbers = [&](const char* key) {
+        return o.contains(key) ? get<std::vector<double>>(o, key, w + ".obstacles")
+                               : std::vector<double>{};
+      };
+      ob.centre = numbers("centre");
+      ob.size = o.contains("semi_axes") ? numbers("semi_axes") : numbers("size");
+      ob.normal = numbers("normal");
+      if (o.contains("vertices"))
+        ob.vertices = get<std::vector<std::vector<double>>>(o, "vertices", w + ".obstacles");
+      ob.radius = o.value("radius", 0.0);
+      ob.exponent = o.value("exponent", 4.0);
+      ob.lower = o.value("lower", 0.0);
+      ob.upper = o.value("upper", 0.0);
+      const bool planar = (ob.centre.empty() || ob.centre.size() == 2) &&
+                          (ob.normal.empty() || ob.normal.size() == 2) &&
+                          (ob.size.empty() || ob.size.size() == 2);
+      if (planar) r.obstacles.push_back(std::move(ob));
+    }
+  }
+
   Report read() const {
     const json& j = r_.document();
     Report r;
@@ -137,6 +192,8 @@ class Reader {
       if (it == r.agents.end()) fail("problem.variables", "unknown agent '" + a + "'");
       r.agent_variables[static_cast<size_t>(it - r.agents.begin())].push_back(static_cast<int>(v));
     }
+    if (r.parameters.count("dt") && r.parameters.at("dt") > 0) r.dt = r.parameters.at("dt");
+    if (p.contains("geometry")) read_geometry(at(p, "geometry", "problem"), r);
     r.contiguous = get<std::string>(at(at(j, "settings", "report"), "coordination", "settings"),
                                     "family", "settings.coordination") == "contiguous";
     const json& sols = at(j, "solutions", "report");
@@ -162,6 +219,14 @@ class Reader {
         sol.agent_min_eigenvalues.push_back(
             eigenvalue(at(ev, "agent_min_eigenvalues", w), a, w + ".evidence"));
       sol.x = r_.variables(k);
+      if (s.contains("continuous_collisions"))
+        for (const json& e : at(s, "continuous_collisions", w))
+          sol.violations.push_back({get<std::string>(e, "name", w + ".continuous_collisions"),
+                                    get<int>(e, "stage", w + ".continuous_collisions"),
+                                    get<double>(e, "fraction", w + ".continuous_collisions"),
+                                    get<double>(e, "depth", w + ".continuous_collisions")});
+      if (s.contains("behaviour"))
+        sol.behaviour = get<std::string>(at(s, "behaviour", w), "kind", w + ".behaviour");
       r.solutions.push_back(std::move(sol));
     }
     for (const json& I : at(j, "intervals", "report")) {
@@ -194,6 +259,13 @@ class Reader {
       for (const auto& row : r.grid)
         if (row.size() != pts) fail("landscape", "a grid row does not have 'points' values");
     }
+    // Reports without problem.geometry (hand-written constraints): agents with states px and
+    // py, of the parameter `radius` where there is one.
+    if (r.bodies.empty() && !r.solutions.empty())
+      for (const auto& [agent, states] : r.solutions.front().states)
+        if (states.count("px") && states.count("py"))
+          r.bodies[agent] = {"px", "py",
+                             r.parameters.count("radius") ? r.parameters.at("radius") : 0.0};
     check_ranges(r);
     return r;
   }
@@ -207,7 +279,8 @@ class Reader {
 struct Figure {
   std::string name;
   int width, height;
-  std::string body;  // gnuplot commands after the terminal is set
+  std::string body;       // gnuplot commands after the terminal is set
+  bool animated = false;  // an animated GIF (each plot a frame) instead of PNG and SVG
 };
 
 std::string color_of(const std::string& cls) {
@@ -233,23 +306,60 @@ std::string fmt(double v, int precision = 4) {
   return b;
 }
 
-// Solutions to draw: rejected ones and mirror images (of a lower id) only when asked.
-std::vector<const Solution*> drawn(const Report& r, const PlotOptions& o) {
-  std::vector<const Solution*> out;
-  std::vector<const Solution*> order;
+// Solutions to draw, cheapest first: those `--solutions` selects (default every non-rejected
+// one), without mirror images of one already drawn unless asked; `left_out` says what was not.
+std::vector<const Solution*> drawn(const Report& r, const PlotOptions& o, std::string* left_out) {
+  std::vector<const Solution*> out, order;
   for (const auto& s : r.solutions) order.push_back(&s);
   std::stable_sort(order.begin(), order.end(),
                    [](const Solution* a, const Solution* b) { return a->cost < b->cost; });
   std::set<int> shown;
+  int rejected = 0, mirrors = 0, unselected = 0;
   for (const Solution* s : order) {
-    if (!o.rejected && s->cls == "rejected") continue;
-    if (!o.mirrors && std::any_of(s->mirrors.begin(), s->mirrors.end(),
-                                  [&](int m) { return shown.count(m) && m != s->id; }))
+    if (!o.ids.empty() && !std::count(o.ids.begin(), o.ids.end(), s->id)) {
+      ++unselected;
       continue;
+    }
+    if (o.ids.empty() && !o.rejected && s->cls == "rejected") {
+      ++rejected;
+      continue;
+    }
+    if (!o.mirrors && std::any_of(s->mirrors.begin(), s->mirrors.end(),
+                                  [&](int m) { return shown.count(m) && m != s->id; })) {
+      ++mirrors;
+      continue;
+    }
     shown.insert(s->id);
     out.push_back(s);
   }
+  // Grouped: uncoordinated first (they decide p*), then coordinated, then rejected; by cost
+  // within a class.
+  auto rank = [](const Solution* s) {
+    return s->cls == "uncoordinated" ? 0 : s->cls == "coordinated" ? 1 : 2;
+  };
+  std::stable_sort(out.begin(), out.end(),
+                   [&](const Solution* a, const Solution* b) { return rank(a) < rank(b); });
+  if (left_out) {
+    std::ostringstream os;
+    if (rejected) os << rejected << " rejected (--solutions all draws them)";
+    if (mirrors) os << (os.tellp() ? ", " : "") << mirrors << " mirror images (--mirrors)";
+    if (unselected) os << (os.tellp() ? ", " : "") << unselected << " not in --solutions";
+    *left_out = os.str();
+  }
   return out;
+}
+
+// Panels per page of a multi-panel figure; more solutions make more pages (NAME, NAME_2, ...).
+std::vector<std::vector<const Solution*>> pages(const std::vector<const Solution*>& sols,
+                                                size_t per_page) {
+  std::vector<std::vector<const Solution*>> out;
+  for (size_t k = 0; k < sols.size(); k += per_page)
+    out.emplace_back(sols.begin() + static_cast<long>(k),
+                     sols.begin() + static_cast<long>(std::min(sols.size(), k + per_page)));
+  return out;
+}
+std::string page_name(const std::string& base, size_t page) {
+  return page == 0 ? base : base + "_" + std::to_string(page + 1);
 }
 
 void layout(size_t panels, int& cols, int& rows) {
@@ -380,18 +490,21 @@ Figure hessians(const Report& r, const std::vector<const Solution*>& sols) {
   return {"hessians", 1200, 900, os.str()};
 }
 
-// The first state of each agent over stages 1..T+1, with the maximal coordinated sets as green
-// bars: a set of control stages [s, e] moves the states from stage s to e + 1.
-Figure trajectories(const Report& r, const std::vector<const Solution*>& sols) {
+// The first state of each agent over stages 1..T+1 (in seconds where the problem has dt), with
+// the maximal coordinated sets as green bars: a set of control stages [s, e] moves the states
+// from stage s to e + 1. Up to 12 panels a page.
+Figure trajectories(const Report& r, const std::vector<const Solution*>& shown,
+                    const std::string& name, const std::string& note) {
   std::ostringstream os;
-  std::vector<const Solution*> shown = sols;
-  if (shown.size() > 12) shown.resize(12);
   int cols, rows;
   layout(shown.size(), cols, rows);
+  const double dt = r.dt.value_or(1.0);
+  auto time = [&](double stage) { return r.dt ? (stage - 1) * dt : stage; };
   os << "set multiplot layout " << rows << "," << cols << " title "
-     << quote(r.name + ": trajectories and coordination intervals") << "\n";
-  os << "set grid\nset xlabel 't'\nset key bottom left font ',8'\nset xrange [1:" << r.horizon + 1
-     << "]\n";
+     << quote(r.name + ": trajectories and coordination intervals" + note) << "\n";
+  os << "set grid\nset xlabel " << (r.dt ? "'time (s)'" : "'t'")
+     << "\nset key outside right top vertical font ',8'\nset xrange [" << time(1) << ":"
+     << time(r.horizon + 1) << "]\n";
   const char* colors[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b"};
   for (const Solution* s : shown) {
     double lo = 1e300, hi = -1e300;
@@ -403,7 +516,7 @@ Figure trajectories(const Report& r, const std::vector<const Solution*>& sols) {
       const auto& [state, z] = *it->second.begin();
       os << "$z" << s->id << "_" << k << " << EOD\n";
       for (size_t t = 0; t < z.size(); ++t) {
-        os << t + 1 << ' ' << z[t] << '\n';
+        os << time(static_cast<double>(t) + 1) << ' ' << z[t] << '\n';
         lo = std::min(lo, z[t]);
         hi = std::max(hi, z[t]);
       }
@@ -419,8 +532,8 @@ Figure trajectories(const Report& r, const std::vector<const Solution*>& sols) {
     os << "unset object\nset yrange [" << bottom << ":" << hi + 0.1 * span << "]\n";
     for (size_t b = 0; b < s->maximal.size(); ++b) {
       const double y0 = lo - bar * (1.5 * static_cast<double>(b) + 1.5);
-      os << "set object rect from " << s->maximal[b].front() << "," << y0 << " to "
-         << s->maximal[b].back() + 1 << "," << y0 + bar
+      os << "set object rect from " << time(s->maximal[b].front()) << "," << y0 << " to "
+         << time(s->maximal[b].back() + 1) << "," << y0 + bar
          << " fc rgb '#2ca02c' fs solid 0.8 noborder\n";
     }
     os << "set title "
@@ -429,106 +542,266 @@ Figure trajectories(const Report& r, const std::vector<const Solution*>& sols) {
        << '\n';
   }
   os << "unset multiplot\n";
-  return {"trajectories", 1200, 900, os.str()};
+  return {name, 1400, 900, os.str()};
 }
 
+// p* (or fbar) of every contiguous interval on a grid of its first stage (x) against its length
+// (y): readable at any T. Intervals outside the coordination problem (SOL_S empty) are grey, a
+// p* of zero is white; values are written in the cells up to T = 12.
 Figure heatmap(const Report& r, bool probability) {
   std::ostringstream os;
-  // A full T x T grid for `with image`: NaN where start > end or the value is undefined.
   const int T = r.horizon;
-  std::map<std::pair<int, int>, const Interval*> at;
-  for (const auto& I : r.intervals) at[{I.start, I.end}] = &I;
   os << "$m << EOD\n";
-  std::ostringstream labels;
-  for (int s = 1; s <= T; ++s)
-    for (int e = 1; e <= T; ++e) {
-      const auto it = at.find({s, e});
-      const bool defined = it != at.end() && (probability || !it->second->excluded);
-      const double v = defined ? (probability ? it->second->p : it->second->fbar) : 0.0;
-      os << s << ' ' << e << ' ' << (defined ? fmt(v, 6) : std::string("NaN")) << '\n';
-      if (defined && (!probability || v > 0))
-        labels << s << ' ' << e << " \"" << fmt(v, probability ? 3 : 2) << "\"\n";
+  std::ostringstream labels, absent;
+  for (const auto& I : r.intervals) {
+    const bool defined = !I.excluded;
+    const double v = probability ? I.p : I.fbar;
+    if (defined)
+      os << I.start << ' ' << I.end - I.start + 1 << ' ' << fmt(v, 8) << '\n';
+    else
+      absent << I.start << ' ' << I.end - I.start + 1 << '\n';
+    if (defined && T <= 12 && (!probability || v > 0))
+      labels << I.start << ' ' << I.end - I.start + 1 << " \"" << fmt(v, probability ? 3 : 2)
+             << "\"\n";
+  }
+  os << "EOD\n$labels << EOD\n"
+     << labels.str() << "EOD\n$absent << EOD\n"
+     << absent.str() << "EOD\n";
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& I : r.intervals)
+    if (!I.excluded) {
+      const double v = probability ? I.p : I.fbar;
+      lo = std::min(lo, v), hi = std::max(hi, v);
     }
-  os << "EOD\n$labels << EOD\n" << labels.str() << "EOD\n";
+  if (!probability && hi - lo <= 1e-12 * (1 + std::abs(hi)))  // one value: a range around it
+    os << "set cbrange [" << lo - 0.5 - 0.01 * std::abs(lo) << ":" << hi + 0.5 + 0.01 * std::abs(hi)
+       << "]\n";
   os << "set title "
      << quote(r.name + (probability ? ": optimal coordination distribution p*"
                                     : ": mean cost fbar(S) of the solutions coordinated on S"))
-     << "\nset xlabel 'interval end'\nset ylabel 'interval start'\nset xrange [0.5:" << T + 0.5
-     << "]\nset yrange [" << T + 0.5
-     << ":0.5]\nset xtics 1\nset ytics 1\nset size ratio -1\nunset key\n"
+     << "\nset xlabel 'first stage s of S = [s, s + length - 1]'\nset ylabel 'length of S'"
+     << "\nset xrange [0.5:" << T + 0.5 << "]\nset yrange [0.5:" << T + 0.5 << "]\n"
+     << (T <= 24 ? "set xtics 1\nset ytics 1\n" : "") << "set size ratio -1\nunset key\n"
+     << "set label 1 'grey: not in the coordination problem (no solution is coordinated on "
+        "S); blank: no such interval' at screen 0.02, screen 0.02 font ',8'\n"
      << (probability ? "set palette defined (0 'white', 1 '#fdae6b', 2 '#e6550d', 3 "
                        "'#7f2704')\nset cbrange [0:*]\n"
                      : "set palette defined (0 '#2ca02c', 1 'white', 2 '#d62728')\n")
-     << "plot $m u 2:1:3 w image, $labels u 2:1:3 w labels font '," << (T > 8 ? 7 : 9) << "'\n";
+     << "plot "
+     << (absent.tellp() ? "$absent u 1:2:(0.5):(0.5) w boxxyerror fs solid 1.0 noborder lc rgb "
+                          "'#bdbdbd', "
+                        : "")
+     << "$m u 1:2:(0.5):(0.5):3 w boxxyerror fs solid 1.0 noborder lc palette";
+  if (T <= 12) os << ", $labels u 1:2:3 w labels font '," << (T > 8 ? 7 : 9) << "'";
+  os << '\n';
   return {probability ? "p_heatmap" : "fbar_heatmap", 900, 800, os.str()};
 }
 
-// Robots in the plane: agents with states px and py. Circles of the parameter `radius`.
-Figure robots(const Report& r, const std::vector<const Solution*>& sols) {
+// The outline of an obstacle as gnuplot objects (and, for half-planes and lanes, their lines
+// across the window [x0, x1] x [y0, y1]).
+std::string obstacle_objects(const Obstacle& o, double x0, double x1, double y0, double y1) {
   std::ostringstream os;
-  std::vector<const Solution*> shown = sols;
-  if (shown.size() > 6) shown.resize(6);
-  int cols, rows;
-  layout(shown.size(), cols, rows);
-  const double radius = r.parameters.count("radius") ? r.parameters.at("radius") : 0.0;
-  os << "set multiplot layout " << rows << "," << cols << " title "
-     << quote(r.name + ": paths in the plane") << "\n";
-  // One square window for every panel, around all paths.
-  double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
-  for (const Solution* s : shown)
-    for (const auto& [agent, states] : s->states) {
-      if (!states.count("px") || !states.count("py")) continue;
-      for (double v : states.at("px")) xlo = std::min(xlo, v), xhi = std::max(xhi, v);
-      for (double v : states.at("py")) ylo = std::min(ylo, v), yhi = std::max(yhi, v);
+  const std::string style = " fc rgb '#525252' fs transparent solid 0.35 border lc rgb '#252525'";
+  auto polygon = [&](const std::vector<std::vector<double>>& v) {
+    os << "set object polygon from " << v[0][0] << "," << v[0][1];
+    for (size_t k = 1; k < v.size(); ++k) os << " to " << v[k][0] << "," << v[k][1];
+    os << " to " << v[0][0] << "," << v[0][1] << style << " front\n";
+  };
+  if (o.shape == "circle") {
+    os << "set object circle at " << o.centre[0] << "," << o.centre[1] << " size " << o.radius
+       << style << " front\n";
+  } else if (o.shape == "box") {
+    const double w = o.size[0] / 2, h = o.size[1] / 2, x = o.centre[0], y = o.centre[1];
+    polygon({{x - w, y - h}, {x + w, y - h}, {x + w, y + h}, {x - w, y + h}});
+  } else if (o.shape == "polygon") {
+    polygon(o.vertices);
+  } else if (o.shape == "superellipse") {
+    std::vector<std::vector<double>> v;
+    for (int k = 0; k < 96; ++k) {
+      const double th = 2 * M_PI * k / 96, c = std::cos(th), sn = std::sin(th);
+      v.push_back(
+          {o.centre[0] + o.size[0] * std::copysign(std::pow(std::abs(c), 2 / o.exponent), c),
+           o.centre[1] + o.size[1] * std::copysign(std::pow(std::abs(sn), 2 / o.exponent), sn)});
     }
-  const double half = 0.5 * std::max(xhi - xlo, yhi - ylo) + radius + 0.1;
-  const double cx = 0.5 * (xlo + xhi), cy = 0.5 * (ylo + yhi);
-  os << "set grid\nset size ratio -1\nset key top right font ',8'\nset xlabel 'x'\nset ylabel 'y'\n"
-     << "set xrange [" << cx - half << ":" << cx + half << "]\nset yrange [" << cy - half << ":"
-     << cy + half << "]\n";
-  const char* colors[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b"};
-  for (const Solution* s : shown) {
-    std::string plot;
-    size_t k = 0;
-    for (const auto& agent : r.agents) {
-      const auto it = s->states.find(agent);
-      if (it == s->states.end() || !it->second.count("px") || !it->second.count("py")) continue;
-      const auto& px = it->second.at("px");
-      const auto& py = it->second.at("py");
-      const std::string d = "$p" + std::to_string(s->id) + "_" + std::to_string(k);
-      os << d << " << EOD\n";
-      for (size_t t = 0; t < std::min(px.size(), py.size()); ++t)
-        os << px[t] << ' ' << py[t] << ' ' << radius << '\n';
-      os << "EOD\n";
-      const std::string c = colors[k % 4];
-      if (radius > 0)
-        plot += std::string(plot.empty() ? "" : ", ") + d + " u 1:2:3 w circles lc rgb '" + c +
-                "' fs transparent solid 0.08 noborder notitle";
-      plot += std::string(plot.empty() ? "" : ", ") + d + " u 1:2 w lp pt 7 ps 0.5 lw 2 lc rgb '" +
-              c + "' title " + quote(agent) + ", " + d +
-              " every ::0::0 u 1:2 w p pt 9 ps 2 lc rgb '" + c + "' " +
-              (k ? "notitle" : "title 'start'") + ", " + d +
-              " every ::" + std::to_string(px.size() - 1) + " u 1:2 w p pt 5 ps 2 lc rgb '" + c +
-              "' " + (k ? "notitle" : "title 'end'");
-      ++k;
+    polygon(v);
+  } else {  // half_plane, lane: the boundary lines n . p = value
+    const double nx = o.normal[0], ny = o.normal[1];
+    std::vector<double> values{o.upper};
+    if (o.shape == "lane") values.push_back(o.lower);
+    for (double b : values) {
+      if (std::abs(ny) > std::abs(nx))
+        os << "set arrow from " << x0 << "," << (b - nx * x0) / ny << " to " << x1 << ","
+           << (b - nx * x1) / ny << " nohead lw 3 lc rgb '#252525' front\n";
+      else
+        os << "set arrow from " << (b - ny * y0) / nx << "," << y0 << " to " << (b - ny * y1) / nx
+           << "," << y1 << " nohead lw 3 lc rgb '#252525' front\n";
     }
-    if (plot.empty()) continue;
-    os << "set title "
-       << quote("#" + std::to_string(s->id) + " " + s->cls + ", cost " + fmt(s->cost))
-       << " font ',10'\nplot " << plot << '\n';
   }
-  os << "unset multiplot\n";
-  return {"robots", 1200, 800, os.str()};
+  return os.str();
 }
 
-bool has_robots(const Report& r) {
-  for (const auto& s : r.solutions)
-    for (const auto& [agent, states] : s.states)
-      if (states.count("px") && states.count("py")) return true;
-  return false;
+// The window of a robots figure around every path and obstacle, and whether equal axes fit it
+// (a 110 m x 4 m road drawn to scale is a line).
+struct Window {
+  double x0, x1, y0, y1;
+  bool to_scale;
+};
+Window window_of(const Report& r, const std::vector<const Solution*>& sols) {
+  double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300, margin = 0.1;
+  for (const Solution* s : sols)
+    for (const auto& [agent, body] : r.bodies) {
+      const auto it = s->states.find(agent);
+      if (it == s->states.end() || !it->second.count(body.px) || !it->second.count(body.py))
+        continue;
+      for (double v : it->second.at(body.px)) xlo = std::min(xlo, v), xhi = std::max(xhi, v);
+      for (double v : it->second.at(body.py)) ylo = std::min(ylo, v), yhi = std::max(yhi, v);
+      margin = std::max(margin, body.radius + 0.1);
+    }
+  for (const auto& o : r.obstacles)
+    if (o.shape == "circle" || o.shape == "box" || o.shape == "superellipse") {
+      const double hx = o.shape == "circle" ? o.radius
+                        : o.shape == "box"  ? o.size[0] / 2
+                                            : o.size[0];
+      const double hy = o.shape == "circle" ? o.radius
+                        : o.shape == "box"  ? o.size[1] / 2
+                                            : o.size[1];
+      xlo = std::min(xlo, o.centre[0] - hx), xhi = std::max(xhi, o.centre[0] + hx);
+      ylo = std::min(ylo, o.centre[1] - hy), yhi = std::max(yhi, o.centre[1] + hy);
+    } else if (o.shape == "polygon") {
+      for (const auto& v : o.vertices)
+        xlo = std::min(xlo, v[0]), xhi = std::max(xhi, v[0]), ylo = std::min(ylo, v[1]),
+        yhi = std::max(yhi, v[1]);
+    }
+  const double w = xhi - xlo + 2 * margin, h = yhi - ylo + 2 * margin;
+  const bool to_scale = std::max(w, h) <= 4 * std::min(w, h);
+  Window win{xlo - margin, xhi + margin, ylo - margin, yhi + margin, to_scale};
+  if (to_scale) {  // square around the centre
+    const double half = 0.5 * std::max(w, h), cx = 0.5 * (xlo + xhi), cy = 0.5 * (ylo + yhi);
+    win = {cx - half, cx + half, cy - half, cy + half, true};
+  }
+  return win;
 }
+
+// One panel of robots: every agent's path with its body at each sample (discs of its radius),
+// start and end marks, the obstacles, and a red cross where two bodies (or a body and an
+// obstacle) overlap between samples. `upto`: draw stages 1..upto only (animation frames).
+std::string robot_panel(const Report& r, const Solution& s, const Window& win, size_t upto) {
+  std::ostringstream os, plot;
+  const char* colors[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#17becf", "#bcbd22"};
+  size_t k = 0;
+  std::map<std::string, std::pair<const std::vector<double>*, const std::vector<double>*>> paths;
+  for (const auto& agent : r.agents) {
+    const auto b = r.bodies.find(agent);
+    const auto it = s.states.find(agent);
+    if (b == r.bodies.end() || it == s.states.end() || !it->second.count(b->second.px) ||
+        !it->second.count(b->second.py))
+      continue;
+    const auto& px = it->second.at(b->second.px);
+    const auto& py = it->second.at(b->second.py);
+    paths[agent] = {&px, &py};
+    const size_t n = std::min({px.size(), py.size(), upto});
+    const std::string d = "$p" + std::to_string(s.id) + "_" + std::to_string(k);
+    os << d << " << EOD\n";
+    for (size_t t = 0; t < n; ++t) os << px[t] << ' ' << py[t] << ' ' << b->second.radius << '\n';
+    os << "EOD\n";
+    const std::string c = colors[k % 6];
+    auto add = [&](const std::string& x) { plot << (plot.tellp() ? ", " : "") << x; };
+    if (b->second.radius > 0)
+      add(d + " u 1:2:3 w circles lc rgb '" + c + "' fs transparent solid 0.08 noborder notitle");
+    add(d + " u 1:2 w lp pt 7 ps 0.5 lw 2 lc rgb '" + c + "' title " + quote(agent));
+    add(d + " every ::0::0 u 1:2 w p pt 9 ps 1.6 lc rgb '" + c + "' notitle");
+    if (n == px.size())
+      add(d + " every ::" + std::to_string(n - 1) + " u 1:2 w p pt 5 ps 1.6 lc rgb '" + c +
+          "' notitle");
+    ++k;
+  }
+  // Violations between samples: the midpoint of the two bodies (or the body) at the deepest point.
+  std::ostringstream marks;
+  for (const auto& v : s.violations) {
+    if (static_cast<size_t>(v.stage) + 1 > upto) continue;
+    std::vector<std::string> parts;
+    std::stringstream ss(v.name);
+    for (std::string x; std::getline(ss, x, '/');) parts.push_back(x);
+    double x = 0, y = 0;
+    int count = 0;
+    for (size_t q = 1; q < parts.size(); ++q)
+      if (paths.count(parts[q])) {
+        const auto& [px, py] = paths[parts[q]];
+        const size_t t = static_cast<size_t>(v.stage) - 1;
+        x += (*px)[t] + v.fraction * ((*px)[t + 1] - (*px)[t]);
+        y += (*py)[t] + v.fraction * ((*py)[t + 1] - (*py)[t]);
+        ++count;
+      }
+    if (count) marks << x / count << ' ' << y / count << '\n';
+  }
+  if (marks.tellp()) {
+    os << "$x" << s.id << " << EOD\n" << marks.str() << "EOD\n";
+    plot << ", $x" << s.id << " u 1:2 w p pt 2 ps 2 lw 3 lc rgb '#d62728' title 'overlap'";
+  }
+  os << "unset object\nunset arrow\n";
+  for (const auto& o : r.obstacles) os << obstacle_objects(o, win.x0, win.x1, win.y0, win.y1);
+  std::string title = "#" + std::to_string(s.id) + " " + s.cls + ", cost " + fmt(s.cost);
+  if (!s.violations.empty())
+    title += ", " + std::to_string(s.violations.size()) + " overlaps between samples";
+  os << "set title " << quote(title) << " font ',9' tc rgb '" << color_of(s.cls) << "'\n";
+  if (!plot.tellp()) return os.str();
+  os << "plot " << plot.str() << '\n';
+  return os.str();
+}
+
+std::string robot_axes(const Window& win) {
+  std::ostringstream os;
+  os << "set grid\n"
+     << (win.to_scale ? "set size ratio -1\n" : "set size noratio\n")
+     << "set key outside right top vertical samplen 1.5 spacing 0.9 font ',7'\n"
+     << "set tics font ',8'\nset xlabel 'x'\nset ylabel 'y'\n"
+     << "set xrange [" << win.x0 << ":" << win.x1 << "]\nset yrange [" << win.y0 << ":" << win.y1
+     << "]\n";
+  return os.str();
+}
+
+// Robots in the plane (agents with 2-D positions in problem.geometry), six panels a page.
+Figure robots(const Report& r, const std::vector<const Solution*>& page, const Window& win,
+              const std::string& name, const std::string& note) {
+  std::ostringstream os;
+  int cols, rows;
+  layout(page.size(), cols, rows);
+  os << "set multiplot layout " << rows << "," << cols << " title "
+     << quote(r.name + ": paths in the plane" + (win.to_scale ? "" : " (axes not to scale)") +
+              note +
+              " | triangle: start, square: end, discs: bodies at the samples, grey: "
+              "obstacles, red x: bodies overlapping between samples")
+     << " font ',10'\n"
+     << robot_axes(win);
+  for (const Solution* s : page) os << robot_panel(r, *s, win, std::string::npos);
+  os << "unset multiplot\n";
+  return {name, 1650, 1050, os.str()};
+}
+
+// An animated GIF of one solution: the paths growing stage by stage.
+Figure animation(const Report& r, const Solution& s) {
+  const Window win = window_of(r, {&s});
+  std::ostringstream os;
+  os << robot_axes(win);
+  for (int t = 1; t <= r.horizon + 1; ++t) {
+    os << robot_panel(r, s, win, static_cast<size_t>(t));
+    if (r.dt)
+      os << "set label 99 " << quote("t = " + fmt((t - 1) * *r.dt, 2) + " s")
+         << " at graph 0.02, graph 0.95\n";
+  }
+  Figure f{"robots_" + std::to_string(s.id), 800, 700, os.str()};
+  f.animated = true;
+  return f;
+}
+
+bool has_robots(const Report& r) { return !r.bodies.empty(); }
 
 struct Interrupted {};  // a signal arrived while a figure rendered
+
+std::vector<std::string> extensions(const Figure& f) {
+  if (f.animated) return {".gif", ".gp"};
+  return {".png", ".svg", ".gp"};
+}
 
 int run_gnuplot(const std::string& gnuplot, const fs::path& script, const fs::path& cwd) {
   const std::string script_s = script.string();
@@ -571,7 +844,9 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
     throw CommandFailure(
         "gnuplot not found on PATH: install the Debian package gnuplot-nox (apt-get install "
         "gnuplot-nox)");
-  const auto sols = drawn(r, o);
+  std::string left_out;
+  const auto sols = drawn(r, o, &left_out);
+  const std::string note = left_out.empty() ? "" : " (not drawn: " + left_out + ")";
   std::vector<Figure> figures;
   if (r.has_landscape) {
     figures.push_back(landscape(r));
@@ -581,21 +856,34 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
                   [](const Solution* s) { return !s->hessian.empty(); }) &&
       r.has_landscape)
     figures.push_back(hessians(r, sols));
-  if (r.horizon > 1 && !sols.empty()) figures.push_back(trajectories(r, sols));
+  if (r.horizon > 1 && !sols.empty()) {
+    const auto p = pages(sols, 12);
+    for (size_t k = 0; k < p.size(); ++k)
+      figures.push_back(trajectories(r, p[k], page_name("trajectories", k), note));
+  }
   const bool any_member = std::any_of(r.intervals.begin(), r.intervals.end(),
                                       [](const Interval& I) { return !I.excluded; });
   if (r.contiguous && any_member && r.horizon > 1) {
     figures.push_back(heatmap(r, true));
     figures.push_back(heatmap(r, false));
   }
-  // Paths in the plane show every solution: which side to pass is the question there, and the
-  // critical-cone classification of constrained games is still to come.
-  if (has_robots(r)) {
-    PlotOptions all = o;
-    all.rejected = true;
-    const auto paths = drawn(r, all);
-    if (!paths.empty()) figures.push_back(robots(r, paths));
+  if (has_robots(r) && !sols.empty()) {
+    const Window win = window_of(r, sols);
+    const auto p = pages(sols, 6);
+    for (size_t k = 0; k < p.size(); ++k)
+      figures.push_back(robots(r, p[k], win, page_name("robots", k), note));
   }
+  for (const int id : o.animate) {
+    const auto it = std::find_if(r.solutions.begin(), r.solutions.end(),
+                                 [&](const Solution& s) { return s.id == id; });
+    if (it == r.solutions.end())
+      throw UsageError("--animate " + std::to_string(id) + ": the report has no solution " +
+                       std::to_string(id));
+    if (!has_robots(r))
+      throw UsageError("--animate: the report has no agents with 2-D positions to animate");
+    figures.push_back(animation(r, *it));
+  }
+  if (!left_out.empty()) std::cerr << "note: not drawn: " << left_out << '\n';
 
   ensure_directory(dir);
   // Killed midway (Ctrl-C, kill, a closed terminal), plot stops gnuplot, removes its temporary
@@ -609,7 +897,12 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
   try {
     for (const Figure& f : figures) {
       std::ofstream gp(tmp / (f.name + ".gp"));
+      if (f.animated)
+        gp << "set terminal gif animate delay 20 loop 0 size " << f.width << "," << f.height
+           << "\nset output '" << f.name << ".gif'\n"
+           << f.body << "\nunset output\n";
       for (const char* term : {"png", "svg"}) {
+        if (f.animated) break;
         gp << (std::string(term) == "png" ? "set terminal pngcairo enhanced font 'Sans,10' size "
                                           : "set terminal svg enhanced font 'Sans,10' size ")
            << f.width << "," << f.height << "\nset output '" << f.name << "." << term
@@ -622,12 +915,13 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
       if (rc != 0)
         throw CommandFailure("gnuplot failed on " + f.name + ".gp (exit code " +
                              std::to_string(rc) + ")");
-      for (const char* ext : {".png", ".svg"})
-        if (!fs::exists(tmp / (f.name + ext)) || fs::file_size(tmp / (f.name + ext)) == 0)
+      for (const std::string& ext : extensions(f))
+        if (ext != ".gp" &&
+            (!fs::exists(tmp / (f.name + ext)) || fs::file_size(tmp / (f.name + ext)) == 0))
           throw CommandFailure("gnuplot wrote no " + f.name + ext);
     }
     for (const Figure& f : figures)
-      for (const char* ext : {".png", ".svg", ".gp"}) {
+      for (const std::string& ext : extensions(f)) {
         fs::rename(tmp / (f.name + ext), fs::path(dir) / (f.name + ext));
         outputs.push_back((fs::path(dir) / (f.name + ext)).string());
       }

@@ -7,8 +7,10 @@
 namespace coordkit::app {
 
 struct PlotOptions {
-  bool mirrors = false;   // also draw the mirror image of each solution
-  bool rejected = false;  // also draw rejected solutions
+  bool mirrors = false;      // also draw the mirror image of each solution
+  bool rejected = false;     // also draw rejected solutions
+  std::vector<int> ids;      // draw these solutions only (empty: every one the flags allow)
+  std::vector<int> animate;  // an animated GIF robots_ID.gif of each of these solutions
   std::string gnuplot = "gnuplot";
 };
 

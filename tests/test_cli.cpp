@@ -209,7 +209,7 @@ TEST(CliPlot, T6ReportGivesFiguresOfTheExpectedSize) {
   const auto out = report.parent_path() / "figures";
   const CliRun r = run("plot " + report.string() + " --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const auto& [name, w, h] : {std::tuple{"trajectories", 1200u, 900u},
+  for (const auto& [name, w, h] : {std::tuple{"trajectories", 1400u, 900u},
                                    {"p_heatmap", 900u, 800u},
                                    {"fbar_heatmap", 900u, 800u}}) {
     const auto png = out / (std::string(name) + ".png");

@@ -547,3 +547,73 @@ TEST(RobotLanguage, SummaryNamesIntervalsAndSaysWhenCoordinationDoesNotPay) {
       << tunnel.out;
   EXPECT_EQ(tunnel.out.find("    p = "), std::string::npos) << tunnel.out;
 }
+
+TEST(RobotLanguage, RobotFiguresDrawObstaclesOverlapsEverySolutionAndAnAnimation) {
+  if (coordkit::test::run_shell("command -v gnuplot").exit_code != 0) GTEST_SKIP() << "no gnuplot";
+  const std::string cli = COORDKIT_CLI;
+  const std::string dir = ::testing::TempDir() + "coordkit_robot_figures";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(coordkit::test::run_shell(cli + " analyze " + std::string(COORDKIT_TEST_INPUTS) +
+                                      "/robots/tunnel.yaml --quiet --out " + dir + " 2>&1")
+                .exit_code,
+            0);
+  auto text_of = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const auto r = coordkit::test::run_shell(cli + " plot " + dir + "/report.json --out " + dir +
+                                           "/fig --solutions all --animate 0 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string gp = text_of(dir + "/fig/robots.gp");
+  EXPECT_NE(gp.find("set object circle at 0,2 size 0.3"), std::string::npos);  // the post
+  EXPECT_NE(gp.find("title 'overlap'"), std::string::npos);  // the tunnelling is marked
+  EXPECT_NE(gp.find(" w circles "), std::string::npos);      // the bodies
+  const std::string gif = text_of(dir + "/fig/robots_0.gif");
+  EXPECT_EQ(gif.substr(0, 6), "GIF89a");
+  const std::string anim = text_of(dir + "/fig/robots_0.gp");
+  size_t frames = 0;
+  for (auto at = anim.find("\nplot "); at != std::string::npos; at = anim.find("\nplot ", at + 1))
+    ++frames;
+  EXPECT_EQ(frames, 4u);  // stages 1..T+1
+  // Every non-rejected solution is drawn, six a page; what is left out is said.
+  ASSERT_EQ(coordkit::test::run_shell(cli + " analyze " +
+                                      coordkit::test::data_path("robots/four_drones_swap.yaml") +
+                                      " --starts 20 --quiet --out " + dir + "/drones 2>&1")
+                .exit_code,
+            0);
+  std::ifstream in(dir + "/drones/report.json");
+  const auto report = nlohmann::json::parse(in);
+  size_t drawn = 0, rejected = 0;
+  for (const auto& s : report.at("solutions"))
+    (s.at("class") == "rejected" ? rejected : drawn) += s.at("mirrors").empty() ? 1 : 0;
+  const auto d = coordkit::test::run_shell(cli + " plot " + dir + "/drones/report.json --out " +
+                                           dir + "/drones/fig 2>&1");
+  ASSERT_EQ(d.exit_code, 0) << d.out;
+  size_t panels = 0, pages = 0;
+  for (size_t page = 0; page < 10; ++page) {
+    const std::string path =
+        dir + "/drones/fig/robots" + (page ? "_" + std::to_string(page + 1) : "") + ".gp";
+    if (!std::filesystem::exists(path)) break;
+    ++pages;
+    const std::string text = text_of(path);
+    for (auto at = text.find("set title '#"); at != std::string::npos;
+         at = text.find("set title '#", at + 1))
+      ++panels;
+  }
+  EXPECT_EQ(panels, 2 * drawn);  // each script renders the PNG, then the SVG
+  EXPECT_EQ(pages, (drawn + 5) / 6);
+  if (rejected) {
+    EXPECT_NE(d.out.find("rejected (--solutions all draws them)"), std::string::npos) << d.out;
+  }
+  // --solutions IDS draws those only.
+  const int first = report.at("solutions").at(0).at("id");
+  const auto one =
+      coordkit::test::run_shell(cli + " plot " + dir + "/drones/report.json --out " + dir +
+                                "/drones/one --solutions " + std::to_string(first) + " 2>&1");
+  ASSERT_EQ(one.exit_code, 0) << one.out;
+  const std::string single = text_of(dir + "/drones/one/robots.gp");
+  EXPECT_NE(single.find("set title '#" + std::to_string(first) + " "), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/drones/one/robots_2.gp"));
+}

@@ -14,4 +14,5 @@ objective:
   - {agents: all, expr: "0.1 * sq_norm(i.u)"}
   - {agents: all, over: final, expr: "10 * sq_norm(i.p - i.goal)"}
 collisions: {pairs: all}
+obstacles: [{name: post, shape: circle, centre: [0, 2], radius: 0.3}]   # off the corridor: drawn
 analysis: {starts: 30, seed: 1}
