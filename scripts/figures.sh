@@ -12,4 +12,10 @@ for f in data/paper/static.yaml data/paper/dynamic_T6.yaml data/paper/dynamic_T1
     cp "$png" "docs/figures/${name}_$(basename "$png")"
   done
 done
+# The robot gallery: the first page of paths (uncoordinated solutions first) of each scenario.
+for f in data/robots/four_drones_swap.yaml data/robots/doorway_unicycles.yaml data/robots/highway_merge.yaml; do
+  name=$(basename "$f" .yaml)
+  "$BUILD_DIR/app/coordkit" analyze "$f" --out "out/$name" --plots --quiet
+  cp "out/$name/robots.png" "docs/figures/${name}_robots.png"
+done
 ls docs/figures

@@ -58,7 +58,7 @@ endif()
 foreach(problem paper/static paper/remark_quadratic paper/dynamic_T6 paper/dynamic_T10 robots/swap_2d
                 mcp/kojima_shindo mcp/josephy mcp/box_lcp mcp/hs071 gnep/harker gnep/river_basin
                 gnep/nash_cournot gnep/nash_cournot_max robots/three_robots robots/intersection
-                robots/merge_general_sum)
+                robots/merge_general_sum robots/highway_merge)
   string(REPLACE "/" "." name ${problem})
   set(report_dir ${CMAKE_CURRENT_BINARY_DIR}/regression/${name})
   add_test(NAME regression.${name}.analyze

@@ -1,0 +1,6 @@
+horizon: 3
+agents:
+  - {name: a, model: double_integrator_2d, dt: 0.5, radius: 0.3, initial: {px: -1, py: 0, vx: 0, vy: 0}}
+  - {name: b, model: double_integrator_2d, dt: 0.5, radius: 0.3, initial: {px: 1, py: 0, vx: 0, vy: 0}}
+objective: [{expr: "sq_norm(a.u) + sq_norm(b.u)"}]
+obstacles: [{name: ball, shape: circle, centre: [0, 3, 1], radius: 0.5}]
