@@ -13,7 +13,8 @@ add_library(coordkit_problems
   src/mcp_model.cpp
   src/vector_expansion.cpp
   src/dynamics_library.cpp
-  src/geometry.cpp)
+  src/geometry.cpp
+  src/cost_terms.cpp)
 add_library(coordkit::problems ALIAS coordkit_problems)
 set_target_properties(coordkit_problems PROPERTIES EXPORT_NAME problems)
 target_include_directories(coordkit_problems PUBLIC

@@ -617,3 +617,36 @@ TEST(RobotLanguage, RobotFiguresDrawObstaclesOverlapsEverySolutionAndAnAnimation
   EXPECT_NE(single.find("set title '#" + std::to_string(first) + " "), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir + "/drones/one/robots_2.gp"));
 }
+
+TEST(RobotLanguage, BuiltInCostTermsAreTheirFormulas) {
+  // goal, effort, track, lane and speed for one unicycle over three stages, against the same
+  // sums written by hand.
+  const std::string head =
+      "horizon: 3\nparameters: {dt: 0.5}\ndata: {xr: [0, 1, 2, 3], yr: [0, 0.5, 0.5, 0]}\n"
+      "agents:\n  - {name: a, model: unicycle, method: euler, parameters: {goal: [3, 1], w: 2},"
+      " initial: {px: 0, py: 0.2, theta: 0.1, v: 1}}\nobjective:\n";
+  const auto built = compile_text(
+      head +
+      "  - {term: goal, weight: w}\n  - {term: effort, weight: 0.1}\n"
+      "  - {term: track, path: [xr, yr]}\n  - {term: lane, normal: [0, 1], centre: 0.3}\n"
+      "  - {term: speed, speed: 1.5, weight: 3, agents: all}\n");
+  const auto by_hand =
+      compile_text(head +
+                   "  - {over: final, expr: \"2 * ((a.px - 3)^2 + (a.py - 1)^2)\"}\n"
+                   "  - {expr: \"0.1 * (a.accel^2 + a.omega^2)\"}\n"
+                   "  - {over: states, expr: \"(a.px - xr[t])^2 + (a.py - yr[t])^2\"}\n"
+                   "  - {over: states, expr: \"(a.py - 0.3)^2\"}\n"
+                   "  - {over: states, expr: \"3 * (a.v - 1.5)^2\"}\n");
+  auto wa = built.make_workspace();
+  auto wb = by_hand.make_workspace();
+  std::vector<double> fa(1), fb(1), none;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const auto u = coordkit::test::random_point(built.num_variables(), seed, 1.0);
+    built.evaluate(u, fa, none, wa);
+    by_hand.evaluate(u, fb, none, wb);
+    EXPECT_NEAR(fa[0], fb[0], 1e-12 * (1 + std::abs(fb[0])));
+  }
+  expect_error(head + "  - {term: sprint, weight: 2}\n", "sprint", 0, "unknown term 'sprint'");
+  expect_error(head + "  - {term: track, path: [xr]}\n", "track", 0,
+               "needs 'path': one data name per axis");
+}

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "coordkit/problems/parse.hpp"
+#include "cost_terms.hpp"
 #include "dynamics_library.hpp"
 #include "op_eval.hpp"
 
@@ -1000,19 +1001,96 @@ class Loader {
     return out;
   }
 
-  void load_terms(const YAML::Node& n, Objective& o, const std::string& what, const Game& g) {
+  // A list of one-line values of a built-in term's key: [a, b] or a scalar.
+  std::vector<std::string> texts(const YAML::Node& n, const std::string& what) const {
+    std::vector<std::string> out;
+    if (n.IsSequence()) {
+      for (const auto& x : n) out.push_back(scalar(x, what));
+    } else {
+      out.push_back(scalar(n, what));
+    }
+    return out;
+  }
+  // `term: goal | effort | track | lane | speed` (cost_terms.hpp) for agent `a`.
+  Term builtin_term(const YAML::Node& item, const AgentSpec& a, const std::string& what) const {
+    CostTermArgs args;
+    if (item["weight"]) args.weight = scalar(item["weight"], "a weight (an expression)");
+    if (item["target"]) {
+      const auto t = texts(item["target"], "a target");
+      args.target = item["target"].IsSequence() ? "[" : t[0];
+      for (size_t k = 0; item["target"].IsSequence() && k < t.size(); ++k)
+        args.target += (k ? ", " : "") + t[k] + (k + 1 == t.size() ? "]" : "");
+    }
+    if (item["path"]) args.path = texts(item["path"], "a data name");
+    if (item["normal"]) args.normal = texts(item["normal"], "a number");
+    if (item["centre"]) args.centre = scalar(item["centre"], "the lane's centre");
+    if (item["speed"]) args.speed = scalar(item["speed"], "a speed");
+    const std::string kind = scalar(item["term"], "a term kind");
+    CostTermText text;
+    try {
+      text = cost_term(kind, args, a);
+    } catch (const std::invalid_argument& e) {
+      throw error_at(item["term"], e.what());
+    }
+    Term t;
+    t.where = where(item["term"], what + " term '" + kind + "' of " + a.name, text.expression);
+    t.where.column = where(item["term"], "").column;
+    try {
+      t.expr = parse_expression(text.expression);
+    } catch (const ExprSyntaxError& err) {
+      throw InputError(
+          t.where, -1,
+          std::string(err.what()) + " (in the term's " + "expression " + text.expression + ")");
+    }
+    t.stages = text.default_stages;
+    return t;
+  }
+
+  // `owner`: the agent whose objective this is (-1: the team objective).
+  void load_terms(const YAML::Node& n, Objective& o, const std::string& what, const Game& g,
+                  int owner = -1) {
     expect_seq(n, "a list of terms (each a mapping with 'expr' and 'over')");
     for (const auto& item : n) {
       expect_map(item, "a term (a mapping with 'expr' and 'over')");
-      check_keys(item, {"expr", "over", "name", "agents", "pairs"});
-      if (!item["expr"]) throw error_at(item, "missing key 'expr' of the term");
+      check_keys(item, {"expr", "term", "over", "name", "agents", "pairs", "weight", "target",
+                        "path", "normal", "centre", "speed"});
+      if (item["expr"] && item["term"])
+        throw error_at(item["term"], "give 'expr' or a built-in 'term', not both");
+      if (!item["expr"] && !item["term"])
+        throw error_at(item, "missing key 'expr' of the term (or a built-in 'term': " +
+                                 std::string(cost_term_kinds()) + ")");
+      const auto instances = loop_instances(item, g);
+      for (const char* key : {"weight", "target", "path", "normal", "centre", "speed"})
+        if (item[key] && !item["term"])
+          throw error_at(item[key], std::string("'") + key + "' belongs to a built-in 'term'");
       Term t;
+      if (item["term"]) {
+        if (item["pairs"])
+          throw error_at(item["pairs"], "a built-in term is of one agent: use agents");
+        const bool looped = !instances.front().empty();
+        if (!looped && owner < 0 && g.agents.size() != 1)
+          throw error_at(item["term"],
+                         "a built-in term needs its agent: put it in an agent's "
+                         "objective or loop with agents: all");
+        for (const auto& agents : instances) {
+          const size_t a = looped ? static_cast<size_t>(agent_index_.at(agents[0]))
+                                  : static_cast<size_t>(owner >= 0 ? owner : 0);
+          Term copy = builtin_term(item, g.agents[a], what);
+          copy.expr = bind(copy.expr, agents);  // a weight may name i.PARAMETER
+          if (item["over"]) copy.stages = stages(item["over"]);
+          if (item["over"]) check_stage_list(item["over"], copy.stages, horizon_);
+          copy.name = item["name"] ? instance_name(scalar(item["name"], "a term name"), agents)
+                                   : instance_name(scalar(item["term"], "a term kind"), agents);
+          o.terms.push_back(std::move(copy));
+        }
+        continue;
+      }
       t.expr =
           expression(item["expr"], what + " term " + std::to_string(o.terms.size() + 1), t.where);
       t.stages = item["over"] ? stages(item["over"]) : StageSet::controls();
       if (item["over"]) check_stage_list(item["over"], t.stages, horizon_);
       if (item["name"]) t.name = scalar(item["name"], "a term name");
-      for (const auto& agents : loop_instances(item, g)) {
+      for (const auto& agents : instances) {
         Term copy = t;
         copy.expr = bind(t.expr, agents);
         if (!t.name.empty()) copy.name = instance_name(t.name, agents);
@@ -1041,7 +1119,7 @@ class Loader {
       if (it == agent_index_.end()) throw error_at(kv.first, "unknown agent '" + a + "'");
       const int i = it->second;
       given[static_cast<size_t>(i)] = true;
-      load_terms(kv.second, g.objectives[static_cast<size_t>(i)], "objective of " + a + ",", g);
+      load_terms(kv.second, g.objectives[static_cast<size_t>(i)], "objective of " + a + ",", g, i);
     }
     for (size_t i = 0; i < given.size(); ++i)
       if (!given[i])
