@@ -13,6 +13,7 @@ PACKAGES=(
   libboost-dev libboost-program-options-dev
   googletest libgtest-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev gnuplot-nox
+  python3-dev python3-pybind11 python3-numpy python3-scipy python3-matplotlib python3-pytest
 )
 
 # --with-clang: also clang and its runtime (libFuzzer, the sanitizers), for scripts/sanitize.sh

@@ -13,7 +13,7 @@ else()
     test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
     test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
     test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp test_robot_language.cpp
-    ${PROJECT_SOURCE_DIR}/app/json_schema.cpp ${PROJECT_SOURCE_DIR}/app/robot_report.cpp)
+    ${PROJECT_SOURCE_DIR}/app/json_schema.cpp)
 endif()
 add_executable(coordkit_tests ${test_sources})
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
@@ -27,6 +27,7 @@ target_compile_definitions(coordkit_tests PRIVATE
   COORDKIT_CLI="$<TARGET_FILE:coordkit_cli>")
 if(NOT COORDKIT_SANITIZE STREQUAL "thread")
   add_dependencies(coordkit_tests coordkit_cli)
+  target_link_libraries(coordkit_tests PRIVATE coordkit_report)
 endif()
 gtest_discover_tests(coordkit_tests DISCOVERY_TIMEOUT 60)
 

@@ -251,6 +251,10 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
       results.size(), threads,
       [&] { return std::make_unique<Solvers>(g, random_start_settings(s.newton)); },
       [&](const std::unique_ptr<Solvers>& t, size_t k) {
+        if (s.cancel && s.cancel->load()) {
+          failures[k] = to_string(SolveStatus::NotRun);
+          return;
+        }
         const Eigen::VectorXd z0 = start_point(g, s, begin + static_cast<int>(k));
         results[k] = s.restart_on_failure ? t->restarting.solve(z0) : t->plain.solve(z0);
         if (results[k].status != SolveStatus::Solved && s.interior_point_rescue)

@@ -4,6 +4,7 @@
 // same solution with interchangeable agents swapped) linked. Start i draws from a stream derived
 // from (seed, i) and results are merged in start order, so the outcome does not depend on the
 // number of threads.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -65,6 +66,9 @@ struct MultistartSettings {
   // the paper's method is Newton from random starts.
   bool interior_point_rescue = true;
   SemismoothNewtonSettings newton;
+  // When set and true, the starts not yet begun are skipped (status not run): an interrupted
+  // analysis (the Python module's Ctrl-C) stops at the next start.
+  const std::atomic<bool>* cancel = nullptr;
   std::string validate() const;
 };
 

@@ -1,0 +1,164 @@
+"""The Python module against the command line and independent computations (run by ctest as
+python.pytest: PYTHONPATH is the build's python/ directory, COORDKIT_CLI the CLI)."""
+import glob
+import io
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import threading
+
+import numpy as np
+import pytest
+
+import coordkit
+import coordkit.plot
+
+SOURCE = os.environ.get("COORDKIT_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+CLI = os.environ["COORDKIT_CLI"]
+
+
+def data(relative):
+    return os.path.join(SOURCE, "data", relative)
+
+
+def without_timing(report):
+    """The report without what depends on the clock."""
+    if isinstance(report, dict):
+        return {k: without_timing(v) for k, v in report.items() if "second" not in k}
+    if isinstance(report, list):
+        return [without_timing(v) for v in report]
+    return report
+
+
+def cli_report(path, *args):
+    with tempfile.TemporaryDirectory() as d:
+        run = subprocess.run([CLI, "analyze", path, "--quiet", "--out", d, *args],
+                             capture_output=True, text=True)
+        assert run.returncode in (0, 3), run.stderr
+        with open(os.path.join(d, "report.json")) as f:
+            return json.load(f)
+
+
+def test_paper_t6_equals_the_cli_report():
+    path = data("paper/dynamic_T6.yaml")
+    a = coordkit.load(path).analyze()
+    assert without_timing(a.report()) == without_timing(cli_report(path))
+    # The paper's Figure 3: most mass on [4, 5].
+    best = int(np.argmax(a.p))
+    assert a.intervals[best] == [4, 5]
+    assert a.p[best] == pytest.approx(0.1444, abs=5e-5)
+
+
+GAMES = sorted(p for p in glob.glob(data("*/*.yaml"))
+               if "kind: mcp" not in open(p).read())
+
+
+@pytest.mark.parametrize("path", GAMES, ids=[os.path.relpath(p, data("")) for p in GAMES])
+def test_every_data_game_equals_the_cli(path):
+    a = coordkit.load(path).analyze(starts=4, threads=1)
+    assert without_timing(a.report()) == without_timing(cli_report(path, "--starts", "4",
+                                                                    "--threads", "1"))
+
+
+def test_arrays_have_the_documented_shapes():
+    g = coordkit.load(data("paper/dynamic_T6.yaml"))
+    a = g.analyze(starts=50)
+    k, n, m = len(a.classes), len(g.variables), len(g.constraints)
+    assert a.solutions.shape == (k, n) and a.multipliers.shape == (k, m)
+    assert a.costs.shape == (k,) and a.hits.shape == (k,)
+    T = g.horizon
+    assert len(a.intervals) == T * (T + 1) // 2 == a.p.shape[0] == a.fbar.shape[0]
+    assert a.p.sum() == pytest.approx(1.0, abs=1e-9)
+    assert set(a.classes) <= {"coordinated", "uncoordinated", "rejected"}
+    # Each solution's cost is the objective at its variables.
+    for x, cost in zip(a.solutions, a.costs):
+        assert g.eval(x)["objectives"].sum() == pytest.approx(cost, rel=1e-12)
+
+
+def test_eval_derivatives_match_finite_differences():
+    g = coordkit.load(data("robots/swap_2d.yaml"))
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=len(g.variables))
+    y = rng.normal(size=len(g.constraints))
+    e = g.eval(x, y)
+    grad, jac = e["gradients"].toarray(), e["jacobian"].toarray()
+    assert grad.shape == (1, len(x)) and jac.shape == (len(g.constraints), len(x))
+    h = 1e-6
+    for i in rng.choice(len(x), size=6, replace=False):
+        step = np.zeros_like(x)
+        step[i] = h
+        up, down = g.eval(x + step), g.eval(x - step)
+        fd = (up["objectives"] - down["objectives"]) / (2 * h)
+        assert grad[0, i] == pytest.approx(fd[0], rel=1e-6, abs=1e-6)
+        cfd = (up["constraints"] - down["constraints"]) / (2 * h)
+        np.testing.assert_allclose(jac[:, i], cfd, rtol=1e-6, atol=1e-6)
+    for H in e["hessians"]:
+        assert (abs(H - H.T) > 1e-12).nnz == 0  # symmetric
+
+
+def test_a_bad_file_raises_with_its_location():
+    text = "agents:\n  - {name: a, controls: [u]}\nobjective: [{expr: \"a.u^2 + c.u\"}]\n"
+    with pytest.raises(coordkit.InputError) as err:
+        coordkit.loads(text)
+    assert (err.value.line, err.value.column) == (3, 29)  # at the c of c.u
+    assert "unknown agent 'c'" in err.value.message
+    with pytest.raises(coordkit.InputError) as err:
+        coordkit.load(data("paper/static.yaml"), params={"nosuch": 1})
+    assert "unknown parameter 'nosuch'" in str(err.value)
+
+
+def test_parameters_and_horizon_as_on_the_command_line():
+    g = coordkit.load(data("robots/four_drones_swap.yaml"), params={"dt": "6/T"}, horizon=12)
+    assert g.horizon == 12 and g.parameters["dt"] == pytest.approx(0.5)
+
+
+def test_builder_makes_the_paper_static_game():
+    file = coordkit.load(data("paper/static.yaml"))
+    b = coordkit.GameBuilder(name="static", parameters=file.parameters)
+    b.agent("a", controls=["x"]).agent("b", controls=["y"])
+    # static.yaml's team objective, written again by hand
+    b.term("tau * (a.x^2 + b.y^2) + gamma * exp(-((a.x - b.y) / rho)^2)")
+    built = b.build()
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        x = rng.normal(size=2)
+        assert built.eval(x)["objectives"][0] == pytest.approx(file.eval(x)["objectives"][0],
+                                                               rel=1e-14)
+
+
+def test_solve_reaches_a_solution_and_verify_accepts_the_report():
+    g = coordkit.load(data("paper/dynamic_T6.yaml"))
+    a = g.analyze(starts=40)
+    start = np.concatenate([a.solutions[0] + 1e-3, a.multipliers[0]])
+    r = coordkit.solve(g, start)
+    assert r["status"] == "solved" and r["natural_residual"] < 1e-10
+    np.testing.assert_allclose(r["z"][: len(g.variables)], a.solutions[0], atol=1e-8)
+    ok, out = coordkit.verify(a)
+    assert ok, out
+
+
+def test_figures_render():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    for path in [data("paper/static.yaml"), data("paper/dynamic_T6.yaml"),
+                 data("robots/highway_merge.yaml")]:
+        report = coordkit.load(path).analyze(starts=20).report()
+        figures = coordkit.plot.figures(report)
+        assert figures
+        for name, fig in figures.items():
+            png = io.BytesIO()
+            fig.savefig(png, format="png")
+            assert png.getvalue()[:4] == b"\x89PNG" and len(png.getvalue()) > 5000, name
+    assert "robots" in figures  # the merge has bodies and a lane
+
+
+def test_ctrl_c_interrupts_an_analysis():
+    g = coordkit.load(data("paper/dynamic_T10.yaml"))
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        g.analyze(starts=10_000_000, threads=2)
+    timer.join()
