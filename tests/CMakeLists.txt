@@ -31,6 +31,22 @@ if(NOT COORDKIT_SANITIZE STREQUAL "thread")
 endif()
 gtest_discover_tests(coordkit_tests DISCOVERY_TIMEOUT 60)
 
+# The Python module's tests (pytest), against the CLI and the data/ files.
+if(TARGET _coordkit)
+  add_test(NAME python.pytest
+           COMMAND ${COORDKIT_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;COORDKIT_CLI=$<TARGET_FILE:coordkit_cli>;COORDKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
+    TIMEOUT 900)
+  add_test(NAME example.python_paper
+           COMMAND ${COORDKIT_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/paper.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/python-paper)
+  set_tests_properties(example.python_paper PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MPLBACKEND=Agg"
+    PASS_REGULAR_EXPRESSION "dynamic_T6: [0-9]+ solutions .*most mass p\\* = 0\\.1444 on stages \\[4, 5\\].*dynamic_T6_p_heatmap.png")
+endif()
+
 # The README's builder example, compiled and run.
 add_executable(example_dynamic_separation ${PROJECT_SOURCE_DIR}/examples/dynamic_separation.cpp)
 target_link_libraries(example_dynamic_separation PRIVATE coordkit::coordkit coordkit_warnings)

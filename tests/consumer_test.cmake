@@ -20,3 +20,14 @@ execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "the consumer computed a wrong value")
 endif()
+# The installed Python package imports and analyses from the prefix alone (when it was built).
+file(GLOB installed_package ${WORK_DIR}/prefix/lib/python*/dist-packages/coordkit)
+if(installed_package AND EXISTS /usr/bin/python3)
+  get_filename_component(site ${installed_package} DIRECTORY)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${site} /usr/bin/python3 -c
+                          "import coordkit; g = coordkit.loads('agents: [{name: a, controls: [x]}]\\nobjective: [{expr: \"(a.x - 2)^2\"}]\\n'); a = g.analyze(starts=3); assert abs(a.solutions[0][0] - 2) < 1e-9, a.solutions; print(coordkit.__file__)"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE where)
+  if(rc OR NOT where MATCHES "${WORK_DIR}/prefix")
+    message(FATAL_ERROR "the installed Python package does not import from the prefix (${where})")
+  endif()
+endif()

@@ -33,10 +33,5 @@ install(TARGETS _coordkit LIBRARY DESTINATION ${COORDKIT_PYTHON_INSTALL_DIR}/coo
 install(FILES coordkit/__init__.py coordkit/plot.py
         DESTINATION ${COORDKIT_PYTHON_INSTALL_DIR}/coordkit)
 
-if(COORDKIT_BUILD_TESTS)
-  add_test(NAME python.pytest
-           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
-  set_tests_properties(python.pytest PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;COORDKIT_CLI=$<TARGET_FILE:coordkit_cli>;COORDKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
-    TIMEOUT 900)
-endif()
+# tests/CMakeLists.txt runs tests/python with it (python.pytest).
+set(COORDKIT_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "the module's interpreter")

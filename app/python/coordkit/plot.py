@@ -68,7 +68,8 @@ def trajectories(report, solutions="non-rejected", limit=12):
                      color=_CLASS_COLOURS[s["class"]])
         ax.set_xlabel("time (s)" if dt else "t")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        if ax.lines:
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.suptitle(f"{r['problem']['name']}: trajectories and coordination intervals")
     return fig
 
@@ -161,7 +162,8 @@ def robots(report, solutions="non-rejected", limit=6):
         ax.set_title(f"#{s['id']} {s['class']}, cost {s['team_cost']:.4f}", fontsize=9,
                      color=_CLASS_COLOURS[s["class"]])
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        if ax.lines:
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.suptitle(f"{r['problem']['name']}: paths in the plane")
     return fig
 
@@ -219,9 +221,11 @@ def figures(report):
     out = {}
     if "landscape" in r:
         out["landscape"] = landscape(r)
-    if r["problem"]["horizon"] > 1 and r["solutions"]:
+    with_states = any(st for s in r["solutions"] for st in s["states"].values())
+    if r["problem"]["horizon"] > 1 and with_states:
         out["trajectories"] = trajectories(r)
-    if any("start" in I and not I["excluded"] for I in r["intervals"]):
+    if r["problem"]["horizon"] > 1 and any("start" in I and not I["excluded"]
+                                           for I in r["intervals"]):
         out["p_heatmap"] = p_heatmap(r)
         out["fbar_heatmap"] = fbar_heatmap(r)
     geometry = r["problem"].get("geometry")
