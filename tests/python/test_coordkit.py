@@ -147,7 +147,8 @@ def test_figures_render():
                  data("robots/highway_merge.yaml")]:
         report = coordkit.load(path).analyze(starts=20).report()
         figures = coordkit.plot.figures(report)
-        assert figures
+        if "static" in path:  # the paper's Figure 1 (a)-(c)
+            assert {"landscape", "slice", "hessians"} <= set(figures)
         for name, fig in figures.items():
             png = io.BytesIO()
             fig.savefig(png, format="png")

@@ -1,4 +1,5 @@
-"""The figures of ``coordkit plot`` with matplotlib, from a report (a dict from
+"""The figures of ``coordkit plot`` with matplotlib (landscape, slice, hessians, trajectories,
+p_heatmap, fbar_heatmap, robots), from a report (a dict from
 ``Analysis.report()`` or a report.json path). Each function returns a matplotlib Figure."""
 import json
 import math
@@ -215,12 +216,74 @@ def landscape(report):
     return fig
 
 
+def slice(report):
+    """The team cost along the first variable at the grid row nearest the second = 0, with the
+    solutions on it: along one agent's variable alone an uncoordinated point is a minimum."""
+    r = _report(report)
+    l = r["landscape"]
+    n = l["points"]
+    xs = np.linspace(*l["x_range"], n)
+    ys = np.linspace(*l["y_range"], n)
+    row = int(np.argmin(np.abs(ys)))
+    fig = _figure(figsize=(7, 4))
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot(xs, np.asarray(l["team_cost"])[row], lw=2, label="team cost")
+    for s in r["solutions"]:
+        x = [v for series in s["variables"].values() for vals in series.values() for v in vals]
+        if abs(x[1] - ys[row]) < 1e-6:
+            ax.plot(x[0], s["team_cost"], "o", ms=8, color=_CLASS_COLOURS[s["class"]])
+    ax.set_xlabel(l["x"])
+    ax.set_ylabel("team cost")
+    ax.grid(True, alpha=0.3)
+    ax.set_title(f"{r['problem']['name']}: slice at {l['y']} = {ys[row]:.3f}")
+    return fig
+
+
+def hessians(report, limit=9):
+    """The team Lagrangian's Hessian at each solution (where the report has it), the agents'
+    diagonal blocks outlined, with the full and block minimum eigenvalues in the title."""
+    r = _report(report)
+    sols = [s for s in _drawn(r) if s.get("hessian") is not None][:limit]
+    sizes = {}
+    for v in r["problem"]["variables"]:
+        sizes[v["agent"]] = sizes.get(v["agent"], 0) + 1
+    cols, rows = _grid(len(sols))
+    fig = _figure(figsize=(4 * cols, 3.8 * rows))
+    import matplotlib.patches as patches
+
+    for k, s in enumerate(sols):
+        H = np.asarray(s["hessian"], dtype=float)
+        m = max(np.abs(H).max(), 1e-12)
+        ax = fig.add_subplot(rows, cols, k + 1)
+        ax.imshow(H, cmap="RdBu_r", vmin=-m, vmax=m)
+        ax.set_xticks(range(H.shape[0]))
+        ax.set_yticks(range(H.shape[0]))
+        at = 0
+        for agent in r["problem"]["agents"]:
+            size = sizes.get(agent, 0)
+            ax.add_patch(patches.Rectangle((at - 0.5, at - 0.5), size, size, fill=False, lw=2))
+            at += size
+        if H.shape[0] <= 6:
+            for (i, j), v in np.ndenumerate(H):
+                ax.text(j, i, f"{v:.3f}", ha="center", va="center", fontsize=7)
+        ev = s["evidence"]
+        full = ev["full_min_eigenvalue"]
+        ax.set_title(f"#{s['id']} {s['class']}: min eig "
+                     f"{'n/a' if full is None else f'{full:.3f}'}", fontsize=8,
+                     color=_CLASS_COLOURS[s["class"]])
+    fig.suptitle(f"{r['problem']['name']}: Hessian at each solution")
+    return fig
+
+
 def figures(report):
     """Every figure the report supports, by name."""
     r = _report(report)
     out = {}
     if "landscape" in r:
         out["landscape"] = landscape(r)
+        out["slice"] = slice(r)
+        if any(s.get("hessian") is not None for s in r["solutions"]):
+            out["hessians"] = hessians(r)
     with_states = any(st for s in r["solutions"] for st in s["states"].values())
     if r["problem"]["horizon"] > 1 and with_states:
         out["trajectories"] = trajectories(r)
