@@ -942,6 +942,8 @@ class Loader {
                               std::to_string(horizon + 1));
   }
 
+  // The most instances one loop may make (pairs: all over 1415 agents is 10^6).
+  static constexpr double kMaxLoopInstances = 1e6;
   // A loop of a term or constraint: `agents: all | [a, b]` repeats it for each agent as i;
   // `pairs: all | [[a, b], ...]` for each pair of distinct agents as i and j (i before j in
   // agent order for `all`). Without a loop, one instance with nothing bound.
@@ -958,6 +960,14 @@ class Loader {
                                  ", and an agent is named '" + placeholder + "': rename it");
     std::vector<std::vector<std::string>> out;
     if (loop.IsScalar() && loop.Scalar() == "all") {
+      const double n = static_cast<double>(g.agents.size());
+      const double count = pairs ? n * (n - 1) / 2 : n;
+      if (count > kMaxLoopInstances)
+        throw error_at(loop, std::string(pairs ? "pairs" : "agents") + ": all over " +
+                                 std::to_string(g.agents.size()) + " agents makes " +
+                                 std::to_string(static_cast<long long>(count)) +
+                                 " instances: at most " +
+                                 std::to_string(static_cast<long long>(kMaxLoopInstances)));
       for (size_t a = 0; a < g.agents.size(); ++a) {
         if (!pairs) out.push_back({g.agents[a].name});
         for (size_t b = a + 1; pairs && b < g.agents.size(); ++b)

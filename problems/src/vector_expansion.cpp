@@ -61,10 +61,17 @@ class Expander {
   }
   static Value scalar_value(Expr e) { return {{std::move(e)}, false}; }
 
+  // A balanced sum: a vector of 10^5 components must not make a chain 10^5 deep (the passes
+  // after this one recurse).
   static Expr sum_of(std::vector<Expr> parts, int pos) {
-    Expr s = parts[0];
-    for (size_t k = 1; k < parts.size(); ++k) s = apply(Op::Add, {s, parts[k]}, pos);
-    return s;
+    while (parts.size() > 1) {
+      std::vector<Expr> next;
+      for (size_t k = 0; k + 1 < parts.size(); k += 2)
+        next.push_back(apply(Op::Add, {parts[k], parts[k + 1]}, pos));
+      if (parts.size() % 2) next.push_back(parts.back());
+      parts.swap(next);
+    }
+    return parts[0];
   }
 
   Value expand(const Expr& e) {
