@@ -17,5 +17,10 @@ if [ "$kind" = thread ]; then
 else
   dir=${COORDKIT_SANITIZE_DIR:-build-asan}
   clang_build "$dir" "$kind" --
-  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+  # Two regressions are left to the Release run (scripts/test.sh): under ASan hs071's and
+  # three_robots' analyses with cross-checks took 147 s and 117 s, and what they run (Ipopt
+  # checks, constrained classification) other tests here run too. Without them the four CI
+  # stages stay under 25 minutes.
+  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" \
+    -E "^regression\.(mcp\.hs071|robots\.three_robots)\."
 fi
