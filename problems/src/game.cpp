@@ -280,11 +280,15 @@ void Game::validate() const {
 void for_each_expression(Game& game,
                          const std::function<void(Expr&, int, const SourceLocation&)>& f) {
   const int single = game.agents.size() == 1 ? 0 : -1;
+  std::unordered_map<std::string, int> owners;  // a search per constraint was quadratic
+  for (size_t a = 0; a < game.agents.size(); ++a) owners[game.agents[a].name] = static_cast<int>(a);
   for (size_t k = 0; k < game.objectives.size(); ++k)
     for (Term& t : game.objectives[k].terms)
       f(t.expr, game.is_team_game() ? single : static_cast<int>(k), t.where);
   for (ConstraintSpec& c : game.constraints) {
-    const int owner = c.sharing == Sharing::Private ? game.agent_index(c.owner) : single;
+    const auto it = owners.find(c.owner);
+    const int owner =
+        c.sharing == Sharing::Private ? (it == owners.end() ? -1 : it->second) : single;
     f(c.comparison.lhs, owner, c.where);
     f(c.comparison.rhs, owner, c.where);
   }

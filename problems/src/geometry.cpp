@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "coordkit/problems/compiled_game.hpp"
 
@@ -112,7 +114,11 @@ std::vector<std::pair<std::string, Expr>> obstacle_constraints(const ObstacleSpe
 class Lowering {
  public:
   Lowering(const Game& game, int horizon, Geometry& out)
-      : game_(game), T_(horizon), out_(out), lowered_(game) {}
+      : game_(game), T_(horizon), out_(out), lowered_(game) {
+    for (size_t a = 0; a < game.agents.size(); ++a)
+      index_[game.agents[a].name] = static_cast<int>(a);
+    for (const auto& c : game.constraints) names_.insert(c.name);
+  }
 
   Game run() {
     out_ = Geometry{};
@@ -136,9 +142,10 @@ class Lowering {
         return {};
     return v->components;
   }
+  int agent_index(const std::string& agent) const { return index_.at(agent); }
   const std::vector<std::string>& position(const std::string& agent,
                                            const SourceLocation& where) const {
-    const int a = game_.agent_index(agent);
+    const int a = agent_index(agent);
     const auto& p = out_.positions[static_cast<size_t>(a)];
     if (p.empty())
       throw InputError(where, -1,
@@ -168,11 +175,14 @@ class Lowering {
     }
     return out;
   }
-  // The stages t of `list` whose segment [t, t + 1] is in it too.
-  static std::vector<int> segments(const std::vector<int>& list) {
+  // The stages t of `list` whose segment [t, t + 1] is in it too (a horizon of 10^6 stages:
+  // no search per stage).
+  static std::vector<int> segments(std::vector<int> list) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
     std::vector<int> out;
-    for (int t : list)
-      if (std::find(list.begin(), list.end(), t + 1) != list.end()) out.push_back(t);
+    for (size_t k = 0; k + 1 < list.size(); ++k)
+      if (list[k + 1] == list[k] + 1) out.push_back(list[k]);
     return out;
   }
   void add_constraint(const std::string& name, Expr g, std::vector<int> stages, Sharing sharing,
@@ -184,9 +194,8 @@ class Lowering {
     c.sharing = sharing;
     c.owner = owner;
     c.where = where;
-    for (const auto& other : lowered_.constraints)
-      if (other.name == c.name)
-        throw InputError(where, -1, "a constraint named '" + c.name + "' exists already");
+    if (!names_.insert(c.name).second)
+      throw InputError(where, -1, "a constraint named '" + c.name + "' exists already");
     if (!c.stages.list.empty()) lowered_.constraints.push_back(std::move(c));
   }
 
@@ -199,11 +208,11 @@ class Lowering {
         throw InputError(
             c.where, -1,
             "agents '" + a + "' and '" + b + "' have positions of different dimensions");
-      const AgentSpec& A = game_.agents[static_cast<size_t>(game_.agent_index(a))];
-      const AgentSpec& B = game_.agents[static_cast<size_t>(game_.agent_index(b))];
+      const AgentSpec& A = game_.agents[static_cast<size_t>(agent_index(a))];
+      const AgentSpec& B = game_.agents[static_cast<size_t>(agent_index(b))];
       const double d = A.radius + B.radius;
       const std::string name = c.name + "/" + a + "/" + b;
-      out_.pairs.push_back({name, game_.agent_index(a), game_.agent_index(b), d, list});
+      out_.pairs.push_back({name, agent_index(a), agent_index(b), d, list});
       for (int m = 0; m < c.substeps; ++m) {
         const double s = static_cast<double>(m) / c.substeps;
         const Vec x = at(a, pa, s), y = at(b, pb, s);
@@ -229,7 +238,7 @@ class Lowering {
                          "obstacle '" + o.name + "' is " + std::to_string(dim) +
                              "-D and the position of agent '" + agent + "' is " +
                              std::to_string(p.size()) + "-D");
-      const int a = game_.agent_index(agent);
+      const int a = agent_index(agent);
       const double r = game_.agents[static_cast<size_t>(a)].radius;
       const std::string name = o.name + "/" + agent;
       out_.obstacles.push_back({name, o, a, r, list});
@@ -248,6 +257,8 @@ class Lowering {
   int T_;
   Geometry& out_;
   Game lowered_;
+  std::unordered_map<std::string, int> index_;  // agents by name
+  std::unordered_set<std::string> names_;       // constraint names taken
 };
 
 // The closest approach of two bodies moving linearly from (a0, b0) to (a1, b1) over s in [0, 1].
@@ -325,9 +336,16 @@ std::vector<CollisionEvent> continuous_collisions(const Geometry& geometry,
       p.push_back(states[where.at({agent, c}).at(stage)]);
     return p;
   };
+  // The segments [t, t + 1] both of whose ends are among a constraint's stages.
+  auto segments_of = [](const std::vector<int>& stages) {
+    std::vector<int> s = stages, out;
+    std::sort(s.begin(), s.end());
+    for (size_t k = 0; k + 1 < s.size(); ++k)
+      if (s[k + 1] == s[k] + 1) out.push_back(s[k]);
+    return out;
+  };
   for (const ResolvedPair& pr : geometry.pairs)
-    for (int t : pr.stages) {
-      if (std::find(pr.stages.begin(), pr.stages.end(), t + 1) == pr.stages.end()) continue;
+    for (int t : segments_of(pr.stages)) {
       const auto a0 = position(pr.a, t), a1 = position(pr.a, t + 1);
       const auto b0 = position(pr.b, t), b1 = position(pr.b, t + 1);
       std::vector<double> d0(a0.size()), d1(a0.size());
@@ -336,8 +354,7 @@ std::vector<CollisionEvent> continuous_collisions(const Geometry& geometry,
       if (pr.distance - dist > tolerance) out.push_back({true, pr.name, t, s, pr.distance - dist});
     }
   for (const ResolvedObstacle& ob : geometry.obstacles)
-    for (int t : ob.stages) {
-      if (std::find(ob.stages.begin(), ob.stages.end(), t + 1) == ob.stages.end()) continue;
+    for (int t : segments_of(ob.stages)) {
       const auto p0 = position(ob.agent, t), p1 = position(ob.agent, t + 1);
       CollisionEvent worst{false, ob.name, t, 0.0, tolerance};
       std::vector<double> p(p0.size());

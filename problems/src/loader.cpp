@@ -942,8 +942,10 @@ class Loader {
                               std::to_string(horizon + 1));
   }
 
-  // The most instances one loop may make (pairs: all over 1415 agents is 10^6).
-  static constexpr double kMaxLoopInstances = 1e6;
+  // The most instances one loop may make (pairs: all over 448 agents is 10^5). Measured: 10^6
+  // shared pair constraints over 1 400 agents took more than 18 GB and 7 minutes to compile (the
+  // agents' Lagrangians each see every shared constraint), 10^5 over 447 agents 47 s and 2.6 GB.
+  static constexpr double kMaxLoopInstances = 1e5;
   // A loop of a term or constraint: `agents: all | [a, b]` repeats it for each agent as i;
   // `pairs: all | [[a, b], ...]` for each pair of distinct agents as i and j (i before j in
   // agent order for `all`). Without a loop, one instance with nothing bound.
@@ -1185,9 +1187,8 @@ class Loader {
         copy.comparison.rhs = bind(c.comparison.rhs, agents);
         if (looped && (c.owner == "i" || c.owner == "j"))
           copy.owner = agents[c.owner == "i" ? 0 : 1];
-        for (const auto& other : g.constraints)
-          if (other.name == copy.name)
-            throw error_at(item["name"], "duplicate constraint name '" + copy.name + "'");
+        if (!constraint_names_.insert(copy.name).second)
+          throw error_at(item["name"], "duplicate constraint name '" + copy.name + "'");
         g.constraints.push_back(std::move(copy));
       }
     }
@@ -1484,7 +1485,8 @@ class Loader {
   LoadOptions options_;
   std::vector<std::string> lines_;
   std::map<std::string, double> params_;
-  std::map<std::string, double> locals_;  // names bound while one entry loads (an agent's k)
+  std::map<std::string, double> locals_;    // names bound while one entry loads (an agent's k)
+  std::set<std::string> constraint_names_;  // a search per looped instance was quadratic
   std::map<std::string, TypeSpec> types_;
   std::vector<AgentParameters> agent_parameters_;                  // per agent, in agent order
   std::vector<std::vector<std::string>> agent_vector_parameters_;  // those written as lists

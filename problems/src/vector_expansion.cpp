@@ -1,6 +1,7 @@
 #include "vector_expansion.hpp"
 
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace coordkit::problems {
@@ -15,8 +16,9 @@ struct Value {
 
 class Expander {
  public:
-  Expander(const Game& game, int agent, const SourceLocation& where)
-      : game_(game), agent_(agent), where_(where) {}
+  Expander(const Game& game, const std::unordered_map<std::string, int>& agents, int agent,
+           const SourceLocation& where)
+      : game_(game), agents_(agents), agent_(agent), where_(where) {}
 
   Expr scalar(const Expr& e) {
     if (!needs_expansion(e)) return e;
@@ -35,9 +37,8 @@ class Expander {
 
   const AgentSpec* agent_of(const std::string& name) const {
     if (name.empty()) return agent_ >= 0 ? &game_.agents[static_cast<size_t>(agent_)] : nullptr;
-    for (const auto& a : game_.agents)
-      if (a.name == name) return &a;
-    return nullptr;
+    const auto it = agents_.find(name);
+    return it == agents_.end() ? nullptr : &game_.agents[static_cast<size_t>(it->second)];
   }
   const VectorSpec* vector_of(const ExprNode& n) const {
     if (n.kind != ExprNode::Kind::Var && n.kind != ExprNode::Kind::Symbol) return nullptr;
@@ -172,6 +173,7 @@ class Expander {
   }
 
   const Game& game_;
+  const std::unordered_map<std::string, int>& agents_;  // by name
   int agent_;
   const SourceLocation& where_;
 };
@@ -180,8 +182,10 @@ class Expander {
 
 Game expand_vectors(const Game& game) {
   Game out = game;
+  std::unordered_map<std::string, int> agents;
+  for (size_t a = 0; a < game.agents.size(); ++a) agents[game.agents[a].name] = static_cast<int>(a);
   for_each_expression(out, [&](Expr& e, int agent, const SourceLocation& where) {
-    e = Expander(game, agent, where).scalar(e);
+    e = Expander(game, agents, agent, where).scalar(e);
   });
   return out;
 }
