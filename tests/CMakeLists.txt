@@ -12,8 +12,7 @@ else()
     test_cone.cpp test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
     test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
     test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
-    test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp test_robot_language.cpp
-    ${PROJECT_SOURCE_DIR}/app/json_schema.cpp)
+    test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp test_robot_language.cpp)
 endif()
 add_executable(coordkit_tests ${test_sources})
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)

@@ -160,3 +160,23 @@ TEST(Completeness, UntilStableAddsRoundsUntilNothingNewAppears) {
   EXPECT_LE(r.discovery[r.discovery.size() - 2].first,
             static_cast<int>(r.solution_of_start.size()) - 40);
 }
+
+// A raised cancel flag (the Python module's Ctrl-C): the deflated search starts nothing and the
+// analysis throws Cancelled instead of classifying; without the flag the same search runs.
+TEST(Cancel, StopsTheDeflatedSearchAndTheAnalysis) {
+  const auto g = product_roots(3);
+  ci::AnalysisSettings s;
+  s.search = ci::Search::Deflation;
+  s.deflation.starts = 5;
+  std::atomic<bool> cancel{true};
+  s.multistart.cancel = &cancel;
+  cs::MultistartResult out;
+  const auto stopped = cs::run_deflation(g, s.multistart, s.deflation, out);
+  EXPECT_EQ(stopped.starts, 0);
+  EXPECT_EQ(stopped.solves, 0);
+  EXPECT_THROW(ci::run_analysis(g, s), cs::Cancelled);
+  cancel = false;
+  const auto a = ci::run_analysis(g, s);
+  EXPECT_EQ(a.deflation.starts, 5);
+  EXPECT_EQ(roots_found(a.multistart, 3), 27);  // 27 roots from 5 deflated starts
+}

@@ -13,12 +13,16 @@
 #include <optional>
 #include <thread>
 
+#include "cli.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/problem_file.hpp"
 #include "coordkit/solvers/semismooth_newton.hpp"
 #include "report.hpp"
+#include "solve_report.hpp"
+#include "verify_report.hpp"
 
 namespace py = pybind11;
 namespace cp = coordkit::problems;
@@ -106,6 +110,25 @@ py::dict eval_game(const PyGame& g, const std::vector<double>& x,
   return out;
 }
 
+// Keyword settings over `s`, by the one table of settings (interval/settings.hpp).
+void apply_settings(const py::dict& settings, ci::RunSettings& s) {
+  for (const auto& [k, v] : settings) {
+    const std::string key = py::str(k);
+    const ci::SettingSpec* spec = ci::find_setting(key);
+    if (!spec)
+      throw py::value_error("unknown setting '" + key +
+                            "' (see docs/problem-format.md, Analysis settings)");
+    std::string text = py::isinstance<py::bool_>(v) ? (v.cast<bool>() ? "true" : "false")
+                                                    : std::string(py::str(v));
+    std::optional<double> number;
+    if (py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v)) number = v.cast<double>();
+    std::string error;
+    const auto value = ci::parse_setting(*spec, text, number, error);
+    if (!value) throw py::value_error(error);
+    spec->set(s, *value);
+  }
+}
+
 // Runs `work` on its own thread with the GIL released, checking for Ctrl-C every 50 ms; on a
 // signal sets `cancel` (the multistart then skips its remaining starts), waits and rethrows.
 template <class T>
@@ -131,6 +154,63 @@ T interruptible(std::atomic<bool>& cancel, const std::function<T()>& work) {
     throw py::error_already_set();
   }
   return result.get();
+}
+
+// Any problem file as its MCP (coordkit solve): a kind: mcp file as written, a game file as its
+// KKT system with shared multipliers.
+struct PyMcp {
+  cs::ProblemFile problem;
+};
+
+py::array_t<double> vector(const Eigen::VectorXd& v) {
+  return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+Eigen::VectorXd point(const std::vector<double>& z, const cs::Mcp& mcp) {
+  if (z.size() != static_cast<size_t>(mcp.dimension()))
+    throw py::value_error("expected a point of " + std::to_string(mcp.dimension()) +
+                          " components, got " + std::to_string(z.size()));
+  return Eigen::Map<const Eigen::VectorXd>(z.data(), static_cast<long>(z.size()));
+}
+
+// F(z) and the Jacobian as scipy.sparse's (data, (row, col), shape).
+py::dict eval_mcp(const PyMcp& p, const std::vector<double>& values) {
+  const cs::Mcp& mcp = *p.problem.mcp;
+  const Eigen::VectorXd z = point(values, mcp);
+  Eigen::VectorXd F(mcp.dimension());
+  mcp.evaluate(z, F);
+  Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
+  mcp.jacobian(z, J);
+  std::vector<double> data;
+  std::vector<int> rows, cols;
+  for (int c = 0; c < J.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(J, c); it; ++it) {
+      data.push_back(it.value());
+      rows.push_back(static_cast<int>(it.row()));
+      cols.push_back(c);
+    }
+  auto ints = [](const std::vector<int>& v) {
+    return py::array_t<int>(static_cast<py::ssize_t>(v.size()), v.data());
+  };
+  Eigen::VectorXd residual(mcp.dimension());
+  cs::natural_residual(z, F, mcp.lower(), mcp.upper(), residual);
+  py::dict out;
+  out["F"] = vector(F);
+  out["jacobian"] = py::make_tuple(vector(data), py::make_tuple(ints(rows), ints(cols)),
+                                   py::make_tuple(mcp.dimension(), mcp.dimension()));
+  out["natural_residual"] = residual.size() ? residual.lpNorm<Eigen::Infinity>() : 0.0;
+  return out;
+}
+
+py::dict solve_result(const cs::SemismoothNewtonResult& r) {
+  py::dict out;
+  out["status"] = cs::to_string(r.status);
+  out["message"] = r.message;
+  out["z"] = vector(r.z);
+  out["natural_residual"] = r.natural_residual;
+  out["iterations"] = r.total_iterations;
+  out["attempts"] = r.attempts;
+  return out;
 }
 
 struct PyAnalysis {
@@ -191,6 +271,8 @@ PYBIND11_MODULE(_coordkit, m) {
       instance.attr("column") = e.column();
       instance.attr("message") = e.message();
       PyErr_SetObject(input_error.ptr(), instance.ptr());
+    } catch (const coordkit::app::UsageError& e) {  // a bad start or setting
+      PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
 
@@ -228,22 +310,7 @@ PYBIND11_MODULE(_coordkit, m) {
       .def("_analyze",
            [](const std::shared_ptr<PyGame>& g, const py::dict& settings) {
              ci::RunSettings s = ci::file_settings(g->game);
-             for (const auto& [k, v] : settings) {
-               const std::string key = py::str(k);
-               const ci::SettingSpec* spec = ci::find_setting(key);
-               if (!spec)
-                 throw py::value_error("unknown setting '" + key +
-                                       "' (see docs/problem-format.md, Analysis settings)");
-               std::string text = py::isinstance<py::bool_>(v) ? (v.cast<bool>() ? "true" : "false")
-                                                               : std::string(py::str(v));
-               std::optional<double> number;
-               if (py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v))
-                 number = v.cast<double>();
-               std::string error;
-               const auto value = ci::parse_setting(*spec, text, number, error);
-               if (!value) throw py::value_error(error);
-               spec->set(s, *value);
-             }
+             apply_settings(settings, s);
              if (const std::string e = s.analysis.validate(g->compiled.horizon()); !e.empty())
                throw py::value_error("settings: " + e);
              std::atomic<bool> cancel{false};
@@ -266,12 +333,46 @@ PYBIND11_MODULE(_coordkit, m) {
           r = cs::solve_with_restarts(
               mcp, Eigen::Map<const Eigen::VectorXd>(z0.data(), static_cast<long>(z0.size())), {});
         }
-        py::dict out;
-        out["status"] = cs::to_string(r.status);
-        out["z"] = vector(std::vector<double>(r.z.data(), r.z.data() + r.z.size()));
-        out["natural_residual"] = r.natural_residual;
-        out["iterations"] = r.total_iterations;
-        return out;
+        return solve_result(r);
+      });
+
+  py::class_<PyMcp, std::shared_ptr<PyMcp>>(m, "Mcp")
+      .def_property_readonly("name", [](const PyMcp& p) { return p.problem.name; })
+      .def_property_readonly("file", [](const PyMcp& p) { return p.problem.file; })
+      .def_property_readonly("is_game", [](const PyMcp& p) { return p.problem.game != nullptr; })
+      .def_property_readonly("labels", [](const PyMcp& p) { return p.problem.labels; })
+      .def_property_readonly("lower", [](const PyMcp& p) { return vector(p.problem.mcp->lower()); })
+      .def_property_readonly("upper", [](const PyMcp& p) { return vector(p.problem.mcp->upper()); })
+      .def_property_readonly("starts",
+                             [](const PyMcp& p) {
+                               py::dict out;
+                               for (const auto& start : p.problem.starts)
+                                 out[py::str(start.name)] =
+                                     vector(cs::point_over(start, p.problem, 0.0));
+                               return out;
+                             })
+      .def("_eval", &eval_mcp)
+      .def("_solve",
+           [](const PyMcp& p, const std::vector<double>& z0) {
+             const Eigen::VectorXd z = point(z0, *p.problem.mcp);
+             cs::SemismoothNewtonResult r;
+             {
+               py::gil_scoped_release release;
+               r = cs::solve_with_restarts(*p.problem.mcp, z, {});
+             }
+             return solve_result(r);
+           })
+      .def("_search", [](const std::shared_ptr<PyMcp>& p, const py::dict& settings,
+                         const std::string& start, bool explicit_start) {
+        ci::RunSettings s = coordkit::app::solve_settings(p->problem);
+        apply_settings(settings, s);
+        std::atomic<bool> cancel{false};
+        s.analysis.multistart.cancel = &cancel;
+        const auto run = interruptible<coordkit::app::SolveRun>(cancel, [&] {
+          return coordkit::app::solve_problem(p->problem, s, start, explicit_start);
+        });
+        return py::make_tuple(run.report.dump(), coordkit::app::solve_table(p->problem, run),
+                              run.all_ok);
       });
 
   py::class_<PyAnalysis, std::shared_ptr<PyAnalysis>>(m, "Analysis")
@@ -289,6 +390,34 @@ PYBIND11_MODULE(_coordkit, m) {
   m.def("_load", [](const std::string& path, const py::dict& params, std::optional<int> horizon) {
     return std::make_shared<PyGame>(cp::load_game(path, load_options(params, horizon)));
   });
+  m.def("_load_mcp", [](const std::string& path) {
+    auto p = std::make_shared<PyMcp>();
+    p->problem = cs::load_problem_file(path);
+    return p;
+  });
+  m.def("_verify",
+        [](const std::string& report, const std::string& problem, double tol, double cost_tol) {
+          coordkit::app::Verification v;
+          {
+            py::gil_scoped_release release;
+            v = coordkit::app::verify_report(report, problem, tol, cost_tol);
+          }
+          py::list solutions;
+          for (const auto& s : v.solutions) {
+            py::dict d;
+            d["stored_cost"] = s.stored_cost;
+            d["cost_difference"] = s.cost_difference;
+            d["stationarity"] = s.stationarity;
+            d["feasibility"] = s.feasibility;
+            d["complementarity"] = s.complementarity;
+            d["stored_class"] = s.stored_class;
+            d["recomputed_class"] = s.recomputed_class;
+            d["failures"] = s.failures;
+            solutions.append(d);
+          }
+          return py::make_tuple(solutions, v.failures, coordkit::app::verification_table(v));
+        });
+  m.def("_kind", [](const std::string& path) { return cp::problem_kind(path); });
   m.def("_loads", [](const std::string& text, const py::dict& params, std::optional<int> horizon) {
     return std::make_shared<PyGame>(
         cp::load_game_from_string(text, "<string>", load_options(params, horizon)));

@@ -88,7 +88,9 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     }
     out.given.push_back(std::move(g));
   }
+  auto cancelled = [&] { return s.cancel && s.cancel->load(); };
   for (int i = 0; i < s.starts; ++i) {
+    if (cancelled()) throw Cancelled();
     auto r = restarting.solve(start(i));
     out.solves += r.attempts;
     if (r.status != SolveStatus::Solved) {
@@ -101,6 +103,7 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
   }
   Deflation d;
   for (int i = 0; i < s.deflation_starts; ++i) {
+    if (cancelled()) throw Cancelled();
     for (int k = 0; k < 50; ++k) {
       d.roots.clear();
       for (const auto& sol : out.solutions) d.roots.push_back(sol.z);

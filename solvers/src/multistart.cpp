@@ -251,7 +251,7 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
       results.size(), threads,
       [&] { return std::make_unique<Solvers>(g, random_start_settings(s.newton)); },
       [&](const std::unique_ptr<Solvers>& t, size_t k) {
-        if (s.cancel && s.cancel->load()) {
+        if (s.cancelled()) {
           failures[k] = to_string(SolveStatus::NotRun);
           return;
         }
@@ -491,8 +491,9 @@ DeflationStats run_deflation_from(const problems::CompiledGame& g, const Multist
   deflation.shift = d.shift;
   deflation.dimensions = d.all_variables ? -1 : static_cast<int>(g.num_variables());
   for (const Eigen::VectorXd& z0 : starts) {
+    if (s.cancelled()) break;
     ++st.starts;
-    for (int k = 0; k < d.max_deflations; ++k) {
+    for (int k = 0; k < d.max_deflations && !s.cancelled(); ++k) {
       deflation.roots.clear();
       for (const auto& sol : out.solutions) deflation.roots.push_back(sol.z);
       auto r = solve_semismooth_newton(mcp, z0, s.newton, &deflation);

@@ -1,6 +1,7 @@
 """The Python module against the command line and independent computations (run by ctest as
 python.pytest: PYTHONPATH is the build's python/ directory, COORDKIT_CLI the CLI)."""
 import glob
+import inspect
 import io
 import json
 import os
@@ -62,6 +63,68 @@ def test_every_data_game_equals_the_cli(path):
                                                                     "--threads", "1"))
 
 
+def cli_solve_report(path, *args):
+    with tempfile.TemporaryDirectory() as d:
+        run = subprocess.run([CLI, "solve", path, "--quiet", "--out", d, *args],
+                             capture_output=True, text=True)
+        assert run.returncode in (0, 3), run.stderr
+        with open(os.path.join(d, "report.json")) as f:
+            return json.load(f)
+
+
+MCPS = sorted(p for p in glob.glob(data("*/*.yaml")) if "kind: mcp" in open(p).read())
+
+
+@pytest.mark.parametrize("path", MCPS, ids=[os.path.relpath(p, data("")) for p in MCPS])
+def test_every_data_mcp_equals_the_cli(path):
+    """coordkit solve through Python: the same report, and every solution a root of F."""
+    mcp = coordkit.load(path)
+    assert isinstance(mcp, coordkit.Mcp) and not mcp.is_game
+    s = mcp.search(starts=20, seed=3)
+    assert without_timing(s.report()) == without_timing(
+        cli_solve_report(path, "--starts", "20", "--seed", "3"))
+    assert s.solutions.shape == (len(s.hits), len(mcp.labels)) and len(s.hits) > 0
+    for z, residual in zip(s.solutions, s.residuals):
+        assert mcp.eval(z)["natural_residual"] == pytest.approx(residual, rel=1e-6, abs=1e-14)
+        assert residual < 1e-8
+
+
+def test_a_game_solved_as_its_mcp_equals_the_cli():
+    path = data("robots/swap_2d.yaml")
+    mcp = coordkit.load_mcp(path)
+    game = coordkit.load(path)
+    assert mcp.is_game and mcp.labels == game.variables + ["y." + c for c in game.constraints]
+    s = mcp.search(starts=4)
+    assert without_timing(s.report()) == without_timing(cli_solve_report(path, "--starts", "4"))
+
+
+def test_mcp_jacobian_matches_finite_differences_and_solve_converges():
+    mcp = coordkit.load(data("mcp/kojima_shindo_mcp.yaml"))
+    rng = np.random.default_rng(5)
+    z = rng.uniform(0.5, 1.5, size=len(mcp.labels))
+    e = mcp.eval(z)
+    J, h = e["jacobian"].toarray(), 1e-6
+    for i in range(len(z)):
+        step = np.zeros_like(z)
+        step[i] = h
+        fd = (mcp.eval(z + step)["F"] - mcp.eval(z - step)["F"]) / (2 * h)
+        np.testing.assert_allclose(J[:, i], fd, rtol=1e-6, atol=1e-7)
+    r = coordkit.solve(mcp)  # from the file's first start
+    assert r["status"] == "solved" and r["natural_residual"] < 1e-10
+    F = mcp.eval(r["z"])["F"]
+    lo, z = mcp.lower, r["z"]
+    # Complementarity by hand: F >= 0 where z is at its lower bound, F = 0 above it.
+    assert np.all(np.where(z - lo > 1e-8, np.abs(F), -np.minimum(F, 0)) < 1e-8)
+    r = coordkit.solve(mcp, {mcp.labels[0]: 1.0})
+    assert r["natural_residual"] == pytest.approx(mcp.eval(r["z"])["natural_residual"], abs=1e-14)
+    with pytest.raises(ValueError, match="expected a point of 4 components"):
+        coordkit.solve(mcp, [1.0, 2.0])
+    with pytest.raises(ValueError, match="--start"):
+        mcp.search(start="z1=")
+    with pytest.raises(ValueError, match="unknown setting"):
+        mcp.search(nosuch=1)
+
+
 def test_arrays_have_the_documented_shapes():
     g = coordkit.load(data("paper/dynamic_T6.yaml"))
     a = g.analyze(starts=50)
@@ -109,6 +172,27 @@ def test_a_bad_file_raises_with_its_location():
     assert "unknown parameter 'nosuch'" in str(err.value)
 
 
+def here():
+    """The caller's line number."""
+    return inspect.currentframe().f_back.f_lineno
+
+
+def test_builder_errors_point_at_the_python_line():
+    b = coordkit.GameBuilder(horizon=2)
+    b.agent("a", controls=["u"])
+    b.term("a.u^2 + c.u"); line = here()  # noqa: E702 (the line of the call)
+    with pytest.raises(coordkit.InputError) as err:
+        b.build()
+    assert err.value.file == __file__ and err.value.line == line
+    assert err.value.column == 9  # the c of c.u in the expression
+    assert "unknown agent 'c'" in err.value.message
+    b = coordkit.GameBuilder().agent("a", controls=["u"], bogus=1); line = here()  # noqa: E702
+    with pytest.raises(coordkit.InputError) as err:
+        b.build()
+    assert (err.value.line, err.value.column) == (line, 0)
+    assert "unknown key 'bogus'" in str(err.value)
+
+
 def test_parameters_and_horizon_as_on_the_command_line():
     g = coordkit.load(data("robots/four_drones_swap.yaml"), params={"dt": "6/T"}, horizon=12)
     assert g.horizon == 12 and g.parameters["dt"] == pytest.approx(0.5)
@@ -135,8 +219,17 @@ def test_solve_reaches_a_solution_and_verify_accepts_the_report():
     r = coordkit.solve(g, start)
     assert r["status"] == "solved" and r["natural_residual"] < 1e-10
     np.testing.assert_allclose(r["z"][: len(g.variables)], a.solutions[0], atol=1e-8)
-    ok, out = coordkit.verify(a)
-    assert ok, out
+    v = coordkit.verify(a)
+    assert v.ok and v.failures == 0, v.table
+    assert len(v.solutions) == len(a.classes)
+    assert all(s["stationarity"] < 1e-8 for s in v.solutions)
+    assert [s["recomputed_class"] for s in v.solutions] == a.classes
+    # A stored cost that is off by 1e-6 is caught, and only that solution fails.
+    report = a.report()
+    report["solutions"][1]["team_cost"] += 1e-6
+    v = coordkit.verify(report)
+    assert not v and v.failures == 1 and v.solutions[1]["failures"] == ["cost"], v.table
+    assert v.solutions[1]["cost_difference"] == pytest.approx(1e-6, rel=1e-6)
 
 
 def test_figures_render():
@@ -154,6 +247,21 @@ def test_figures_render():
             fig.savefig(png, format="png")
             assert png.getvalue()[:4] == b"\x89PNG" and len(png.getvalue()) > 5000, name
     assert "robots" in figures  # the merge has bodies and a lane
+
+
+def test_ctrl_c_interrupts_a_deflated_search_and_an_mcp_search():
+    import time
+
+    g = coordkit.load(data("paper/dynamic_T10.yaml"))
+    for run in [lambda: g.analyze(search="deflation", deflation_starts=1_000_000),
+                lambda: coordkit.load(data("mcp/pies.yaml")).search(starts=10_000_000)]:
+        timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        begin = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            run()
+        timer.join()
+        assert time.monotonic() - begin < 10  # stopped, not run to the end
 
 
 def test_ctrl_c_interrupts_an_analysis():

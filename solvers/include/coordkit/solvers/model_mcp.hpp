@@ -1,12 +1,14 @@
 #pragma once
 // A `kind: mcp` problem (problems::CompiledMcpModel) as a solvers::Mcp, and its multistart:
 // seeded starts, duplicates merged, optional deflation from the first starts.
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "coordkit/problems/mcp_model.hpp"
+#include "coordkit/solvers/cancelled.hpp"
 #include "coordkit/solvers/mcp.hpp"
 #include "coordkit/solvers/semismooth_newton.hpp"
 
@@ -40,6 +42,8 @@ struct McpSearchSettings {
   double duplicate_tolerance = 1e-6;
   SemismoothNewtonSettings newton;
   std::vector<Eigen::VectorXd> given_starts;  // solved first (e.g. the standard start)
+  // When set and true, the search throws Cancelled before its next start (Ctrl-C in Python).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct McpSolution {

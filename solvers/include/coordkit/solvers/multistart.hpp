@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "coordkit/problems/compiled_game.hpp"
+#include "coordkit/solvers/cancelled.hpp"
 #include "coordkit/solvers/infeasibility.hpp"
 #include "coordkit/solvers/semismooth_newton.hpp"
 
@@ -66,9 +67,11 @@ struct MultistartSettings {
   // the paper's method is Newton from random starts.
   bool interior_point_rescue = true;
   SemismoothNewtonSettings newton;
-  // When set and true, the starts not yet begun are skipped (status not run): an interrupted
-  // analysis (the Python module's Ctrl-C) stops at the next start.
+  // When set and true, the starts not yet begun are skipped (status not run), and so are the
+  // deflated searches not yet begun: an interrupted analysis (the Python module's Ctrl-C) stops
+  // at the next start; run_analysis then throws Cancelled.
   const std::atomic<bool>* cancel = nullptr;
+  bool cancelled() const { return cancel && cancel->load(); }
   std::string validate() const;
 };
 
