@@ -77,11 +77,14 @@ namespace {
 std::vector<ClassifiedSolution> classify_all(const problems::CompiledGame& game,
                                              const std::vector<solvers::DistinctSolution>& sols,
                                              const classify::ClassificationSettings& cls,
-                                             int threads) {
+                                             int threads, const solvers::MultistartSettings& ms) {
   std::vector<ClassifiedSolution> out(sols.size());
   solvers::parallel_for(
       sols.size(), threads, [] { return 0; },
-      [&](int, size_t i) { out[i] = classify::classify_solution(game, sols[i].z, cls); });
+      [&](int, size_t i) {
+        if (!ms.cancelled()) out[i] = classify::classify_solution(game, sols[i].z, cls);
+      });
+  if (ms.cancelled()) throw solvers::Cancelled();
   return out;
 }
 
@@ -131,6 +134,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
           solvers::complete_symmetry(game, settings.multistart, a.multistart);
     solvers::link_mirrors(game, settings.multistart, a.multistart);
   }
+  if (settings.multistart.cancelled()) throw solvers::Cancelled();
   solve_given_starts(game, settings, a);
   {
     const solvers::GameMcp mcp(game);
@@ -144,7 +148,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   std::string reason;
   const classify::ClassificationSettings cls = settings.classification();
   const int threads = solvers::usable_threads(settings.multistart.threads);
-  a.classified = classify_all(game, a.multistart.solutions, cls, threads);
+  a.classified = classify_all(game, a.multistart.solutions, cls, threads, settings.multistart);
   for (const auto& c : a.classified) {
     degenerate += c.active.degenerate() ? 1 : 0;
     if (!c.exact) {
