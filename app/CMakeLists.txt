@@ -11,10 +11,30 @@ coordkit_precompile_headers(coordkit_report <Eigen/Dense> <nlohmann/json.hpp> <s
 
 add_executable(coordkit_cli main.cpp check_command.cpp eval_command.cpp point_file.cpp analyze_command.cpp plot_command.cpp
                            figures.cpp interrupt_guard.cpp verify_command.cpp regress_command.cpp solve_command.cpp
-                           export_command.cpp)
+                           export_command.cpp mpi_process_group.cpp)
 target_include_directories(coordkit_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(coordkit_cli PRIVATE COORDKIT_VERSION="${PROJECT_VERSION}")
 set_target_properties(coordkit_cli PROPERTIES OUTPUT_NAME coordkit)
+# MPI (Debian's Open MPI): `mpirun -np K coordkit analyze ...` shares the starts between K
+# processes (app/mpi_process_group.hpp). Without it the CLI runs as one process.
+# Not in sanitizer builds: the MPI library is not instrumented.
+option(COORDKIT_WITH_MPI "Share searches between MPI processes" ON)
+if(COORDKIT_SANITIZE OR COORDKIT_BUILD_FUZZ)
+  set(COORDKIT_WITH_MPI OFF)
+endif()
+if(COORDKIT_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API, without the deprecated C++ bindings
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(COORDKIT_WITH_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(coordkit_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(coordkit_cli PRIVATE COORDKIT_WITH_MPI=1)
+  set(COORDKIT_MPIEXEC ${MPIEXEC_EXECUTABLE} CACHE INTERNAL "the MPI launcher the tests use")
+else()
+  message(STATUS "coordkit: no MPI (scripts/setup.sh installs libopenmpi-dev); one process")
+  target_compile_definitions(coordkit_cli PRIVATE COORDKIT_WITH_MPI=0)
+  set(COORDKIT_MPIEXEC "" CACHE INTERNAL "the MPI launcher the tests use")
+endif()
 target_link_libraries(coordkit_cli PRIVATE coordkit_report coordkit::coordkit Boost::program_options
                                            nlohmann_json::nlohmann_json coordkit_warnings)
 coordkit_precompile_headers(coordkit_cli <Eigen/Dense> <Eigen/SparseCore> <nlohmann/json.hpp> <string> <vector> <algorithm> <cmath>)

@@ -12,6 +12,7 @@
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 #include "figures.hpp"
+#include "mpi_process_group.hpp"
 #include "report.hpp"
 #include "settings_options.hpp"
 #include "start_option.hpp"
@@ -66,7 +67,9 @@ int run_analyze(const std::vector<std::string>& args) {
   }
   if (settings.multistart.distribution.around_given && settings.given_starts.empty())
     throw UsageError("start_centre: given perturbs initial guesses: give them with --start");
-  const bool quiet = vm.count("quiet") > 0;
+  // Under mpirun the processes share the starts; rank 0 alone reports.
+  settings.multistart.processes = process_group();
+  const bool quiet = vm.count("quiet") > 0 || !is_writer();
   if (!quiet && settings.multistart.threads > solvers::hardware_threads())
     std::cerr << "note: " << settings.multistart.threads << " threads asked for, "
               << solvers::hardware_threads() << " used (the machine has "
@@ -83,7 +86,7 @@ int run_analyze(const std::vector<std::string>& args) {
   const std::filesystem::path dir(vm["out"].as<std::string>());
   ensure_directory(dir.string());
   std::optional<interval::CrossChecks> checks;
-  if (vm.count("checks")) checks = interval::run_cross_checks(cg, analysis);
+  if (vm.count("checks") && is_writer()) checks = interval::run_cross_checks(cg, analysis);
   write_output((dir / "report.json").string(), [&] {
     auto report = make_report(cg, file, analysis, checks ? &*checks : nullptr);
     // verify recompiles the file with the same horizon only when it was overridden.
@@ -100,7 +103,7 @@ int run_analyze(const std::vector<std::string>& args) {
               << checks->starts.local_minima << " local minima (" << checks->starts.not_equilibria
               << " of them no equilibrium of the game), " << checks->starts.missed.size()
               << " missed by the multistart\n";
-  if (vm.count("plots")) {
+  if (vm.count("plots") && is_writer()) {
     const auto files = plot_report((dir / "report.json").string(), dir.string());
     if (!quiet) std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
   }

@@ -76,7 +76,14 @@ bool parse_command_line(const std::vector<std::string>& args, const po::options_
   return parse_command_line(args, d, pos, usage, vm);
 }
 
+namespace {
+bool writes_enabled = true;
+}  // namespace
+
+void disable_writes() { writes_enabled = false; }
+
 void ensure_directory(const std::string& dir) {
+  if (!writes_enabled) return;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec)
@@ -85,6 +92,7 @@ void ensure_directory(const std::string& dir) {
 }
 
 void write_output(const std::string& path, const std::string& text) {
+  if (!writes_enabled) return;
   if (path == "-") {
     std::cout << text;
     std::cout.flush();

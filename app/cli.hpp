@@ -47,6 +47,9 @@ void ensure_directory(const std::string& dir);
 // Writes `text` to `path` through a temporary file and a rename, so a failure never leaves a
 // half-written output; "-" writes to stdout.
 void write_output(const std::string& path, const std::string& text);
+// After this, write_output and ensure_directory do nothing: MPI ranks other than 0 compute the
+// same results as rank 0, which alone writes them.
+void disable_writes();
 
 int run_check(const std::vector<std::string>& args);
 int run_eval(const std::vector<std::string>& args);

@@ -1,6 +1,8 @@
 // coordkit: the command line. Thin: parses arguments, calls the libraries, writes JSON and maps
 // every error to a documented exit code in one place.
+#include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 #if defined(__GLIBC__)
@@ -10,6 +12,7 @@
 #include "cli.hpp"
 #include "command_failure.hpp"
 #include "coordkit/problems/input_error.hpp"
+#include "mpi_process_group.hpp"
 
 namespace {
 const char* kMainUsage =
@@ -46,9 +49,31 @@ void keep_freed_memory() {
 }
 }  // namespace
 
+namespace {
+// Under mpirun every process runs the command; only rank 0 prints and writes.
+std::unique_ptr<coordkit::app::MpiProcessGroup> join_processes() {
+  using namespace coordkit::app;
+  auto group = MpiProcessGroup::from_environment();
+  set_process_group(group.get());
+  if (!is_writer()) {
+    disable_writes();
+    std::cout.setstate(std::ios::failbit);
+    if (!std::freopen("/dev/null", "w", stdout)) std::cout.setstate(std::ios::badbit);
+  }
+  return group;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace coordkit::app;
   keep_freed_memory();
+  const auto group = join_processes();
+  // An error that only some processes meet would leave the others waiting in an exchange: it
+  // ends the whole job. Input, usage and check errors are met by every process alike.
+  auto internal = [&](int code) {
+    if (group && group->size() > 1) group->abort(code);
+    return code;
+  };
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << kMainUsage << '\n';
@@ -72,10 +97,10 @@ int main(int argc, char** argv) {
     std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
     return kUsage;
   } catch (const UsageError& e) {
-    std::cerr << "coordkit " << command << ": " << e.what() << '\n';
+    if (is_writer()) std::cerr << "coordkit " << command << ": " << e.what() << '\n';
     return kUsage;
   } catch (const CommandFailure& e) {
-    std::cerr << "coordkit " << command << ": " << e.what() << '\n';
+    if (is_writer()) std::cerr << "coordkit " << command << ": " << e.what() << '\n';
     return kFailure;
   } catch (const coordkit::problems::InputError& e) {
     // Without a file the bad item came from the command line (--param, --start, an empty file
@@ -83,13 +108,15 @@ int main(int argc, char** argv) {
     if (e.file().empty()) {
       std::string what = e.what();
       if (what.rfind("error: ", 0) == 0) what.erase(0, 7);
-      std::cerr << "coordkit " << command << ": " << what << '\n';
+      if (is_writer()) std::cerr << "coordkit " << command << ": " << what << '\n';
       return kUsage;
     }
-    std::cerr << e.what() << '\n';
+    if (is_writer()) std::cerr << e.what() << '\n';
     return kBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "coordkit " << command << ": internal error: " << e.what() << '\n';
-    return kInternal;
+    std::cerr << "coordkit " << command << ": internal error";
+    if (group) std::cerr << " on rank " << group->rank();
+    std::cerr << ": " << e.what() << '\n';
+    return internal(kInternal);
   }
 }

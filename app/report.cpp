@@ -108,6 +108,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                  {"rescued_by_restart", a.multistart.rescued_by_restart},
                  {"failed_by_status", failures},
                  {"threads", a.multistart.threads_used},
+                 {"ranks", a.multistart.ranks},
                  {"seconds", a.multistart.seconds},
                  {"interchangeable_agents", pairs}};
   if (a.multistart.first_infeasible_start >= 0) {

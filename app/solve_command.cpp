@@ -9,6 +9,7 @@
 
 #include "cli.hpp"
 #include "command_failure.hpp"
+#include "mpi_process_group.hpp"
 #include "settings_options.hpp"
 #include "solve_report.hpp"
 
@@ -43,13 +44,14 @@ int run_solve(const std::vector<std::string>& args) {
   const solvers::ProblemFile p = solvers::load_problem_file(file);
   interval::RunSettings settings = solve_settings(p);
   apply_setting_options(vm, settings);
+  settings.analysis.multistart.processes = process_group();  // under mpirun: shared starts
   const SolveRun run =
       solve_problem(p, settings, vm.count("start") ? vm["start"].as<std::string>() : "standard",
                     vm.count("start") > 0);
   const std::filesystem::path dir(vm["out"].as<std::string>());
   ensure_directory(dir.string());
   write_output((dir / "report.json").string(), run.report.dump(2) + "\n");
-  if (!vm.count("quiet"))
+  if (!vm.count("quiet") && is_writer())
     std::printf("%sreport: %s\n", solve_table(p, run).c_str(),
                 (dir / "report.json").string().c_str());
   const solvers::McpSearch& r = run.search;

@@ -97,6 +97,7 @@ SolveRun solve_problem(const solvers::ProblemFile& p, const interval::RunSetting
   s.duplicate_tolerance = m.duplicate_tolerance;
   s.newton = m.newton;
   s.cancel = m.cancel;
+  s.processes = m.processes;
   if (const std::string e = s.newton.validate(); !e.empty()) throw UsageError(e);
   SolveRun run;
   run.random_starts = s.starts;
@@ -203,26 +204,28 @@ SolveRun solve_problem(const solvers::ProblemFile& p, const interval::RunSetting
                           {"solution", found ? json(known_match[k]) : json(nullptr)},
                           {"relative_distance", std::isfinite(best) ? json(best) : json(nullptr)}});
   }
-  run.report = {
-      {"schema", "coordkit.mcp-report"},
-      {"schema_version", 1},
-      {"problem",
-       {{"file", file},
-        {"name", p.name},
-        {"kind", p.game ? "game (KKT system, shared multipliers)" : "mcp"},
-        {"variables", vars}}},
-      {"settings",
-       {{"starts", s.starts},
-        {"seed", s.seed},
-        {"scale", s.scale},
-        {"deflation_starts", s.deflation_starts},
-        {"tolerance", s.newton.tolerance}}},
-      {"given_starts", given},
-      {"starts",
-       {{"converged", r.converged}, {"failed_by_status", failures}, {"newton_solves", r.solves}}},
-      {"solutions", sols},
-      {"non_isolated_sets", sets},
-      {"known_solutions", known_json}};
+  run.report = {{"schema", "coordkit.mcp-report"},
+                {"schema_version", 1},
+                {"problem",
+                 {{"file", file},
+                  {"name", p.name},
+                  {"kind", p.game ? "game (KKT system, shared multipliers)" : "mcp"},
+                  {"variables", vars}}},
+                {"settings",
+                 {{"starts", s.starts},
+                  {"seed", s.seed},
+                  {"scale", s.scale},
+                  {"deflation_starts", s.deflation_starts},
+                  {"tolerance", s.newton.tolerance}}},
+                {"given_starts", given},
+                {"starts",
+                 {{"converged", r.converged},
+                  {"failed_by_status", failures},
+                  {"newton_solves", r.solves},
+                  {"ranks", solvers::process_count(s.processes)}}},
+                {"solutions", sols},
+                {"non_isolated_sets", sets},
+                {"known_solutions", known_json}};
   run.all_ok = all_ok;
   return run;
 }

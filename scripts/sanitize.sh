@@ -10,10 +10,10 @@ scripts/setup.sh --with-clang --deps-only >/dev/null
 source scripts/clang_build.sh
 if [ "$kind" = thread ]; then
   dir=${COORDKIT_SANITIZE_DIR:-build-tsan}
-  # The pool, the multistart, threaded classification and the cross-checks (tests/CMakeLists.txt
-  # builds only their files under TSan).
+  # The pool, the multistart, threaded classification, the cross-checks and searches shared
+  # between (simulated) processes (tests/CMakeLists.txt builds only their files under TSan).
   clang_build "$dir" thread -- coordkit_tests
-  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" -R "^(ThreadSafety|Multistart|CrossChecks)\."
+  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" -R "^(ThreadSafety|Multistart|CrossChecks|ProcessGroup)\."
 else
   dir=${COORDKIT_SANITIZE_DIR:-build-asan}
   clang_build "$dir" "$kind" --

@@ -14,6 +14,7 @@ PACKAGES=(
   googletest libgtest-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev gnuplot-nox
   python3-dev python3-pybind11 python3-numpy python3-scipy python3-matplotlib python3-pytest
+  libopenmpi-dev openmpi-bin
 )
 
 # --with-clang: also clang and its runtime (libFuzzer, the sanitizers), for scripts/sanitize.sh

@@ -4,7 +4,7 @@ include(GoogleTest)
 # pool, the multistart, threaded classification and the cross-checks (a TSan build of all of
 # them would not fit CI's time).
 if(COORDKIT_SANITIZE STREQUAL "thread")
-  set(test_sources test_threads.cpp test_analysis.cpp test_cross_checks.cpp)
+  set(test_sources test_threads.cpp test_analysis.cpp test_cross_checks.cpp test_process_group.cpp)
 else()
   set(test_sources
     test_parse.cpp test_graph.cpp test_loader.cpp test_derivatives.cpp test_closed_forms.cpp
@@ -12,7 +12,8 @@ else()
     test_cone.cpp test_coordination.cpp test_cross_checks.cpp test_consistency.cpp
     test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
     test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
-    test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp test_robot_language.cpp)
+    test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp test_robot_language.cpp
+    test_process_group.cpp)
 endif()
 add_executable(coordkit_tests ${test_sources})
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
@@ -44,6 +45,29 @@ if(TARGET _coordkit)
   set_tests_properties(example.python_paper PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MPLBACKEND=Agg"
     PASS_REGULAR_EXPRESSION "dynamic_T6: [0-9]+ solutions .*most mass p\\* = 0\\.1444 on stages \\[4, 5\\].*dynamic_T6_p_heatmap.png")
+endif()
+
+# mpirun -np 1, 2, 3: the same reports (tests/mpi/same_reports.py). Not in sanitizer builds (the
+# MPI library is not instrumented).
+if(COORDKIT_MPIEXEC AND COORDKIT_PYTHON_EXECUTABLE AND NOT COORDKIT_SANITIZE)
+  set(data ${PROJECT_SOURCE_DIR}/data)
+  set(mpi_cases
+      "analyze_T10|analyze|${data}/paper/dynamic_T10.yaml|--starts|2000|--search|both|--deflation-starts|16|--threads|1"
+      "analyze_three_robots|analyze|${data}/robots/three_robots.yaml|--threads|2"
+      "until_stable_T6|analyze|${data}/paper/dynamic_T6.yaml|--starts|100|--until-stable|--threads|1"
+      "solve_mcp|solve|${data}/mcp/mathiesen.yaml|--starts|50|--deflation-starts|3"
+      "solve_game|solve|${data}/robots/swap_2d.yaml|--starts|6")
+  foreach(case IN LISTS mpi_cases)
+    string(REPLACE "|" ";" words "${case}")
+    list(POP_FRONT words name)
+    add_test(NAME mpi.${name}
+             COMMAND ${COORDKIT_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/same_reports.py
+                     ${COORDKIT_MPIEXEC} $<TARGET_FILE:coordkit_cli> ${words})
+    # CI runs as root; Open MPI refuses that unless told.
+    set_tests_properties(mpi.${name} PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+      TIMEOUT 600 RUN_SERIAL TRUE)
+  endforeach()
 endif()
 
 # The README's builder example, compiled and run.

@@ -51,6 +51,7 @@ TEST(Deflation, FindsEveryRootOfAClosedFormSystemWhereMultistartDoesNot) {
   s.symmetry_completion = false;  // count what each search finds by itself
   cs::DeflationSettings d;
   d.starts = 10;
+  d.round = 1;  // one search after the other: each deflates every root found before it
   cs::MultistartResult deflated;
   const auto st = cs::run_deflation(g, s, d, deflated);
   EXPECT_EQ(roots_found(deflated, n), 27) << st.solves << " solves";
@@ -63,6 +64,36 @@ TEST(Deflation, FindsEveryRootOfAClosedFormSystemWhereMultistartDoesNot) {
   EXPECT_LT(roots_found(plain, n), 27) << "plain multistart with " << st.solves << " solves";
   std::printf("closed form, 27 roots: deflation %d in %d solves, multistart %d in %d solves\n",
               roots_found(deflated, n), st.solves, roots_found(plain, n), s.starts);
+}
+
+// Rounds of 8 searches in parallel (the default): nearly as many roots for about as many solves
+// as one search after the other (measured: 26 of 27 in 66 solves against 27 in 64).
+TEST(Deflation, RoundsOfSearchesFindAboutAsMuchForAboutAsManySolves) {
+  const auto g = product_roots(3);
+  cs::MultistartSettings s;
+  s.symmetry_completion = false;
+  cs::DeflationSettings d;
+  d.starts = 10;
+  ASSERT_EQ(d.round, 8);
+  cs::MultistartResult one_by_one, in_rounds;
+  d.round = 1;
+  const auto sequential = cs::run_deflation(g, s, d, one_by_one);
+  d.round = 8;
+  s.threads = 2;
+  const auto rounds = cs::run_deflation(g, s, d, in_rounds);
+  EXPECT_GE(roots_found(in_rounds, 3), 26);
+  EXPECT_LE(rounds.solves, sequential.solves * 3 / 2);
+  EXPECT_EQ(rounds.starts, 10);
+  EXPECT_EQ(rounds.found, static_cast<int>(in_rounds.solutions.size()));
+  // Threads do not change the outcome.
+  s.threads = 1;
+  cs::MultistartResult serial;
+  const auto again = cs::run_deflation(g, s, d, serial);
+  ASSERT_EQ(serial.solutions.size(), in_rounds.solutions.size());
+  for (size_t k = 0; k < serial.solutions.size(); ++k)
+    EXPECT_EQ(serial.solutions[k].z, in_rounds.solutions[k].z);
+  EXPECT_EQ(again.solves, rounds.solves);
+  EXPECT_EQ(again.discovery, rounds.discovery);
 }
 
 TEST(Deflation, KojimaShindoBothSolutionsFromOneStart) {

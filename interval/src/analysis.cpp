@@ -134,6 +134,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
           solvers::complete_symmetry(game, settings.multistart, a.multistart);
     solvers::link_mirrors(game, settings.multistart, a.multistart);
   }
+  a.multistart.ranks = solvers::process_count(settings.multistart.processes);
   if (settings.multistart.cancelled()) throw solvers::Cancelled();
   solve_given_starts(game, settings, a);
   {

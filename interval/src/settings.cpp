@@ -231,6 +231,12 @@ std::vector<SettingSpec> build_table() {
   t.push_back(integer("max_deflations", "deflation", "max_deflations", 1, kIntMax,
                       "a number of deflations (an integer >= 1)",
                       [df](R& r) -> int& { return df(r).max_deflations; }));
+  t.push_back(with_option(integer(
+                              "deflation_round", "deflation", "round", 1, kIntMax,
+                              "a number of starts per round (an integer >= 1)",
+                              [df](R& r) -> int& { return df(r).round; },
+                              "deflated searches run in parallel per round (default 8)"),
+                          "deflation-round"));
   t.push_back(choice<bool>("deflation_norm", "deflation", "norm", {"decision", "all"},
                            [df](R& r) -> bool& { return df(r).all_variables; }));
   t.back().aliases = {{"decision variables", "decision"}, {"all MCP variables", "all"}};

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <random>
 
+#include "exchange.hpp"
+
 namespace coordkit::solvers {
 
 ModelMcp::ModelMcp(const problems::CompiledMcpModel& m) : m_(m), ws_(m.make_workspace()) {
@@ -89,17 +91,30 @@ McpSearch search_mcp(const Mcp& mcp, const McpSearchSettings& s) {
     out.given.push_back(std::move(g));
   }
   auto cancelled = [&] { return s.cancel && s.cancel->load(); };
-  for (int i = 0; i < s.starts; ++i) {
-    if (cancelled()) throw Cancelled();
-    auto r = restarting.solve(start(i));
-    out.solves += r.attempts;
-    if (r.status != SolveStatus::Solved) {
-      ++out.failures_by_status[to_string(r.status)];
-      continue;
+  // The random starts in chunks (the results held at once stay bounded): each process solves
+  // its share of a chunk, then all merge every result in start order.
+  constexpr int kChunk = 4096;
+  for (int first = 0; first < s.starts; first += kChunk) {
+    std::vector<SemismoothNewtonResult> results(
+        static_cast<size_t>(std::min(kChunk, s.starts - first)));
+    for (size_t i : my_share(s.processes, static_cast<size_t>(first), results.size())) {
+      if (cancelled()) throw Cancelled();
+      results[i] = restarting.solve(start(first + static_cast<int>(i)));
     }
-    ++out.converged;
-    McpSolution* known = add(std::move(r), "multistart");
-    (known ? known : &out.solutions.back())->hits++;
+    exchange(
+        s.processes, static_cast<size_t>(first), results.size(),
+        [&](ByteWriter& w, size_t i) { w.put(results[i]); },
+        [&](ByteReader& r, size_t i) { results[i] = r.get_result(); });
+    for (auto& r : results) {
+      out.solves += r.attempts;
+      if (r.status != SolveStatus::Solved) {
+        ++out.failures_by_status[to_string(r.status)];
+        continue;
+      }
+      ++out.converged;
+      McpSolution* known = add(std::move(r), "multistart");
+      (known ? known : &out.solutions.back())->hits++;
+    }
   }
   Deflation d;
   for (int i = 0; i < s.deflation_starts; ++i) {

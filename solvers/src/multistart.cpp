@@ -14,6 +14,8 @@
 #include "coordkit/solvers/infeasibility.hpp"
 #include "coordkit/solvers/interior_point_rescue.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
+#include "exchange.hpp"
+#include "result_codec.hpp"
 
 namespace coordkit::solvers {
 
@@ -237,6 +239,10 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
   std::vector<SemismoothNewtonResult> results(static_cast<size_t>(end - begin));
   failures.assign(results.size(), "");
   tests.assign(results.size(), {});
+  const ProcessGroup* d = s.processes;
+  const std::vector<size_t> share = my_share(d, static_cast<size_t>(begin), results.size());
+  // Progress counts this process's starts as if every process kept the same pace.
+  const int processes = process_count(d);
   int done = begin;
   std::mutex progress_mutex;
   // Per thread: the MCP (it owns the evaluation workspace) and the solvers, set up once.
@@ -248,9 +254,10 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
     SemismoothNewtonSolver plain;
   };
   threads = parallel_for(
-      results.size(), threads,
+      share.size(), std::min(threads, std::max<int>(1, static_cast<int>(share.size()))),
       [&] { return std::make_unique<Solvers>(g, random_start_settings(s.newton)); },
-      [&](const std::unique_ptr<Solvers>& t, size_t k) {
+      [&](const std::unique_ptr<Solvers>& t, size_t j) {
+        const size_t k = share[j];
         if (s.cancelled()) {
           failures[k] = to_string(SolveStatus::NotRun);
           return;
@@ -263,8 +270,21 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
           failures[k] = failure_of(g, results[k], tests[k]);
         if (progress) {
           std::lock_guard<std::mutex> lock(progress_mutex);
-          progress(++done, total);
+          done += processes;
+          progress(std::min(done, end), total);
         }
+      });
+  exchange(
+      d, static_cast<size_t>(begin), results.size(),
+      [&](ByteWriter& w, size_t k) {
+        w.put(results[k]);
+        w.put(failures[k]);
+        w.put(tests[k]);
+      },
+      [&](ByteReader& r, size_t k) {
+        results[k] = r.get_result();
+        failures[k] = r.get_string();
+        tests[k] = r.get_test();
       });
   return results;
 }
@@ -436,6 +456,7 @@ MultistartResult run_multistart(const problems::CompiledGame& g, const Multistar
                                 const std::function<void(int, int)>& progress) {
   const auto start_time = std::chrono::steady_clock::now();
   MultistartResult out;
+  out.ranks = process_count(s.processes);
   out.discovery.emplace_back(0, 0);
   const int cap = s.until_stable ? std::max(s.starts, s.max_starts) : s.starts;
   add_starts(g, s, s.starts, out, progress, cap);
@@ -470,6 +491,7 @@ std::string DeflationSettings::validate() const {
   if (!(power > 0)) return "deflation power must be > 0";
   if (!(shift >= 0)) return "deflation shift must be >= 0";
   if (max_deflations < 1) return "max_deflations must be >= 1";
+  if (round < 1) return "deflation round must be >= 1";
   return {};
 }
 
@@ -480,49 +502,111 @@ DeflationStats run_deflation(const problems::CompiledGame& g, const MultistartSe
   return run_deflation_from(g, s, d, starts, out);
 }
 
-DeflationStats run_deflation_from(const problems::CompiledGame& g, const MultistartSettings& s,
-                                  const DeflationSettings& d,
-                                  const std::vector<Eigen::VectorXd>& starts,
-                                  MultistartResult& out) {
-  DeflationStats st;
-  GameMcp mcp(g);
+namespace {
+
+// One step of a deflated search: a deflated solve from z0 with `roots` deflated, then the
+// undeflated polish of what it found.
+struct DeflatedStep {
+  SemismoothNewtonResult root;  // the polished root when `found`
+  int solves = 0;
+  bool found = false, polish_failed = false;
+};
+
+DeflatedStep deflated_step(const problems::CompiledGame& g, const Mcp& mcp,
+                           const MultistartSettings& s, const DeflationSettings& d,
+                           const Eigen::VectorXd& z0, const std::vector<Eigen::VectorXd>& roots) {
+  DeflatedStep out;
   Deflation deflation;
   deflation.power = d.power;
   deflation.shift = d.shift;
   deflation.dimensions = d.all_variables ? -1 : static_cast<int>(g.num_variables());
-  for (const Eigen::VectorXd& z0 : starts) {
-    if (s.cancelled()) break;
-    ++st.starts;
-    for (int k = 0; k < d.max_deflations && !s.cancelled(); ++k) {
-      deflation.roots.clear();
-      for (const auto& sol : out.solutions) deflation.roots.push_back(sol.z);
-      auto r = solve_semismooth_newton(mcp, z0, s.newton, &deflation);
-      ++st.solves;
-      if (r.status != SolveStatus::Solved && d.fallback && out.solutions.size() <= 1) {
-        // A second try with a milder deflation (p = 1) and the monotone line search while only
-        // one root is known: Kojima-Shindo needs it from its standard start; later on it costs
-        // more solves than it finds roots (measured on the closed-form 27-root system).
-        Deflation mild = deflation;
-        mild.power = 1.0;
-        SemismoothNewtonSettings monotone = s.newton;
-        monotone.nonmonotone_memory = 1;
-        r = solve_semismooth_newton(mcp, z0, monotone, &mild);
-        ++st.solves;
-      }
-      if (r.status != SolveStatus::Solved) break;
-      // Confirm with the undeflated solver from the deflated root.
-      auto polished = solve_semismooth_newton(mcp, r.z, s.newton);
-      ++st.solves;
-      if (polished.status != SolveStatus::Solved) {
-        ++st.polish_failed;
-        break;
-      }
-      const size_t before = out.solutions.size();
-      add_solution(g, s, out, std::move(polished), "deflation", -1);
-      if (out.solutions.size() == before) break;  // back at a known root: this start is done
-      ++st.found;
-      st.discovery.emplace_back(st.solves, static_cast<int>(out.solutions.size()));
+  deflation.roots = roots;
+  auto r = solve_semismooth_newton(mcp, z0, s.newton, &deflation);
+  ++out.solves;
+  if (r.status != SolveStatus::Solved && d.fallback && roots.size() <= 1) {
+    // A second try with a milder deflation (p = 1) and the monotone line search while only
+    // one root is known: Kojima-Shindo needs it from its standard start; later on it costs
+    // more solves than it finds roots (measured on the closed-form 27-root system).
+    Deflation mild = deflation;
+    mild.power = 1.0;
+    SemismoothNewtonSettings monotone = s.newton;
+    monotone.nonmonotone_memory = 1;
+    r = solve_semismooth_newton(mcp, z0, monotone, &mild);
+    ++out.solves;
+  }
+  if (r.status != SolveStatus::Solved) return out;
+  // Confirm with the undeflated solver from the deflated root.
+  out.root = solve_semismooth_newton(mcp, r.z, s.newton);
+  ++out.solves;
+  out.polish_failed = out.root.status != SolveStatus::Solved;
+  out.found = !out.polish_failed;
+  return out;
+}
+
+}  // namespace
+
+DeflationStats run_deflation_from(const problems::CompiledGame& g, const MultistartSettings& s,
+                                  const DeflationSettings& d,
+                                  const std::vector<Eigen::VectorXd>& starts,
+                                  MultistartResult& out) {
+  // Each start runs a deflated search: step after step, each deflating every root known, until
+  // a step fails or returns to a known root, or max_deflations. The searches of the first
+  // `round` starts still running take one step each in parallel (threads, processes) with the
+  // roots known when the round began; the steps are merged in start order, and a search whose
+  // step found nothing new ends. round = 1 is one search after the other.
+  DeflationStats st;
+  const ProcessGroup* group = s.processes;
+  const size_t round = static_cast<size_t>(std::max(1, d.round));
+  std::vector<size_t> running;  // start indices, in order
+  std::vector<int> steps(starts.size(), 0);
+  size_t next = 0;
+  while (!s.cancelled()) {
+    while (running.size() < round && next < starts.size()) {
+      running.push_back(next++);
+      ++st.starts;
     }
+    if (running.empty()) break;
+    std::vector<Eigen::VectorXd> known;
+    for (const auto& sol : out.solutions) known.push_back(sol.z);
+    std::vector<DeflatedStep> step(running.size());
+    const std::vector<size_t> share = my_share(group, 0, running.size());
+    parallel_for(
+        share.size(), usable_threads(s.threads), [&] { return std::make_unique<GameMcp>(g); },
+        [&](const std::unique_ptr<GameMcp>& mcp, size_t j) {
+          const size_t k = share[j];
+          step[k] = deflated_step(g, *mcp, s, d, starts[running[k]], known);
+        });
+    exchange(
+        group, 0, running.size(),
+        [&](ByteWriter& w, size_t k) {
+          w.put(step[k].solves);
+          w.put(step[k].found);
+          w.put(step[k].polish_failed);
+          if (step[k].found) w.put(step[k].root);
+        },
+        [&](ByteReader& r, size_t k) {
+          step[k].solves = r.get<int>();
+          step[k].found = r.get<bool>();
+          step[k].polish_failed = r.get<bool>();
+          if (step[k].found) step[k].root = r.get_result();
+        });
+    std::vector<size_t> still;
+    for (size_t k = 0; k < running.size(); ++k) {
+      st.solves += step[k].solves;
+      st.polish_failed += step[k].polish_failed ? 1 : 0;
+      if (!step[k].found) continue;
+      const size_t before = out.solutions.size();
+      const int id = add_solution(g, s, out, std::move(step[k].root), "deflation", -1);
+      // Back at a root it deflated (or a cost that is not finite): this search ends. A root
+      // that an earlier search of the same round found first is new to it: it goes on.
+      if (id < 0 || static_cast<size_t>(id) < known.size()) continue;
+      if (out.solutions.size() != before) {
+        ++st.found;
+        st.discovery.emplace_back(st.solves, static_cast<int>(out.solutions.size()));
+      }
+      if (++steps[running[k]] < d.max_deflations) still.push_back(running[k]);
+    }
+    running = std::move(still);
   }
   return st;
 }

@@ -10,6 +10,7 @@
 #include "coordkit/problems/mcp_model.hpp"
 #include "coordkit/solvers/cancelled.hpp"
 #include "coordkit/solvers/mcp.hpp"
+#include "coordkit/solvers/process_group.hpp"
 #include "coordkit/solvers/semismooth_newton.hpp"
 
 namespace coordkit::solvers {
@@ -44,6 +45,8 @@ struct McpSearchSettings {
   std::vector<Eigen::VectorXd> given_starts;  // solved first (e.g. the standard start)
   // When set and true, the search throws Cancelled before its next start (Ctrl-C in Python).
   const std::atomic<bool>* cancel = nullptr;
+  // The processes that share the random starts (process_group.hpp; nullptr: this one alone).
+  const ProcessGroup* processes = nullptr;
 };
 
 struct McpSolution {

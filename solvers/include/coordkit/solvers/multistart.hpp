@@ -14,6 +14,7 @@
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/solvers/cancelled.hpp"
 #include "coordkit/solvers/infeasibility.hpp"
+#include "coordkit/solvers/process_group.hpp"
 #include "coordkit/solvers/semismooth_newton.hpp"
 
 namespace coordkit::solvers {
@@ -72,6 +73,9 @@ struct MultistartSettings {
   // at the next start; run_analysis then throws Cancelled.
   const std::atomic<bool>* cancel = nullptr;
   bool cancelled() const { return cancel && cancel->load(); }
+  // When set, the processes that share the search (process_group.hpp): each solves its share of
+  // the starts and of every deflation round, and all merge the same results.
+  const ProcessGroup* processes = nullptr;
   std::string validate() const;
 };
 
@@ -91,7 +95,8 @@ struct MultistartResult {
   std::vector<int> solution_of_start;       // per start: solution id, or -1 when it failed
   std::map<std::string, int> failures_by_status;
   int converged = 0;
-  int threads_used = 1;
+  int threads_used = 1;  // per process
+  int ranks = 1;         // processes that shared the search
   double seconds = 0.0;
   std::vector<std::pair<int, int>> interchangeable_agents;  // agent pairs the mirror test used
   // Completeness: (starts done, distinct solutions) at every new discovery and at the end, and
@@ -170,6 +175,11 @@ struct DeflationSettings {
   // all 27 in 64 solves, p = 2 22, p = 1 24. Kojima-Shindo needs the milder form from its
   // standard starts.)
   bool fallback = true;
+  // Deflated searches run in rounds of this many starts: the starts of a round run in parallel
+  // (threads, processes), each deflating the roots known when the round began and its own, and
+  // the round's roots are merged in start order before the next round. 1: each start sees every
+  // root found before it (one at a time). The outcome depends on it, never on threads or ranks.
+  int round = 8;
   std::string validate() const;
 };
 
