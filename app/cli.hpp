@@ -59,5 +59,6 @@ int run_verify(const std::vector<std::string>& args);
 int run_regress(const std::vector<std::string>& args);
 int run_solve(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
+int run_sweep(const std::vector<std::string>& args);
 
 }  // namespace coordkit::app

@@ -276,13 +276,6 @@ class Reader {
 
 // ---- gnuplot ---------------------------------------------------------------------------------
 
-struct Figure {
-  std::string name;
-  int width, height;
-  std::string body;       // gnuplot commands after the terminal is set
-  bool animated = false;  // an animated GIF (each plot a frame) instead of PNG and SVG
-};
-
 std::string color_of(const std::string& cls) {
   return cls == "coordinated" ? "#2ca02c" : cls == "uncoordinated" ? "#d62728" : "#7f7f7f";
 }
@@ -885,6 +878,13 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
   }
   if (!left_out.empty()) std::cerr << "note: not drawn: " << left_out << '\n';
 
+  return render_figures(figures, dir, gnuplot);
+}
+
+std::string gnuplot_text(std::string s) { return quote(std::move(s)); }
+
+std::vector<std::string> render_figures(const std::vector<Figure>& figures, const std::string& dir,
+                                        const std::string& gnuplot) {
   ensure_directory(dir);
   // Killed midway (Ctrl-C, kill, a closed terminal), plot stops gnuplot, removes its temporary
   // directory and ends by the same signal: no half-written figures, no gnuplot left running.

@@ -20,6 +20,22 @@ struct PlotOptions {
 std::vector<std::string> plot_report(const std::string& report_path, const std::string& dir,
                                      const PlotOptions& options = {});
 
+// One figure as gnuplot draws it.
+struct Figure {
+  std::string name;  // the file name without extension
+  int width = 800, height = 600;
+  std::string body;       // gnuplot commands after the terminal is set
+  bool animated = false;  // an animated GIF (each plot a frame) instead of PNG and SVG
+};
+
+// Renders every figure (PNG and SVG) into a temporary directory and moves them into `dir` only
+// when all rendered; `gnuplot` is the executable's path. Returns the files written.
+std::vector<std::string> render_figures(const std::vector<Figure>& figures, const std::string& dir,
+                                        const std::string& gnuplot);
+
+// `s` as a quoted gnuplot string, its enhanced-text characters (_ ^ { } @ & ~) escaped.
+std::string gnuplot_text(std::string s);
+
 // Where the gnuplot executable is on PATH; empty when it is not.
 std::string find_on_path(const std::string& program);
 

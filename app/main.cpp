@@ -1,9 +1,11 @@
 // coordkit: the command line. Thin: parses arguments, calls the libraries, writes JSON and maps
 // every error to a documented exit code in one place.
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -29,6 +31,8 @@ const char* kMainUsage =
     "  solve FILE               a complementarity problem (kind: mcp, or a game's KKT\n"
     "                           system) from its standard start and random starts (JSON)\n"
     "  export REPORT.json       each solution as a CSV table (--csv DIR)\n"
+    "  sweep FILE --param N=A:B:K  the analysis at every point of a parameter grid, a\n"
+    "                           summary and its figures (resumable; shared under mpirun)\n"
     "\n"
     "`coordkit <command> --help` describes a command's options; `coordkit --version`.\n"
     "exit codes: 0 success, 1 bad input (problem, point or report file), 2 bad command line,\n"
@@ -68,10 +72,19 @@ int main(int argc, char** argv) {
   using namespace coordkit::app;
   keep_freed_memory();
   const auto group = join_processes();
-  // An error that only some processes meet would leave the others waiting in an exchange: it
-  // ends the whole job. Input, usage and check errors are met by every process alike.
-  auto internal = [&](int code) {
-    if (group && group->size() > 1) group->abort(code);
+  // Prints an error and returns its exit code. Under mpirun an error that only some processes
+  // meet (a write that fails on rank 0, say) would leave the others waiting in an exchange
+  // forever, so any error ends the whole job. Rank 0 prints at once; another rank waits a second
+  // first, so that an error every rank meets is printed once, by rank 0, before the job ends.
+  auto fail = [&](int code, const std::string& message) {
+    const bool shared = group && group->size() > 1;
+    if (shared && !is_writer()) std::this_thread::sleep_for(std::chrono::seconds(1));
+    std::cerr << (shared && !is_writer() ? "[rank " + std::to_string(group->rank()) + "] " : "")
+              << message << '\n';
+    if (shared) {
+      std::cerr.flush();
+      group->abort(code);
+    }
     return code;
   };
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -94,29 +107,23 @@ int main(int argc, char** argv) {
     if (command == "regress") return run_regress(args);
     if (command == "solve") return run_solve(args);
     if (command == "export") return run_export(args);
+    if (command == "sweep") return run_sweep(args);
     std::cerr << "coordkit: unknown command '" << command << "'\n\n" << kMainUsage << '\n';
     return kUsage;
   } catch (const UsageError& e) {
-    if (is_writer()) std::cerr << "coordkit " << command << ": " << e.what() << '\n';
-    return kUsage;
+    return fail(kUsage, "coordkit " + command + ": " + e.what());
   } catch (const CommandFailure& e) {
-    if (is_writer()) std::cerr << "coordkit " << command << ": " << e.what() << '\n';
-    return kFailure;
+    return fail(kFailure, "coordkit " + command + ": " + e.what());
   } catch (const coordkit::problems::InputError& e) {
     // Without a file the bad item came from the command line (--param, --start, an empty file
     // name): a usage error.
     if (e.file().empty()) {
       std::string what = e.what();
       if (what.rfind("error: ", 0) == 0) what.erase(0, 7);
-      if (is_writer()) std::cerr << "coordkit " << command << ": " << what << '\n';
-      return kUsage;
+      return fail(kUsage, "coordkit " + command + ": " + what);
     }
-    if (is_writer()) std::cerr << e.what() << '\n';
-    return kBadInput;
+    return fail(kBadInput, e.what());
   } catch (const std::exception& e) {
-    std::cerr << "coordkit " << command << ": internal error";
-    if (group) std::cerr << " on rank " << group->rank();
-    std::cerr << ": " << e.what() << '\n';
-    return internal(kInternal);
+    return fail(kInternal, "coordkit " + command + ": internal error: " + e.what());
   }
 }

@@ -13,7 +13,7 @@ else()
     test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
     test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
     test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp test_robot_language.cpp
-    test_process_group.cpp)
+    test_process_group.cpp test_sweep.cpp)
 endif()
 add_executable(coordkit_tests ${test_sources})
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)
@@ -56,7 +56,8 @@ if(COORDKIT_MPIEXEC AND COORDKIT_PYTHON_EXECUTABLE AND NOT COORDKIT_SANITIZE)
       "analyze_three_robots|analyze|${data}/robots/three_robots.yaml|--threads|2"
       "until_stable_T6|analyze|${data}/paper/dynamic_T6.yaml|--starts|100|--until-stable|--threads|1"
       "solve_mcp|solve|${data}/mcp/mathiesen.yaml|--starts|50|--deflation-starts|3"
-      "solve_game|solve|${data}/robots/swap_2d.yaml|--starts|6")
+      "solve_game|solve|${data}/robots/swap_2d.yaml|--starts|6"
+      "sweep_T6|sweep|${data}/paper/dynamic_T6.yaml|--param|tau=0.45:0.55:4|--starts|500|--continuation|--no-plots")
   foreach(case IN LISTS mpi_cases)
     string(REPLACE "|" ";" words "${case}")
     list(POP_FRONT words name)
