@@ -2,6 +2,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <iostream>
 #include <optional>
 
@@ -41,6 +43,10 @@ int run_analyze(const std::vector<std::string>& args) {
       "quiet,q", "no progress bar and no summary")(
       "plots", "also draw the figures into DIR (coordkit plot)")(
       "checks", "cross-check with Ipopt (joint problem) and NLopt (best responses); see README")(
+      "checkpoint",
+      "write the search's state to DIR/checkpoint.bin after every 4096 starts (and every "
+      "--until-stable round), so that --resume can finish a killed analysis")(
+      "resume", "go on from DIR/checkpoint.bin (same file, parameters and settings)")(
       "start", po::value<std::string>(),
       "initial guesses solved after the random starts: standard (the file's start: or "
       "starts:), none (default), a start's name, NAME=V,... (the rest 0) or REPORT.json[:K]");
@@ -82,8 +88,58 @@ int run_analyze(const std::vector<std::string>& args) {
               << std::string(static_cast<size_t>(width - filled), ' ') << "] " << done << '/'
               << total << (done == total ? "\n" : "") << std::flush;
   };
-  const interval::Analysis analysis = interval::run_analysis(cg, settings, progress);
   const std::filesystem::path dir(vm["out"].as<std::string>());
+  const std::filesystem::path checkpoint = dir / "checkpoint.bin";
+  // What a checkpoint belongs to: the file as it reads now, its parameters and every setting.
+  const std::string fingerprint = [&] {
+    std::ifstream in(file, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    interval::RunSettings rs;
+    rs.analysis = settings;
+    nlohmann::ordered_json f = {{"file", file},
+                                {"content", std::to_string(std::hash<std::string>{}(text))},
+                                {"parameters", cg.parameters()},
+                                {"horizon", cg.horizon()},
+                                {"formulation", problems::to_string(cg.formulation())},
+                                {"given_starts", settings.given_starts.size()},
+                                {"settings", settings_json(rs)}};
+    return f.dump();
+  }();
+  std::optional<solvers::MultistartResult> resumed;
+  if (vm.count("resume")) {
+    std::string held;
+    if (is_writer()) {
+      std::ifstream in(checkpoint, std::ios::binary);
+      held.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    }
+    held = from_rank_zero(held);
+    const auto eol = held.find('\n');
+    if (held.empty()) {
+      if (!quiet) std::cerr << "note: no " << checkpoint.string() << ": starting afresh\n";
+    } else if (eol == std::string::npos || held.substr(0, eol) != fingerprint) {
+      throw UsageError("--resume: " + checkpoint.string() +
+                       " is from another analysis (another file, parameter or setting)");
+    } else {
+      try {
+        resumed = solvers::decode_checkpoint(held.substr(eol + 1));
+      } catch (const std::runtime_error& e) {
+        throw problems::InputError(checkpoint.string(), 0, 0, "", e.what());
+      }
+      settings.multistart.resume_from = &*resumed;
+      if (!quiet)
+        std::cerr << "resuming after " << resumed->solution_of_start.size() << " starts ("
+                  << resumed->solutions.size() << " solutions)\n";
+    }
+  }
+  if (vm.count("checkpoint")) {
+    ensure_directory(dir.string());
+    settings.multistart.on_progress = [&](const solvers::MultistartResult& state) {
+      write_output(checkpoint.string(), fingerprint + "\n" + solvers::encode_checkpoint(state));
+    };
+  }
+  const interval::Analysis analysis = interval::run_analysis(cg, settings, progress);
+  if (const std::string note = traffic_note(); !note.empty() && !vm.count("quiet") && is_writer())
+    std::cerr << note << '\n';
   ensure_directory(dir.string());
   std::optional<interval::CrossChecks> checks;
   if (vm.count("checks") && is_writer()) checks = interval::run_cross_checks(cg, analysis);
@@ -93,6 +149,11 @@ int run_analyze(const std::vector<std::string>& args) {
     report["problem"]["horizon_overridden"] = game.horizon_overridden;
     return report.dump(2) + "\n";
   }());
+  // The report holds everything now: the checkpoint has served.
+  if (vm.count("checkpoint") && is_writer()) {
+    std::error_code ignored;
+    std::filesystem::remove(checkpoint, ignored);
+  }
   if (!quiet)
     std::cout << summary_table(cg, analysis) << "report: " << (dir / "report.json").string()
               << '\n';

@@ -1,7 +1,9 @@
 #include "mpi_process_group.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -27,6 +29,21 @@ const solvers::ProcessGroup* process_group() { return current; }
 void set_process_group(const solvers::ProcessGroup* group) { current = group; }
 bool is_writer() { return current == nullptr || current->rank() == 0; }
 
+std::string from_rank_zero(const std::string& text) {
+  if (!current || current->size() <= 1) return text;
+  return current->all_gather(current->rank() == 0 ? text : std::string())[0];
+}
+
+std::string traffic_note() {
+  const auto* mpi = dynamic_cast<const MpiProcessGroup*>(current);
+  if (!mpi || mpi->size() <= 1) return {};
+  const auto t = mpi->traffic();
+  char text[160];
+  std::snprintf(text, sizeof text, "%d ranks: %ld exchanges, %.2f MB, %.3f s in them on rank %d",
+                mpi->size(), t.exchanges, t.bytes / 1e6, t.seconds, mpi->rank());
+  return text;
+}
+
 #if COORDKIT_WITH_MPI
 
 std::unique_ptr<MpiProcessGroup> MpiProcessGroup::from_environment() {
@@ -48,6 +65,7 @@ std::unique_ptr<MpiProcessGroup> MpiProcessGroup::from_environment() {
 MpiProcessGroup::~MpiProcessGroup() { MPI_Finalize(); }
 
 std::vector<std::string> MpiProcessGroup::all_gather(const std::string& block) const {
+  const auto begin = std::chrono::steady_clock::now();
   std::uint64_t mine = block.size();
   std::vector<std::uint64_t> sizes(static_cast<size_t>(size_));
   MPI_Allgather(&mine, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD);
@@ -61,7 +79,11 @@ std::vector<std::string> MpiProcessGroup::all_gather(const std::string& block) c
       const int n = static_cast<int>(std::min<std::uint64_t>(kPiece, b.size() - at));
       MPI_Bcast(b.data() + at, n, MPI_CHAR, r, MPI_COMM_WORLD);
     }
+    traffic_.bytes += static_cast<double>(b.size());
   }
+  ++traffic_.exchanges;
+  traffic_.seconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   return blocks;
 }
 

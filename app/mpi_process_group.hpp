@@ -23,6 +23,13 @@ class MpiProcessGroup : public solvers::ProcessGroup {
   int rank() const override { return rank_; }
   int size() const override { return size_; }
   std::vector<std::string> all_gather(const std::string& block) const override;
+  // What the exchanges cost so far: how many, the bytes received, and the seconds spent in them
+  // (waiting for the slowest process included).
+  struct Traffic {
+    long exchanges = 0;
+    double bytes = 0, seconds = 0;
+  };
+  Traffic traffic() const { return traffic_; }
   // Ends every process of the job (an error on one process only: the others would wait for it
   // in the next exchange forever).
   [[noreturn]] void abort(int exit_code) const;
@@ -30,12 +37,18 @@ class MpiProcessGroup : public solvers::ProcessGroup {
  private:
   MpiProcessGroup(int rank, int size) : rank_(rank), size_(size) {}
   int rank_ = 0, size_ = 1;
+  mutable Traffic traffic_;
 };
+
+// "2 ranks: 6 exchanges, 1.3 MB, 0.004 s in them" for this process ("" for a single one).
+std::string traffic_note();
 
 // The group this process belongs to (nullptr: a single process), set once by main().
 const solvers::ProcessGroup* process_group();
 void set_process_group(const solvers::ProcessGroup* group);
 // Whether this process prints and writes: rank 0, or a single process.
 bool is_writer();
+// Rank 0's `text` on every process (what rank 0 read from disk, say); `text` itself alone.
+std::string from_rank_zero(const std::string& text);
 
 }  // namespace coordkit::app

@@ -65,13 +65,6 @@ std::string first_difference(const json& a, const json& b) {
   return "schema";
 }
 
-// Rank 0's `text`, on every process (nothing to send without a group).
-std::string from_rank_zero(const std::string& text) {
-  const solvers::ProcessGroup* group = process_group();
-  if (!group || group->size() <= 1) return text;
-  return group->all_gather(group->rank() == 0 ? text : std::string())[0];
-}
-
 // Why the sweep cannot run into the manifest's directory ("" when it can): a sweep is there and
 // this is no --resume, or --resume of a different sweep.
 std::string refusal_to_start(const fs::path& manifest, const json& wanted, bool resume) {

@@ -192,6 +192,44 @@ TEST(Completeness, UntilStableAddsRoundsUntilNothingNewAppears) {
             static_cast<int>(r.solution_of_start.size()) - 40);
 }
 
+// Checkpoints (analyze --checkpoint / --resume): resumed from any state it reported -- after
+// the first round's chunk, after a round's chunk before its verdict, after a verdict -- and sent
+// through bytes, the until_stable search ends exactly where the unstopped one did.
+TEST(Completeness, ResumedFromAnyCheckpointTheSearchEndsTheSame) {
+  const auto g = coordkit::test::compile_data("paper/dynamic_T6.yaml");
+  cs::MultistartSettings s;
+  s.starts = 40;
+  s.until_stable = true;
+  s.symmetry_completion = false;
+  std::vector<std::string> states;
+  s.on_progress = [&](const cs::MultistartResult& r) {
+    states.push_back(cs::encode_checkpoint(r));
+  };
+  const auto whole = cs::run_multistart(g, s);
+  ASSERT_GE(whole.rounds, 1);
+  ASSERT_GE(states.size(), 3u);
+  s.on_progress = nullptr;
+  for (size_t k = 0; k < states.size(); ++k) {
+    const cs::MultistartResult state = cs::decode_checkpoint(states[k]);
+    s.resume_from = &state;
+    const auto r = cs::run_multistart(g, s);
+    ASSERT_EQ(r.solutions.size(), whole.solutions.size()) << "state " << k;
+    for (size_t j = 0; j < r.solutions.size(); ++j) {
+      EXPECT_EQ(r.solutions[j].z, whole.solutions[j].z);
+      EXPECT_EQ(r.solutions[j].hits, whole.solutions[j].hits);
+      EXPECT_EQ(r.solutions[j].solve.iterations, whole.solutions[j].solve.iterations);
+    }
+    EXPECT_EQ(r.solution_of_start, whole.solution_of_start) << "state " << k;
+    EXPECT_EQ(r.discovery, whole.discovery) << "state " << k;
+    EXPECT_EQ(r.rounds, whole.rounds) << "state " << k;
+    EXPECT_EQ(r.failures_by_status, whole.failures_by_status);
+    EXPECT_EQ(r.good_turing, whole.good_turing);
+  }
+  EXPECT_THROW(cs::decode_checkpoint("not a checkpoint"), std::runtime_error);
+  EXPECT_THROW(cs::decode_checkpoint(states[0].substr(0, states[0].size() / 2)),
+               std::runtime_error);
+}
+
 // A raised cancel flag (the Python module's Ctrl-C): the deflated search starts nothing and the
 // analysis throws Cancelled instead of classifying; without the flag the same search runs.
 TEST(Cancel, StopsTheDeflatedSearchAndTheAnalysis) {

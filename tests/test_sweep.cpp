@@ -1,9 +1,10 @@
-// coordkit sweep: the grid, resuming a killed sweep, continuation and the figures, through the
-// command line.
+// coordkit sweep (the grid, resuming a killed sweep, continuation, the figures) and resuming a
+// killed analysis from its checkpoint, through the command line.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "sweep.hpp"
@@ -144,4 +145,45 @@ TEST(Sweep, TwoParametersGiveHeatmaps) {
   EXPECT_DOUBLE_EQ(s["points"][3]["parameters"]["tau"].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(s["points"][3]["parameters"]["rho"].get<double>(), 1.6);
   EXPECT_GT(fs::file_size(fs::path(dir) / "sweep_solutions.png"), 5000u);
+}
+
+// analyze --checkpoint, killed (SIGKILL) after a checkpoint, then --resume with another thread
+// count: the report of an analysis run through (but for timing and threads), and the
+// checkpoint removed once the report is written. Resuming with another seed is refused.
+TEST(Checkpoint, AKilledAnalysisResumesToTheSameReport) {
+  const std::string whole = sweep_dir("analysis_whole"), killed = sweep_dir("analysis_killed");
+  const std::string analyze =
+      kCli + " analyze " + data_path("paper/dynamic_T10.yaml") + " --starts 30000 -q";
+  auto r = run_shell(analyze + " --threads 2 --out " + whole + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_shell("(" + analyze + " --threads 2 --checkpoint --out " + killed + " & pid=$!; " +
+                "while [ ! -f " + killed + "/checkpoint.bin ]; do sleep 0.01; done; " +
+                "kill -KILL $pid; wait $pid) 2>&1");
+  ASSERT_FALSE(fs::exists(fs::path(killed) / "report.json")) << "it was not killed midway";
+  ASSERT_TRUE(fs::exists(fs::path(killed) / "checkpoint.bin"));
+  r = run_shell(analyze + " --seed 5 --resume --out " + killed + " 2>&1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("is from another analysis"), std::string::npos) << r.out;
+  r = run_shell(kCli + " analyze " + data_path("paper/dynamic_T10.yaml") +
+                " --starts 30000 --threads 1 --checkpoint --resume --out " + killed + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("resuming after "), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(fs::path(killed) / "checkpoint.bin"));
+  // Without what depends on the clock and the thread count.
+  std::function<nlohmann::json(const nlohmann::json&)> strip = [&](const nlohmann::json& j) {
+    if (j.is_array()) {
+      nlohmann::json out = nlohmann::json::array();
+      for (const auto& v : j) out.push_back(strip(v));
+      return out;
+    }
+    if (!j.is_object()) return j;
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [k, v] : j.items())
+      if (k.find("second") == std::string::npos && k != "threads") out[k] = strip(v);
+    return out;
+  };
+  const auto a = read_json(fs::path(whole) / "report.json");
+  const auto b = read_json(fs::path(killed) / "report.json");
+  EXPECT_EQ(strip(a), strip(b));
+  EXPECT_EQ(a["solutions"].size(), 43u);
 }

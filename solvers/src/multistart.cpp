@@ -371,6 +371,7 @@ void add_starts(const problems::CompiledGame& g, const MultistartSettings& s, in
         out.first_infeasible = tests[k];
       }
     merge_starts(g, s, chunk, results, failures, out);
+    if (s.on_progress) s.on_progress(out);
   }
 }
 
@@ -456,17 +457,28 @@ MultistartResult run_multistart(const problems::CompiledGame& g, const Multistar
                                 const std::function<void(int, int)>& progress) {
   const auto start_time = std::chrono::steady_clock::now();
   MultistartResult out;
+  if (s.resume_from) {
+    out = *s.resume_from;
+    out.threads_used = 1;  // this run's threads, not those of the run that stopped
+  } else {
+    out.discovery.emplace_back(0, 0);
+  }
   out.ranks = process_count(s.processes);
-  out.discovery.emplace_back(0, 0);
   const int cap = s.until_stable ? std::max(s.starts, s.max_starts) : s.starts;
   add_starts(g, s, s.starts, out, progress, cap);
-  // --until-stable: further rounds of the same size until one finds nothing new.
-  while (s.until_stable && static_cast<int>(out.solution_of_start.size()) < cap) {
-    const size_t before = out.solutions.size();
-    add_starts(g, s, std::min(cap, static_cast<int>(out.solution_of_start.size()) + s.starts), out,
-               progress, cap);
+  // --until-stable: further rounds of the same size until one finds nothing new. Round k covers
+  // starts [k starts, (k + 1) starts); a resumed search may be inside one.
+  while (s.until_stable && !out.stable) {
+    const int done = static_cast<int>(out.solution_of_start.size());
+    const bool under_way = out.round_begin_solutions >= 0;
+    if (done >= cap && !under_way) break;
+    if (!under_way) out.round_begin_solutions = static_cast<int>(out.solutions.size());
+    const int end = under_way && done % s.starts == 0 ? done : (done / s.starts + 1) * s.starts;
+    add_starts(g, s, std::min(cap, end), out, progress, cap);
     ++out.rounds;
-    if (out.solutions.size() == before) break;
+    out.stable = static_cast<int>(out.solutions.size()) == out.round_begin_solutions;
+    out.round_begin_solutions = -1;
+    if (s.on_progress) s.on_progress(out);
   }
   if (s.symmetry_completion) out.mirror_solutions_added = complete_symmetry(g, s, out);
   link_mirrors(g, s, out);

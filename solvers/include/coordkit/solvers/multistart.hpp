@@ -44,6 +44,8 @@ const char* to_string(StartDistribution::Kind k);
 // stage from the initial state, given x's controls; nothing for the substituted formulation.
 void follow_dynamics(const problems::CompiledGame& g, std::span<double> x);
 
+struct MultistartResult;
+
 struct MultistartSettings {
   int starts = 1000;       // number of random starts N
   std::uint64_t seed = 1;  // start i uses a generator seeded by (seed, i)
@@ -76,6 +78,11 @@ struct MultistartSettings {
   // When set, the processes that share the search (process_group.hpp): each solves its share of
   // the starts and of every deflation round, and all merge the same results.
   const ProcessGroup* processes = nullptr;
+  // Checkpoints: `on_progress` sees the search's state after every merged chunk of starts and
+  // every until_stable round (the CLI writes it down), and a search given `resume_from` (such a
+  // state, decode_checkpoint) goes on from there to the outcome it would have had unstopped.
+  std::function<void(const MultistartResult&)> on_progress;
+  const MultistartResult* resume_from = nullptr;
   std::string validate() const;
 };
 
@@ -104,7 +111,9 @@ struct MultistartResult {
   // (solutions seen exactly once / converged starts).
   std::vector<std::pair<int, int>> discovery;
   double good_turing = 1.0;
-  int rounds = 0;              // extra rounds run by until_stable
+  int rounds = 0;                  // extra rounds run by until_stable
+  int round_begin_solutions = -1;  // solutions when the until_stable round under way began
+  bool stable = false;             // an until_stable round found nothing new
   int rescued_by_restart = 0;  // failed starts that converged when solved again with other settings
   int mirror_solutions_added = 0;
   int symmetry_solves = 0;  // Newton polishes spent on mirror images
@@ -112,6 +121,11 @@ struct MultistartResult {
   int first_infeasible_start = -1;
   InfeasibilityTest first_infeasible;
 };
+
+// A search's state between chunks as bytes (doubles bit for bit) and back: what a checkpoint
+// holds. decode_checkpoint throws std::runtime_error for bytes that are not one.
+std::string encode_checkpoint(const MultistartResult& r);
+MultistartResult decode_checkpoint(const std::string& bytes);
 
 // A Good-Turing estimate above this is reported as a warning: the search is probably incomplete.
 inline constexpr double kGoodTuringWarning = 0.01;
