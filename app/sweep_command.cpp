@@ -137,9 +137,11 @@ std::vector<Eigen::VectorXd> decode(const std::string& bytes) {
 
 std::string describe(const json& entry, const std::vector<SweepAxis>& axes) {
   std::string at;
-  for (const auto& a : axes)
-    at += (at.empty() ? "" : ", ") + a.name + " = " +
-          exact(entry["parameters"][a.name].get<double>()).substr(0, 10);
+  for (const auto& a : axes) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%.6g", entry["parameters"][a.name].get<double>());
+    at += (at.empty() ? "" : ", ") + a.name + " = " + value;
+  }
   const json& c = entry["by_class"];
   std::string line = at + ": " + std::to_string(entry["solutions"].get<int>()) + " solutions (" +
                      std::to_string(c["coordinated"].get<int>()) + " coordinated, " +
@@ -242,6 +244,7 @@ int run_sweep(const std::vector<std::string>& args) {
   std::map<int, std::vector<Eigen::VectorXd>> solutions;
   const auto begin = std::chrono::steady_clock::now();
   int computed = 0;
+  long starts_done = 0;  // by this run, over every process
   for (int i = 0; i < grid.size(); ++i) {
     if (done(i)) continue;
     const auto point_begin = std::chrono::steady_clock::now();
@@ -279,8 +282,9 @@ int run_sweep(const std::vector<std::string>& args) {
       char time[64];
       std::snprintf(time, sizeof time, " (%.1f s; about %.0f s left)", seconds,
                     elapsed / computed * left);
-      std::cerr << "[" << already + computed << "/" << grid.size() << "] "
-                << describe(entries[i], axes) << time << '\n';
+      starts_done += static_cast<long>(a.multistart.solution_of_start.size());
+      std::cerr << "[" << already + computed << "/" << grid.size() << " points, " << starts_done
+                << " starts] " << describe(entries[i], axes) << time << '\n';
     }
   }
 

@@ -134,7 +134,12 @@ TEST(ProcessGroup, EveryProcessEndsWithTheOneProcessAnalysis) {
   const ci::Analysis alone = ci::run_analysis(g, s);
   EXPECT_EQ(alone.multistart.ranks, 1);
   EXPECT_GE(alone.multistart.solutions.size(), 10u);
-  for (int K : {2, 3}) {
+#ifdef COORDKIT_SANITIZED
+  const std::vector<int> counts{3};  // 42 s under ASan with 2 and 3
+#else
+  const std::vector<int> counts{2, 3};
+#endif
+  for (int K : counts) {
     const auto outcomes = on_processes<ci::Analysis>(K, [&](const cs::ProcessGroup* group) {
       ci::AnalysisSettings mine = s;
       mine.multistart.processes = group;

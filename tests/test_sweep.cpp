@@ -58,6 +58,9 @@ TEST(Sweep, GridValuesAndNeighbours) {
 // Killed (SIGKILL) after some points, then resumed: the same summary as a sweep run through, and
 // only the missing points computed.
 TEST(Sweep, AKilledSweepResumesToTheSameSummary) {
+#ifdef COORDKIT_SANITIZED
+  GTEST_SKIP() << "37 s under ASan; resuming's logic is a check of which reports exist";
+#endif
   const std::string whole = sweep_dir("whole"), killed = sweep_dir("killed");
   auto r = run_shell(kCli + kSweep + " --no-plots -q --out " + whole + " 2>&1");
   ASSERT_EQ(r.exit_code, 0) << r.out;
@@ -151,6 +154,10 @@ TEST(Sweep, TwoParametersGiveHeatmaps) {
 // count: the report of an analysis run through (but for timing and threads), and the
 // checkpoint removed once the report is written. Resuming with another seed is refused.
 TEST(Checkpoint, AKilledAnalysisResumesToTheSameReport) {
+#ifdef COORDKIT_SANITIZED
+  GTEST_SKIP() << "136 s under ASan; Completeness.ResumedFromAnyCheckpointTheSearchEndsTheSame "
+                  "covers the resumed search there";
+#endif
   const std::string whole = sweep_dir("analysis_whole"), killed = sweep_dir("analysis_killed");
   const std::string analyze =
       kCli + " analyze " + data_path("paper/dynamic_T10.yaml") + " --starts 30000 -q";

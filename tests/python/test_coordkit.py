@@ -33,13 +33,22 @@ def without_timing(report):
     return report
 
 
-def cli_report(path, *args):
+def cli_json(command, path, *args):
+    """The report.json of `coordkit COMMAND PATH ARGS`."""
     with tempfile.TemporaryDirectory() as d:
-        run = subprocess.run([CLI, "analyze", path, "--quiet", "--out", d, *args],
+        run = subprocess.run([CLI, command, path, "--quiet", "--out", d, *args],
                              capture_output=True, text=True)
         assert run.returncode in (0, 3), run.stderr
         with open(os.path.join(d, "report.json")) as f:
             return json.load(f)
+
+
+def cli_report(path, *args):
+    return cli_json("analyze", path, *args)
+
+
+def cli_solve_report(path, *args):
+    return cli_json("solve", path, *args)
 
 
 def test_paper_t6_equals_the_cli_report():
@@ -61,15 +70,6 @@ def test_every_data_game_equals_the_cli(path):
     a = coordkit.load(path).analyze(starts=4, threads=1)
     assert without_timing(a.report()) == without_timing(cli_report(path, "--starts", "4",
                                                                     "--threads", "1"))
-
-
-def cli_solve_report(path, *args):
-    with tempfile.TemporaryDirectory() as d:
-        run = subprocess.run([CLI, "solve", path, "--quiet", "--out", d, *args],
-                             capture_output=True, text=True)
-        assert run.returncode in (0, 3), run.stderr
-        with open(os.path.join(d, "report.json")) as f:
-            return json.load(f)
 
 
 MCPS = sorted(p for p in glob.glob(data("*/*.yaml")) if "kind: mcp" in open(p).read())
