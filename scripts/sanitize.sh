@@ -17,10 +17,11 @@ if [ "$kind" = thread ]; then
 else
   dir=${COORDKIT_SANITIZE_DIR:-build-asan}
   clang_build "$dir" "$kind" --
-  # Two regressions are left to the Release run (scripts/test.sh): under ASan hs071's and
-  # three_robots' analyses with cross-checks took 147 s and 117 s, and what they run (Ipopt
-  # checks, constrained classification) other tests here run too. Without them the four CI
-  # stages stay under 25 minutes.
+  # Left to the Release run (scripts/test.sh), so that the four CI stages stay under 25
+  # minutes: two regressions (under ASan hs071's and three_robots' analyses with cross-checks
+  # took 147 s and 117 s), hs071's solve --check (61 s) and the drones' and the doorway's
+  # 20-start analyses (52 s, 58 s). What they run (Ipopt checks, constrained classification,
+  # robot models) other tests here run too.
   ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" \
-    -E "^regression\.(mcp\.hs071|robots\.three_robots)\."
+    -E "^(regression\.(mcp\.hs071|robots\.three_robots)\.|cli\.solve_check\.mcp\.hs071|RobotTeams\.(FourDronesConverge|DoorwayUnicyclesConverge))"
 fi
