@@ -90,8 +90,10 @@ int run_analyze(const std::vector<std::string>& args) {
   };
   const std::filesystem::path dir(vm["out"].as<std::string>());
   const std::filesystem::path checkpoint = dir / "checkpoint.bin";
-  // What a checkpoint belongs to: the file as it reads now, its parameters and every setting.
-  const std::string fingerprint = [&] {
+  // What a checkpoint belongs to: the file as it reads now, its parameters and every setting
+  // (read only when a checkpoint is written or resumed).
+  const bool checkpointing = vm.count("checkpoint") || vm.count("resume");
+  const std::string fingerprint = !checkpointing ? std::string() : [&] {
     std::ifstream in(file, std::ios::binary);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     interval::RunSettings rs;

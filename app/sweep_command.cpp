@@ -267,8 +267,9 @@ int run_sweep(const std::vector<std::string>& args) {
     report["problem"]["horizon_overridden"] = game.horizon_overridden;
     const fs::path path = dir / point_report(i);
     ensure_directory(path.parent_path().string());
-    write_output(path.string(), report.dump(2) + "\n");
-    entries[i] = point_summary(nlohmann::json::parse(report.dump()), i, axes);
+    const std::string text = report.dump(2) + "\n";
+    write_output(path.string(), text);
+    entries[i] = point_summary(nlohmann::json::parse(text), i, axes);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - point_begin).count();
     for (const auto& sol : a.multistart.solutions) solutions[i].push_back(sol.z);
@@ -301,14 +302,15 @@ int run_sweep(const std::vector<std::string>& args) {
   json summary = wanted;
   summary["schema"] = "coordkit.sweep-summary";
   summary["points"] = points;
-  write_output((dir / "summary.json").string(), summary.dump(2) + "\n");
+  const std::string summary_text = summary.dump(2) + "\n";
+  write_output((dir / "summary.json").string(), summary_text);
   if (!vm.count("quiet")) {
     for (const auto& p : points) std::cout << describe(p, axes) << '\n';
     std::cout << grid.size() << " points (" << computed
               << " computed now); summary: " << (dir / "summary.json").string() << '\n';
   }
   if (!vm.count("no-plots")) {
-    const auto files = plot_sweep(nlohmann::json::parse(summary.dump()), dir.string());
+    const auto files = plot_sweep(nlohmann::json::parse(summary_text), dir.string());
     if (!vm.count("quiet"))
       std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
   }
