@@ -3,7 +3,8 @@ coordkit_report_schema_source(report_schema_source)
 # The report and the settings' command-line and JSON forms: the CLI's and the Python module's.
 add_library(coordkit_report STATIC report.cpp robot_report.cpp settings_options.cpp cli.cpp
                                    solve_report.cpp start_option.cpp report_reader.cpp
-                                   verify_report.cpp json_schema.cpp sweep.cpp ${report_schema_source})
+                                   verify_report.cpp json_schema.cpp sweep.cpp equilibria_report.cpp
+                                   ${report_schema_source})
 target_include_directories(coordkit_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coordkit_report PUBLIC coordkit::coordkit Boost::program_options
                                              nlohmann_json::nlohmann_json PRIVATE coordkit_warnings)

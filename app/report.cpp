@@ -7,6 +7,7 @@
 
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
+#include "equilibria_report.hpp"
 #include "robot_report.hpp"
 #include "settings_options.hpp"
 
@@ -349,6 +350,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                        {"objective", a.coordination_objective},
                        {"kkt_residual", a.coordination_kkt_residual},
                        {"multiplier", a.coordination_multiplier}};
+  if (a.equilibria) r["coordinated_equilibria"] = equilibria_json(game, a);
   return r;
 }
 
@@ -441,6 +443,7 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
     os << line;
   }
   os << robot_summary(game, a);
+  os << equilibria_summary(a);
   if (!a.coordination_solved) {
     os << "coordination problem: no solution is coordinated on any interval\n";
     return os.str();

@@ -1,6 +1,7 @@
 add_library(coordkit_classify src/cone.cpp src/definiteness.cpp src/null_space.cpp src/second_order.cpp src/critical_cone.cpp
                               src/team_kkt.cpp src/classification.cpp src/potential.cpp
-                              src/spectral_radius.cpp src/staged_intervals.cpp src/symmetric_matrices.cpp)
+                              src/spectral_radius.cpp src/staged_intervals.cpp src/symmetric_matrices.cpp
+                              src/lagrangian_cones.cpp src/partial_equilibrium.cpp)
 add_library(coordkit::classify ALIAS coordkit_classify)
 set_target_properties(coordkit_classify PROPERTIES EXPORT_NAME classify)
 target_include_directories(coordkit_classify PUBLIC

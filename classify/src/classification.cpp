@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "coordkit/classify/definiteness.hpp"
+#include "coordkit/classify/lagrangian_cones.hpp"
 #include "coordkit/classify/spectral_radius.hpp"
 #include "coordkit/classify/staged_intervals.hpp"
 #include "coordkit/classify/symmetric_matrices.hpp"
@@ -39,23 +40,6 @@ StageVariables stage_variables(const problems::CompiledGame& game) {
 }
 
 namespace {
-
-// A Hessian (lower triangle in the game's pattern) as a sparse matrix with both triangles.
-SparseMatrix sparse_hessian(const problems::CompiledGame& g, std::span<const double> h) {
-  const auto& p = g.hessian_pattern();
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(2 * p.nnz());
-  for (int r = 0; r < p.rows; ++r)
-    for (int e = p.row_start[static_cast<size_t>(r)]; e < p.row_start[static_cast<size_t>(r) + 1];
-         ++e) {
-      const int c = p.col[static_cast<size_t>(e)];
-      t.emplace_back(r, c, h[static_cast<size_t>(e)]);
-      if (c != r) t.emplace_back(c, r, h[static_cast<size_t>(e)]);
-    }
-  SparseMatrix H(p.rows, p.cols);
-  H.setFromTriplets(t.begin(), t.end());
-  return H;
-}
 
 // The team Lagrangian's Hessian, sum_k w_k f_k - lambda'c, at x.
 SparseMatrix team_hessian(const problems::CompiledGame& g, std::span<const double> x,
@@ -184,18 +168,8 @@ class ConeClassifier {
     v.full = evidence(joint);
     v.agents.clear();
     auto ws = g_.make_workspace();
-    std::vector<double> h(g_.hessian_pattern().nnz());
-    for (int i = 0; i < static_cast<int>(g_.num_agents()); ++i) {
-      std::vector<int> own_constraints;
-      for (int j = 0; j < static_cast<int>(g_.num_constraints()); ++j)
-        if (g_.in_lagrangian(i, j)) own_constraints.push_back(j);
-      g_.lagrangian_hessian(i, x_, y_, h, ws);
-      const auto rows = active_rows(g_, x_, c_.active, own_constraints);
-      std::vector<int> own = g_.agent_variables(i);
-      std::sort(own.begin(), own.end());
-      v.agents.push_back(
-          evidence(decide(restrict_to({sparse_hessian(g_, h), rows.A, rows.B}, own))));
-    }
+    for (int i = 0; i < static_cast<int>(g_.num_agents()); ++i)
+      v.agents.push_back(evidence(decide(agent_cone(g_, i, x_, y_, c_.active, ws))));
     set_class(c_);
     if (v.solution_class == SolutionClass::Uncoordinated && c_.team.satisfied &&
         !joint.necessary.positive_definite && joint.necessary.direction.size() > 0) {

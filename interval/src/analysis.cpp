@@ -48,8 +48,40 @@ std::string CoordinationSettings::validate(int horizon) const {
   return {};
 }
 
+std::vector<std::vector<int>> family_sets(Family family, int T) {
+  std::vector<std::vector<int>> sets;
+  if (family == Family::Contiguous) {
+    for (const Interval& I : contiguous_intervals(T)) {
+      std::vector<int> st;
+      for (int t = I.start; t <= I.end; ++t) st.push_back(t);
+      sets.push_back(st);
+    }
+  } else {
+    for (std::uint32_t mask = 1; mask < (1u << T); ++mask) {
+      std::vector<int> st;
+      for (int t = 0; t < T; ++t)
+        if ((mask >> t) & 1u) st.push_back(t + 1);
+      sets.push_back(st);
+    }
+  }
+  return sets;
+}
+
+double coordination_cost(const CoordinationSettings& s, size_t size) {
+  const double n = static_cast<double>(size);
+  return s.cost_scale * (s.cost == CoordinationCost::Length     ? n
+                         : s.cost == CoordinationCost::Constant ? 1.0
+                                                                : n * n);
+}
+
+std::string EquilibriaSettings::validate() const {
+  if (starts < 0) return "coordinated_starts = " + std::to_string(starts) + " must be >= 0";
+  return {};
+}
+
 std::string AnalysisSettings::validate(int horizon) const {
   if (auto e = multistart.validate(); !e.empty()) return e;
+  if (auto e = equilibria.validate(); !e.empty()) return e;
   if (auto e = deflation.validate(); !e.empty()) return e;
   if (auto e = classification().validate(); !e.empty()) return e;
   return coordination.validate(horizon);
@@ -170,21 +202,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
 
   // The family, its members and the coordination problem over the intervals with members.
   const auto& cs = settings.coordination;
-  std::vector<std::vector<int>> family;
-  if (cs.family == Family::Contiguous) {
-    for (const Interval& I : contiguous_intervals(T)) {
-      std::vector<int> st;
-      for (int t = I.start; t <= I.end; ++t) st.push_back(t);
-      family.push_back(st);
-    }
-  } else {
-    for (std::uint32_t mask = 1; mask < (1u << T); ++mask) {
-      std::vector<int> st;
-      for (int t = 0; t < T; ++t)
-        if ((mask >> t) & 1u) st.push_back(t + 1);
-      family.push_back(st);
-    }
-  }
+  const std::vector<std::vector<int>> family = family_sets(cs.family, T);
   const double q_uniform = 1.0 / static_cast<double>(family.size());
   // weight_by_hits: a mirror image carries its twin's hits, and a solution that only deflation
   // found (0 hits) counts as hit once, so that no SOL_S has zero total weight.
@@ -205,10 +223,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
       r.start = r.stages.front();
       r.end = r.stages.back();
     }
-    const double size = static_cast<double>(r.stages.size());
-    r.c = cs.cost_scale * (cs.cost == CoordinationCost::Length     ? size
-                           : cs.cost == CoordinationCost::Constant ? 1.0
-                                                                   : size * size);
+    r.c = coordination_cost(cs, r.stages.size());
     r.q = cs.q ? (*cs.q)[k] : q_uniform;
     double sum = 0, weight = 0;
     for (size_t id = 0; id < a.classified.size(); ++id) {
@@ -246,6 +261,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     a.coordination_multiplier = sol.multiplier;
     a.coordination_solved = true;
   }
+  if (settings.equilibria.enabled) a.equilibria = coordinated_equilibria(game, settings, a);
   return a;
 }
 

@@ -361,6 +361,21 @@ std::vector<SettingSpec> build_table() {
                               [](R& r) -> bool& { return r.analysis.coordination.weight_by_hits; },
                               "fbar(S) as the mean over converged starts, not distinct solutions"),
                           "weight-by-hits", true));
+  // General-sum coordination (interval/coordinated_equilibria.hpp).
+  t.push_back(
+      with_option(flag(
+                      "coordinated_equilibria", "coordinated_equilibria", "enabled",
+                      [](R& r) -> bool& { return r.analysis.equilibria.enabled; },
+                      "SOL_S from the equilibria of the partially coordinated games (general-sum "
+                      "coordination): the team chooses the controls of S jointly"),
+                  "coordinated-equilibria", true));
+  t.push_back(with_option(integer(
+                              "coordinated_starts", "coordinated_equilibria", "starts", 0, kIntMax,
+                              "a number of starts (an integer >= 0)",
+                              [](R& r) -> int& { return r.analysis.equilibria.starts; },
+                              "random starts per set of the partially coordinated games "
+                              "(default 20), beside the game's solutions"),
+                          "coordinated-starts"));
   // coordkit solve.
   t.push_back(
       positive("solution_tolerance", "", "", [](R& r) -> double& { return r.solution_tolerance; }));

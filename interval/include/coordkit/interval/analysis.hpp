@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "coordkit/classify/classification.hpp"
+#include "coordkit/interval/coordinated_equilibria.hpp"
 #include "coordkit/interval/coordination.hpp"
 #include "coordkit/interval/interval.hpp"
 #include "coordkit/problems/compiled_game.hpp"
@@ -30,6 +31,20 @@ struct CoordinationSettings {
   std::string validate(int horizon) const;
 };
 
+// The coordination family's sets of stages in the report's order: contiguous intervals by start,
+// then end; all subsets by mask (bit t - 1 is stage t).
+std::vector<std::vector<int>> family_sets(Family family, int horizon);
+// c_S of a set of `size` stages.
+double coordination_cost(const CoordinationSettings& s, size_t size);
+
+// General-sum coordination (coordinated_equilibria.hpp): SOL_S from the partially coordinated
+// games' equilibria.
+struct EquilibriaSettings {
+  bool enabled = false;
+  int starts = 20;  // random starts per set, beside the game's solutions as warm starts
+  std::string validate() const;
+};
+
 enum class Search { Multistart, Deflation, Both };
 const char* to_string(Search s);
 
@@ -49,6 +64,7 @@ struct AnalysisSettings {
   std::vector<Eigen::VectorXd> given_starts;
   classify::ClassificationSettings classification() const;
   CoordinationSettings coordination;
+  EquilibriaSettings equilibria;
   std::string validate(int horizon) const;
 };
 
@@ -90,6 +106,8 @@ struct Analysis {
   double coordination_kkt_residual = 0.0;
   double coordination_multiplier = 0.0;
   bool coordination_solved = false;  // false when every SOL_S is empty
+  // settings.equilibria.enabled: SOL_S from the partially coordinated games.
+  std::optional<CoordinatedEquilibria> equilibria;
 };
 
 using classify::stage_variables;

@@ -1,0 +1,274 @@
+// General-sum coordination (interval/coordinated_equilibria.hpp): SOL_S from the equilibria of
+// the partially coordinated games. Checked against the paper's pipeline on its team games, a
+// two-stage general-sum game solved by hand, finite differences of the partial game's Jacobian,
+// and the substituted formulation of a constrained game.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/settings.hpp"
+#include "coordkit/problems/loader.hpp"
+#include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/partial_game_mcp.hpp"
+#include "coordkit/solvers/semismooth_newton.hpp"
+#include "test_support.hpp"
+
+namespace cp = coordkit::problems;
+namespace ci = coordkit::interval;
+namespace cs = coordkit::solvers;
+
+namespace {
+
+ci::Analysis analyse_file(const std::string& relative, int starts = -1) {
+  const cp::Game game = cp::load_game(coordkit::test::data_path(relative));
+  const cp::CompiledGame g = cp::compile(game);
+  ci::RunSettings s = ci::file_settings(game);
+  if (starts > 0) s.analysis.multistart.starts = starts;
+  s.analysis.multistart.threads = 2;
+  s.analysis.equilibria.enabled = true;
+  return ci::run_analysis(g, s.analysis);
+}
+
+// On a team game the partially coordinated game on S is the game itself and its tests are the
+// paper's: the same SOL_S (as sets of costs), the same fbar and the same p*.
+void expect_reduces_to_the_paper(const ci::Analysis& a) {
+  ASSERT_TRUE(a.equilibria);
+  const auto& e = *a.equilibria;
+  ASSERT_EQ(e.sets.size(), a.intervals.size());
+  int with_members = 0;
+  for (size_t k = 0; k < e.sets.size(); ++k) {
+    const auto& I = a.intervals[k];
+    const auto& S = e.sets[k];
+    ASSERT_EQ(S.stages, I.stages);
+    std::vector<double> paper, ours;
+    for (int m : I.members)
+      paper.push_back(a.multistart.solutions[static_cast<size_t>(m)].team_cost);
+    for (int m : S.members) ours.push_back(S.equilibria[static_cast<size_t>(m)].team_cost);
+    std::sort(paper.begin(), paper.end());
+    std::sort(ours.begin(), ours.end());
+    ASSERT_EQ(ours.size(), paper.size()) << "interval " << k;
+    for (size_t j = 0; j < ours.size(); ++j) EXPECT_NEAR(ours[j], paper[j], 1e-12);
+    EXPECT_EQ(S.excluded, I.excluded);
+    if (I.excluded) continue;
+    ++with_members;
+    EXPECT_NEAR(S.fbar, I.fbar, 1e-12);
+    EXPECT_NEAR(S.p, I.p, 1e-12);
+  }
+  EXPECT_GT(with_members, 0);
+  EXPECT_NEAR(e.objective, a.coordination_objective, 1e-12);
+}
+
+TEST(CoordinatedEquilibria, ReduceToThePaperOnTheT6Game) {
+  expect_reduces_to_the_paper(analyse_file("paper/dynamic_T6.yaml"));
+}
+
+TEST(CoordinatedEquilibria, ReduceToThePaperOnTheT10Game) {
+  const ci::Analysis a = analyse_file("paper/dynamic_T10.yaml");
+  EXPECT_EQ(a.multistart.solutions.size(), 43u);
+  expect_reduces_to_the_paper(a);
+}
+
+// Two agents, two stages, scalar controls u_t (a) and v_t (b), positions p = u1 + u2 and
+// q = v1 + v2 (U and V below):
+//   f_a = (u1 - 1)^2 + (u2 - 1)^2 + g U V,   f_b = (v1 - 1)^2 + 2 (v2 - 1)^2,   g = 1/2.
+// a's gradient in u_t is the team's: 2 (u_t - 1) + g V, so u_t = 1 - g V / 2 whoever chooses it.
+// b alone: v_t = 1; the team at t in S: 2 beta_t (v_t - 1) + g U = 0, v_t = 1 - g U / (2 beta_t)
+// (beta = 1, 2). With sigma = sum_{t in S} 1 / beta_t:
+//   U = (2 - 2g) / (1 - g^2 sigma / 2),  V = 2 - g U sigma / 2,
+//   f_a = g^2 V^2 / 2 + g U V,  f_b = g^2 U^2 sigma / 4.
+// Each partially coordinated game is linear with a unique equilibrium; its Hessians (coalition:
+// [2I, g 11'; g 11', diag(2 beta)] on S, agents 2I and diag(2 beta)) are positive definite.
+const char* kTwoStage = R"(
+name: two-stage general-sum
+horizon: 2
+parameters: {g: 0.5}
+agents:
+  - {name: a, controls: [u], states: {p: {next: "p + u", initial: 0}}}
+  - {name: b, controls: [v], states: {q: {next: "q + v", initial: 0}}}
+objectives:
+  a:
+    - {over: controls, expr: "(a.u - 1)^2"}
+    - {over: final, expr: "g * a.p * b.q"}
+  b:
+    - {over: [1], expr: "(b.v - 1)^2"}
+    - {over: [2], expr: "2 * (b.v - 1)^2"}
+)";
+
+struct HandSolution {
+  double fa, fb;
+};
+HandSolution two_stage(double sigma) {
+  const double g = 0.5;
+  const double U = (2 - 2 * g) / (1 - g * g * sigma / 2);
+  const double V = 2 - g * U * sigma / 2;
+  return {g * g * V * V / 2 + g * U * V, g * g * U * U * sigma / 4};
+}
+
+// p* of min sum c (p - q)^2 + p fbar on the simplex by bisection on the multiplier of sum p = 1
+// (p_S = max(0, q_S + (nu - fbar_S) / (2 c_S))): independent of interval/coordination.cpp.
+std::vector<double> bisected_p(const std::vector<double>& c, const std::vector<double>& q,
+                               const std::vector<double>& f) {
+  auto p_of = [&](double nu) {
+    std::vector<double> p(c.size());
+    for (size_t k = 0; k < c.size(); ++k) p[k] = std::max(0.0, q[k] + (nu - f[k]) / (2 * c[k]));
+    return p;
+  };
+  double lo = -1e3, hi = 1e3;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const auto p = p_of(mid);
+    double sum = 0;
+    for (double v : p) sum += v;
+    (sum > 1 ? hi : lo) = mid;
+  }
+  return p_of(0.5 * (lo + hi));
+}
+
+void expect_two_stage_closed_form(const std::string& formulation) {
+  const cp::Game game =
+      cp::load_game_from_string(std::string(kTwoStage) + "formulation: " + formulation + "\n");
+  const cp::CompiledGame g = cp::compile(game);
+  ci::AnalysisSettings s;
+  s.multistart.starts = 10;
+  s.multistart.threads = 1;
+  s.equilibria.enabled = true;
+  s.equilibria.starts = 10;
+  const ci::Analysis a = ci::run_analysis(g, s);
+  // The game's one Nash point U = 1, V = 2 is no first-order point of the team (dF/dv_t = g U):
+  // the verdicts' route leaves every SOL_S empty.
+  ASSERT_EQ(a.multistart.solutions.size(), 1u);
+  EXPECT_NEAR(a.multistart.solutions[0].team_cost, 1.5, 1e-10);
+  EXPECT_FALSE(a.coordination_solved);
+  ASSERT_TRUE(a.equilibria);
+  const auto& e = *a.equilibria;
+  ASSERT_EQ(e.sets.size(), 3u);  // [1, 1], [1, 2], [2, 2]
+  const double sigma[] = {1.0, 1.5, 0.5};
+  std::vector<double> c, q, f;
+  for (size_t k = 0; k < 3; ++k) {
+    const auto& S = e.sets[k];
+    ASSERT_EQ(S.equilibria.size(), 1u) << "set " << k;
+    ASSERT_EQ(S.members, std::vector<int>{0});
+    const HandSolution h = two_stage(sigma[k]);
+    const auto& eq = S.equilibria[0];
+    EXPECT_NEAR(eq.agent_costs[0], h.fa, 1e-10);
+    EXPECT_NEAR(eq.agent_costs[1], h.fb, 1e-10);
+    EXPECT_NEAR(S.fbar, h.fa + h.fb, 1e-10);
+    EXPECT_LT(eq.residual, 1e-9);
+    EXPECT_TRUE(eq.verdict.passes());
+    EXPECT_EQ(eq.hits, 10 + 1);  // every random start and the warm start reach it
+    c.push_back(static_cast<double>(S.stages.size()));
+    q.push_back(1.0 / 3);
+    f.push_back(h.fa + h.fb);
+  }
+  // Coordinating on both stages is cheapest, then on stage 1 (b's cheap stage to move).
+  EXPECT_LT(f[1], f[0]);
+  EXPECT_LT(f[0], f[2]);
+  const auto p = bisected_p(c, q, f);
+  for (size_t k = 0; k < 3; ++k) EXPECT_NEAR(e.sets[k].p, p[k], 1e-12);
+  EXPECT_TRUE(e.solved);
+}
+
+TEST(CoordinatedEquilibria, TwoStageGeneralSumGameInClosedFormSubstituted) {
+  expect_two_stage_closed_form("substituted");
+}
+
+// The constrained formulation: the coalition steers the states through its own adjoints.
+TEST(CoordinatedEquilibria, TwoStageGeneralSumGameInClosedFormConstrained) {
+  expect_two_stage_closed_form("constrained");
+}
+
+// The partial game's Jacobian (coalition rows from L_C's Hessian, adjoint rows and columns)
+// against central differences, on the constrained merge (shared and private constraints).
+TEST(PartialGameMcp, JacobianMatchesFiniteDifferences) {
+  const cp::CompiledGame g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
+  for (const std::vector<int>& stages : {std::vector<int>{3, 4, 5}, std::vector<int>{1, 12}}) {
+    const cs::PartialGameMcp mcp(g, {0, 1}, stages);
+    ASSERT_GT(mcp.num_adjoints(), 0);
+    const auto zv = coordkit::test::random_point(static_cast<size_t>(mcp.dimension()), 5);
+    const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(zv.data(), mcp.dimension());
+    Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
+    mcp.jacobian(z, J);
+    const Eigen::MatrixXd D(J);
+    const double h = 1e-6;
+    for (int col = 0; col < mcp.dimension(); ++col) {
+      Eigen::VectorXd zp = z, zm = z, Fp, Fm;
+      zp(col) += h;
+      zm(col) -= h;
+      mcp.evaluate(zp, Fp);
+      mcp.evaluate(zm, Fm);
+      const Eigen::VectorXd fd = (Fp - Fm) / (2 * h);
+      ASSERT_LT((fd - D.col(col)).lpNorm<Eigen::Infinity>(), 1e-6) << "column " << col;
+    }
+  }
+}
+
+// With the coalition's stages empty the partial game is the game's own MCP.
+TEST(PartialGameMcp, NoStagesIsTheGameMcp) {
+  const cp::CompiledGame g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
+  const cs::PartialGameMcp partial(g, {0, 1}, {});
+  const cs::GameMcp game(g);
+  ASSERT_EQ(partial.dimension(), game.dimension());
+  const auto zv = coordkit::test::random_point(static_cast<size_t>(game.dimension()), 2);
+  const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(zv.data(), game.dimension());
+  Eigen::VectorXd a, b;
+  partial.evaluate(z, a);
+  game.evaluate(z, b);
+  EXPECT_EQ((a - b).lpNorm<Eigen::Infinity>(), 0.0);
+}
+
+// Every equilibrium the constrained merge finds is one of its substituted form: its controls and
+// the merge gap's multipliers, polished by Newton in the substituted partial game, stay put and
+// keep their team cost.
+TEST(CoordinatedEquilibria, ConstrainedAndSubstitutedFormsAgree) {
+  const cp::Game game = cp::load_game(coordkit::test::data_path("robots/merge_general_sum.yaml"));
+  const cp::CompiledGame constrained = cp::compile(game);
+  cp::CompileOptions o;
+  o.formulation = cp::Formulation::Substituted;
+  const cp::CompiledGame substituted = cp::compile(game, o);
+  ci::RunSettings s = ci::file_settings(game);
+  s.analysis.multistart.starts = 20;
+  s.analysis.multistart.threads = 2;
+  s.analysis.equilibria.enabled = true;
+  s.analysis.equilibria.starts = 4;
+  s.analysis.coordination.family = ci::Family::Contiguous;
+  const ci::Analysis a = ci::run_analysis(constrained, s.analysis);
+  ASSERT_TRUE(a.equilibria);
+  auto ws = substituted.make_workspace();
+  std::vector<double> f(substituted.num_objectives()), c(substituted.num_constraints());
+  int checked = 0;
+  for (size_t k = 0; k < a.equilibria->sets.size(); k += 7) {
+    const auto& S = a.equilibria->sets[k];
+    const cs::PartialGameMcp mcp(substituted, S.coalition, S.stages);
+    for (const auto& eq : S.equilibria) {
+      Eigen::VectorXd z0 = Eigen::VectorXd::Zero(mcp.dimension());
+      for (size_t v = 0; v < substituted.num_variables(); ++v) {
+        const auto& label = substituted.variables()[v].label;
+        for (size_t w = 0; w < constrained.num_variables(); ++w)
+          if (constrained.variables()[w].label == label)
+            z0(static_cast<long>(v)) = eq.z(static_cast<long>(w));
+      }
+      // The multipliers of the constraints both forms have (the merge gap), by label.
+      const size_t ns = substituted.num_variables(), nc = constrained.num_variables();
+      for (size_t j = 0; j < substituted.num_constraints(); ++j)
+        for (size_t i = 0; i < constrained.num_constraints(); ++i)
+          if (constrained.constraints()[i].label == substituted.constraints()[j].label)
+            z0(static_cast<long>(ns + j)) = eq.z(static_cast<long>(nc + i));
+      const auto r = cs::solve_with_restarts(mcp, z0, s.analysis.multistart.newton);
+      ASSERT_EQ(r.status, cs::SolveStatus::Solved);
+      EXPECT_LT((r.z.head(static_cast<long>(substituted.num_variables())) -
+                 z0.head(static_cast<long>(substituted.num_variables())))
+                    .lpNorm<Eigen::Infinity>(),
+                1e-6);
+      substituted.evaluate(std::span<const double>(r.z.data(), substituted.num_variables()), f, c,
+                           ws);
+      EXPECT_NEAR(substituted.team_cost(f), eq.team_cost, 1e-8);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20);
+}
+
+}  // namespace
