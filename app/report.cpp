@@ -351,6 +351,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                        {"kkt_residual", a.coordination_kkt_residual},
                        {"multiplier", a.coordination_multiplier}};
   if (a.equilibria) r["coordinated_equilibria"] = equilibria_json(game, a);
+  if (a.equilibria && a.equilibria->coalitions.size() > 1) r["coalitions"] = coalitions_json(game, a);
   return r;
 }
 
@@ -443,7 +444,7 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
     os << line;
   }
   os << robot_summary(game, a);
-  os << equilibria_summary(a);
+  os << equilibria_summary(game, a);
   if (!a.coordination_solved) {
     os << "coordination problem: no solution is coordinated on any interval\n";
     return os.str();

@@ -272,3 +272,101 @@ TEST(CoordinatedEquilibria, ConstrainedAndSubstitutedFormsAgree) {
 }
 
 }  // namespace
+
+namespace {
+
+// The paper's static game between a and b, and a bystander c whose cost is its own:
+//   f = tau (x^2 + y^2) + gamma exp(-((x - y) / rho)^2) + tau z^2.
+// Solutions: the uncoordinated Nash point (0, 0, 0) with f = 1 and the two coordinated points
+// y = -x, x^2 = -(rho^2 / 4) ln(tau rho^2 / (2 gamma)), z = 0, with f* = 2 tau x^2 + tau rho^2 / 2.
+// a and b's block rules out the Nash point; a block with c does not (c is uncoupled), so
+//   fbar(a+b) = fbar(a+b+c) = f*,  fbar(a+c) = fbar(b+c) = (1 + 2 f*) / 3.
+const char* kBystander = R"(
+name: static game with a bystander
+horizon: 1
+parameters: {tau: 0.5, gamma: 1.0, rho: 1.5}
+agents:
+  - {name: a, controls: [x]}
+  - {name: b, controls: [y]}
+  - {name: c, controls: [z]}
+objective:
+  - {over: controls, expr: "tau * (a.x^2 + b.y^2) + gamma * exp(-((a.x - b.y) / rho)^2) + tau * c.z^2"}
+analysis: {starts: 60, seed: 1, coalitions: pairs}
+)";
+
+ci::Analysis analyse_text(const std::string& yaml) {
+  const cp::Game game = cp::load_game_from_string(yaml);
+  ci::RunSettings s = ci::file_settings(game);
+  s.analysis.multistart.threads = 2;
+  return ci::run_analysis(cp::compile(game), s.analysis);
+}
+
+TEST(Coalitions, ExactlyOnePairMustCoordinate) {
+  const double tau = 0.5, gamma = 1.0, rho = 1.5;
+  const double x2 = -(rho * rho / 4) * std::log(tau * rho * rho / (2 * gamma));
+  const double fstar = 2 * tau * x2 + tau * rho * rho / 2;
+  const ci::Analysis a = analyse_text(kBystander);
+  ASSERT_TRUE(a.equilibria);
+  const auto& e = *a.equilibria;
+  ASSERT_EQ(e.coalitions, (std::vector<std::vector<int>>{{0, 1}, {0, 2}, {1, 2}, {0, 1, 2}}));
+  ASSERT_EQ(e.sets.size(), 4u);  // one stage: one set per coalition
+  const double expected[] = {fstar, (1 + 2 * fstar) / 3, (1 + 2 * fstar) / 3, fstar};
+  const size_t members[] = {2, 3, 3, 2};
+  std::vector<double> c, q, f;
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(e.sets[k].members.size(), members[k]) << "coalition " << k;
+    EXPECT_NEAR(e.sets[k].fbar, expected[k], 1e-9) << "coalition " << k;
+    EXPECT_DOUBLE_EQ(e.sets[k].c, static_cast<double>(e.coalitions[k].size()));
+    EXPECT_DOUBLE_EQ(e.sets[k].q, 0.25);
+    c.push_back(e.sets[k].c);
+    q.push_back(0.25);
+    f.push_back(expected[k]);
+  }
+  const auto p = bisected_p(c, q, f);
+  for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(e.sets[k].p, p[k], 1e-9);
+  // Of the pairs only a and b gain from talking: their p* is above q, the others' below.
+  EXPECT_GT(e.sets[0].p, 0.25 + 1e-3);
+  EXPECT_LT(e.sets[1].p, 0.25 - 1e-3);
+  EXPECT_LT(e.sets[2].p, 0.25 - 1e-3);
+}
+
+// Link costs: c_(C,S) = c_S times the sum over C's pairs (1 for a pair not listed).
+TEST(Coalitions, LinkCostsPriceEveryPairOfTheCoalition) {
+  const std::string yaml =
+      std::string(kBystander) +
+      "links:\n  - {agents: [b, a], cost: 5}\n  - {agents: [a, c], cost: 2 * tau}\n";
+  const ci::Analysis a = analyse_text(yaml);
+  ASSERT_TRUE(a.equilibria);
+  const auto& e = *a.equilibria;
+  EXPECT_DOUBLE_EQ(e.sets[0].c, 5.0);              // a+b
+  EXPECT_DOUBLE_EQ(e.sets[1].c, 1.0);              // a+c: 2 tau
+  EXPECT_DOUBLE_EQ(e.sets[2].c, 1.0);              // b+c: not listed
+  EXPECT_DOUBLE_EQ(e.sets[3].c, 5.0 + 1.0 + 1.0);  // a+b+c: its three pairs
+  // A costlier a-b link leaves that pair less mass in p*.
+  EXPECT_LT(e.sets[0].p, analyse_text(kBystander).equilibria->sets[0].p);
+}
+
+TEST(Coalitions, BadLinksAreErrorsAtTheirPlace) {
+  const struct {
+    const char* links;
+    const char* message;
+  } cases[] = {
+      {"links:\n  - {agents: [a, d], cost: 1}\n", "unknown agent 'd'"},
+      {"links:\n  - {agents: [a, a], cost: 1}\n", "a link of one agent with itself"},
+      {"links:\n  - {agents: [a, b], cost: 0}\n", "expected a link cost > 0"},
+      {"links:\n  - {agents: [a, b], cost: 1}\n  - {agents: [b, a], cost: 2}\n",
+       "a second link between"},
+      {"links:\n  - {agents: [a], cost: 1}\n", "a pair of agents"},
+  };
+  for (const auto& c : cases) {
+    try {
+      cp::load_game_from_string(std::string(kBystander) + c.links, "links.yaml");
+      ADD_FAILURE() << "no error for " << c.links;
+    } catch (const cp::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+      EXPECT_GE(e.line(), 12) << e.what();
+    }
+  }
+}
+
+}  // namespace

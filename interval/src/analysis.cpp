@@ -15,6 +15,10 @@ const char* to_string(Search s) {
   return s == Search::Multistart ? "multistart" : s == Search::Deflation ? "deflation" : "both";
 }
 
+const char* to_string(Coalitions c) {
+  return c == Coalitions::Team ? "team" : c == Coalitions::Pairs ? "pairs" : "all";
+}
+
 const char* to_string(CoordinationCost c) {
   switch (c) {
     case CoordinationCost::Length:
@@ -261,7 +265,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     a.coordination_multiplier = sol.multiplier;
     a.coordination_solved = true;
   }
-  if (settings.equilibria.enabled) a.equilibria = coordinated_equilibria(game, settings, a);
+  if (settings.equilibria.active()) a.equilibria = coordinated_equilibria(game, settings, a);
   return a;
 }
 

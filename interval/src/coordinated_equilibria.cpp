@@ -1,8 +1,12 @@
 #include "coordkit/interval/coordinated_equilibria.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
+#include <stdexcept>
 
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
@@ -71,10 +75,71 @@ CoordinatedSet search_set(const problems::CompiledGame& game, const AnalysisSett
   const auto cls = settings.classification();
   for (size_t k = 0; k < set.equilibria.size(); ++k) {
     auto& e = set.equilibria[k];
+    for (size_t id = 0; id < solutions.size() && e.solution < 0; ++id)
+      if ((solutions[id].z.head(n) - e.z.head(n)).lpNorm<Eigen::Infinity>() <=
+          ms.duplicate_tolerance * std::max(1.0, e.z.head(n).lpNorm<Eigen::Infinity>()))
+        e.solution = static_cast<int>(id);
     e.verdict = classify::classify_partial_equilibrium(mcp, e.z, cls);
     if (e.verdict.passes()) set.members.push_back(static_cast<int>(k));
   }
   return set;
+}
+
+// The coalitions of the setting, each sorted: the team; every pair, then the team; or every
+// subset of two or more agents by size, then in lexicographic order.
+std::vector<std::vector<int>> coalitions_of(Coalitions which, int agents) {
+  if (which == Coalitions::All && agents > kMaxCoalitionAgents)
+    throw std::invalid_argument("coalitions: all over " + std::to_string(agents) +
+                                " agents makes " + std::to_string((1LL << agents) - agents - 1) +
+                                " coalitions: at most " + std::to_string(kMaxCoalitionAgents) +
+                                " agents (coalitions: pairs works for any number)");
+  std::vector<int> team(static_cast<size_t>(agents));
+  std::iota(team.begin(), team.end(), 0);
+  if (which == Coalitions::Team || agents < 2) return {team};
+  std::vector<std::vector<int>> out;
+  if (which == Coalitions::Pairs) {
+    for (int a = 0; a < agents; ++a)
+      for (int b = a + 1; b < agents; ++b) out.push_back({a, b});
+    if (agents > 2) out.push_back(team);
+    return out;
+  }
+  for (int size = 2; size <= agents; ++size)
+    for (std::uint32_t mask = 1; mask < (1u << agents); ++mask) {
+      if (std::popcount(mask) != size) continue;
+      std::vector<int> c;
+      for (int i = 0; i < agents; ++i)
+        if ((mask >> i) & 1u) c.push_back(i);
+      out.push_back(c);
+    }
+  std::stable_sort(out.begin(), out.end(), [](const auto& x, const auto& y) {
+    return x.size() != y.size() ? x.size() < y.size() : x < y;
+  });
+  return out;
+}
+
+// The factor of c_S for coalition C: 1 for the team alone (the paper's c_S); with coalitions the
+// sum of the link costs of C's pairs (1 for a pair not listed), or |C| without links.
+double coalition_factor(const problems::CompiledGame& game, const CoordinationSettings& cs,
+                        Coalitions which, const std::vector<int>& c) {
+  if (which == Coalitions::Team) return 1.0;
+  if (cs.links.empty()) return static_cast<double>(c.size());
+  auto index = [&](const std::string& name) {
+    const auto& a = game.agents();
+    const auto it = std::find(a.begin(), a.end(), name);
+    if (it == a.end()) throw std::invalid_argument("links: unknown agent '" + name + "'");
+    return static_cast<int>(it - a.begin());
+  };
+  double sum = 0;
+  for (size_t x = 0; x < c.size(); ++x)
+    for (size_t y = x + 1; y < c.size(); ++y) {
+      double cost = 1.0;
+      for (const auto& l : cs.links) {
+        const int a = index(l.a), b = index(l.b);
+        if ((a == c[x] && b == c[y]) || (a == c[y] && b == c[x])) cost = l.cost;
+      }
+      sum += cost;
+    }
+  return sum;
 }
 
 }  // namespace
@@ -88,24 +153,31 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
   out.warm_starts = static_cast<int>(analysis.multistart.solutions.size());
   const auto& cs = settings.coordination;
   const auto family = family_sets(cs.family, game.horizon());
-  std::vector<int> everyone(game.num_agents());
-  std::iota(everyone.begin(), everyone.end(), 0);
-  out.sets.resize(family.size());
+  const Coalitions which = settings.equilibria.coalitions;
+  out.coalitions = coalitions_of(which, static_cast<int>(game.num_agents()));
+  // Every (C, S): coalition by coalition, each over the family in its order.
+  const size_t count = out.coalitions.size() * family.size();
+  out.sets.resize(count);
   const int threads = solvers::usable_threads(settings.multistart.threads);
   solvers::parallel_for(
-      family.size(), threads, [] { return 0; },
+      count, threads, [] { return 0; },
       [&](int, size_t k) {
         if (!settings.multistart.cancelled())
-          out.sets[k] = search_set(game, settings, analysis, everyone, family[k]);
+          out.sets[k] = search_set(game, settings, analysis, out.coalitions[k / family.size()],
+                                   family[k % family.size()]);
       });
   if (settings.multistart.cancelled()) throw solvers::Cancelled();
+  std::vector<double> factor;
+  for (const auto& c : out.coalitions) factor.push_back(coalition_factor(game, cs, which, c));
 
   std::vector<double> cc, qq, ff;
   std::vector<size_t> included;
   for (size_t k = 0; k < out.sets.size(); ++k) {
     auto& s = out.sets[k];
-    s.c = coordination_cost(cs, s.stages.size());
-    s.q = cs.q ? (*cs.q)[k] : 1.0 / static_cast<double>(family.size());
+    s.c = coordination_cost(cs, s.stages.size()) * factor[k / family.size()];
+    // q over the (C, S): the family's q (uniform by default) shared equally by the coalitions.
+    s.q = (cs.q ? (*cs.q)[k % family.size()] : 1.0 / static_cast<double>(family.size())) /
+          static_cast<double>(out.coalitions.size());
     double sum = 0, weight = 0;
     for (int m : s.members) {
       const auto& e = s.equilibria[static_cast<size_t>(m)];

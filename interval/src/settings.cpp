@@ -369,6 +369,14 @@ std::vector<SettingSpec> build_table() {
                       "SOL_S from the equilibria of the partially coordinated games (general-sum "
                       "coordination): the team chooses the controls of S jointly"),
                   "coordinated-equilibria", true));
+  t.push_back(with_option(
+      choice<Coalitions>(
+          "coalitions", "coordinated_equilibria", "coalitions", {"team", "pairs", "all"},
+          [](R& r) -> Coalitions& { return r.analysis.equilibria.coalitions; },
+          "who coordinates: team (default: every agent), pairs (every pair and "
+          "the team) or all (every coalition of two or more); implies "
+          "--coordinated-equilibria"),
+      "coalitions"));
   t.push_back(with_option(integer(
                               "coordinated_starts", "coordinated_equilibria", "starts", 0, kIntMax,
                               "a number of starts (an integer >= 0)",
@@ -489,6 +497,7 @@ void apply_file_settings(const problems::AnalysisSettings& file, RunSettings& s)
 RunSettings file_settings(const problems::Game& game) {
   RunSettings s;
   apply_file_settings(game.analysis, s);
+  for (const auto& l : game.links) s.analysis.coordination.links.push_back({l.a, l.b, l.cost});
   return s;
 }
 

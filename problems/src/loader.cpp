@@ -77,7 +77,7 @@ class Loader {
                                        "): a kind: mcp file is solved with `coordkit solve`");
     check_keys(root, {"kind", "name", "horizon", "formulation", "parameters", "data", "types",
                       "agents", "objective", "objectives", "constraints", "collisions", "obstacles",
-                      "analysis", "start", "starts", "solutions"});
+                      "links", "analysis", "start", "starts", "solutions"});
     Game g;
     g.source_file = file_;
     if (root["name"]) g.name = scalar(root["name"], "a name (string)");
@@ -125,6 +125,7 @@ class Loader {
     if (root["constraints"]) load_constraints(root["constraints"], g);
     if (root["collisions"]) load_collisions(root["collisions"], g);
     if (root["obstacles"]) load_obstacles(root["obstacles"], g);
+    if (root["links"]) load_links(root["links"], g);
     if (root["analysis"]) load_analysis(root["analysis"], g.analysis);
     load_points(root, g.starts, g.solutions);
     substitute_agent_parameters(g);
@@ -1250,6 +1251,33 @@ class Loader {
       if (other.name == c.name)
         throw error_at(n, "a second collision entry named '" + c.name + "': give it another name");
     g.collisions.push_back(std::move(c));
+  }
+
+  // links: [{agents: [a, b], cost: 2}, ...]: one entry per pair, cost > 0.
+  void load_links(const YAML::Node& n, Game& g) const {
+    expect_seq(n, "a list of links, each {agents: [a, b], cost: c}");
+    for (const auto& item : n) {
+      expect_map(item, "a link (a mapping with 'agents' and 'cost')");
+      check_keys(item, {"agents", "cost"});
+      const YAML::Node pair = item["agents"];
+      if (!pair || !pair.IsSequence() || pair.size() != 2)
+        throw error_at(pair ? pair : item, "expected agents: [a, b], a pair of agents");
+      LinkSpec l;
+      l.a = scalar(pair[0], "an agent name");
+      l.b = scalar(pair[1], "an agent name");
+      for (const auto& [name, node] : {std::pair{l.a, pair[0]}, std::pair{l.b, pair[1]}})
+        if (!agent_index_.count(name)) throw error_at(node, "unknown agent '" + name + "'");
+      if (l.a == l.b) throw error_at(pair, "a link of one agent with itself");
+      if (!item["cost"]) throw error_at(item, "missing key 'cost' (the link's cost per stage)");
+      l.cost = constant(item["cost"], "a link cost");
+      if (!(l.cost > 0) || !std::isfinite(l.cost))
+        throw error_at(item["cost"], "expected a link cost > 0");
+      l.where = where(item, "link " + l.a + "-" + l.b);
+      for (const auto& other : g.links)
+        if ((other.a == l.a && other.b == l.b) || (other.a == l.b && other.b == l.a))
+          throw error_at(item, "a second link between '" + l.a + "' and '" + l.b + "'");
+      g.links.push_back(std::move(l));
+    }
   }
 
   std::vector<double> point(const YAML::Node& n, const std::string& what, size_t dim = 0) const {

@@ -22,12 +22,21 @@ using classify::to_string;
 enum class CoordinationCost { Length, Constant, SquaredLength };  // c_S = scale * (|S|, 1, |S|^2)
 const char* to_string(CoordinationCost c);
 
+// A link's cost per stage between two agents (the file's `links:`).
+struct LinkCost {
+  std::string a, b;
+  double cost = 1.0;
+};
+
 struct CoordinationSettings {
   Family family = Family::Contiguous;
   CoordinationCost cost = CoordinationCost::Length;  // the paper: c_S = |S|
   double cost_scale = 1.0;
   bool weight_by_hits = false;  // fbar(S): mean over distinct solutions (false) or over starts
   std::optional<std::vector<double>> q;  // nominal distribution over the family; default uniform
+  // Coalitions (coordinated_equilibria.hpp): c_(C,S) = c_S * sum of the links' costs of C's pairs
+  // (a pair not listed costs 1); without links c_(C,S) = c_S * |C|.
+  std::vector<LinkCost> links;
   std::string validate(int horizon) const;
 };
 
@@ -39,9 +48,16 @@ double coordination_cost(const CoordinationSettings& s, size_t size);
 
 // General-sum coordination (coordinated_equilibria.hpp): SOL_S from the partially coordinated
 // games' equilibria.
+// Which coalitions coordinate: the whole team (the paper's problem, c_S), every pair and the
+// team, or every coalition of at least two agents (c_(C,S), see CoordinationSettings::links).
+enum class Coalitions { Team, Pairs, All };
+const char* to_string(Coalitions c);
+
 struct EquilibriaSettings {
-  bool enabled = false;
-  int starts = 20;  // random starts per set, beside the game's solutions as warm starts
+  bool enabled = false;  // also on when coalitions is not Team
+  int starts = 20;       // random starts per set, beside the game's solutions as warm starts
+  Coalitions coalitions = Coalitions::Team;
+  bool active() const { return enabled || coalitions != Coalitions::Team; }
   std::string validate() const;
 };
 

@@ -188,6 +188,14 @@ struct CollisionSpec {
   SourceLocation where;
 };
 
+// The cost of a communication link between two agents (`links:`): what keeping it open costs per
+// stage in the coordination problem over coalitions (interval/coordinated_equilibria.hpp).
+struct LinkSpec {
+  std::string a, b;
+  double cost = 1.0;
+  SourceLocation where;
+};
+
 // A static obstacle or boundary (`obstacles:`), kept clear by the listed agents' bodies.
 struct ObstacleSpec {
   enum class Shape { Circle, Box, Polygon, Superellipse, HalfPlane, Lane };
@@ -222,6 +230,7 @@ class Game {
   std::vector<StageData> data;
   std::vector<CollisionSpec> collisions;
   std::vector<ObstacleSpec> obstacles;
+  std::vector<LinkSpec> links;
   AnalysisSettings analysis;
   // The problem's standard starting points: `start:` (named "standard") or `starts:` (by name).
   std::vector<NamedPoint> starts;
