@@ -25,12 +25,14 @@ namespace {
 
 // The problem file's analysis section, then the command line, over the documented defaults
 // (one table: interval/settings.hpp).
-interval::AnalysisSettings settings_from(const problems::Game& game, int horizon,
+interval::AnalysisSettings settings_from(const problems::Game& game,
+                                         const problems::CompiledGame& cg,
                                          const po::variables_map& vm) {
   interval::RunSettings s = interval::file_settings(game);
   apply_setting_options(vm, s);
-  if (const std::string e = s.analysis.validate(horizon); !e.empty())
+  if (const std::string e = s.analysis.validate(cg.horizon()); !e.empty())
     throw UsageError("settings: " + e);
+  check_nominal_names(game, cg, vm, s);
   return s.analysis;
 }
 
@@ -64,7 +66,7 @@ int run_analyze(const std::vector<std::string>& args) {
   const std::string file = vm["file"].as<std::string>();
   const problems::Game game = problems::load_game(file, load_options(vm));
   const problems::CompiledGame cg = problems::compile(game, compile_options(vm));
-  interval::AnalysisSettings settings = settings_from(game, cg.horizon(), vm);
+  interval::AnalysisSettings settings = settings_from(game, cg, vm);
   if (vm.count("start")) {
     const solvers::GameMcp mcp(cg);
     settings.given_starts =

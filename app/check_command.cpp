@@ -12,6 +12,7 @@
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/model_mcp.hpp"
 #include "report.hpp"
+#include "settings_options.hpp"
 
 namespace coordkit::app {
 
@@ -186,8 +187,9 @@ int run_check(const std::vector<std::string>& args) {
       continue;
     }
     const problems::Game game = problems::load_game(files[i], load_options(vm));
-    interval::file_settings(game);
+    const interval::RunSettings settings = interval::file_settings(game);
     const problems::CompiledGame cg = problems::compile(game, options);
+    check_nominal_names(game, cg, vm, settings);
     check_points(game.starts, game.solutions, solvers::GameMcp(cg).component_labels());
     std::cout << (i ? "\n" : "") << "file: " << files[i] << '\n' << describe(game, cg);
   }

@@ -351,7 +351,8 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                        {"kkt_residual", a.coordination_kkt_residual},
                        {"multiplier", a.coordination_multiplier}};
   if (a.equilibria) r["coordinated_equilibria"] = equilibria_json(game, a);
-  if (a.equilibria && a.equilibria->coalitions.size() > 1) r["coalitions"] = coalitions_json(game, a);
+  if (a.equilibria && a.equilibria->coalitions.size() > 1)
+    r["coalitions"] = coalitions_json(game, a);
   return r;
 }
 

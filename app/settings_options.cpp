@@ -45,6 +45,18 @@ void apply_setting_options(const po::variables_map& vm, interval::RunSettings& s
   }
 }
 
+void check_nominal_names(const problems::Game& game, const problems::CompiledGame& cg,
+                         const po::variables_map& vm, const interval::RunSettings& s) {
+  const std::string& text = s.analysis.coordination.nominal_q;
+  if (text.empty()) return;
+  int offset = -1;
+  const std::string why = interval::check_nominal(cg, text, &offset);
+  if (why.empty()) return;
+  const problems::SettingEntry* e = game.analysis.find("nominal_q");
+  if (vm.count("nominal-q") || !e) throw UsageError("--nominal-q '" + text + "': " + why);
+  throw problems::InputError(e->where, offset, "nominal_q: " + why);
+}
+
 json settings_json(const interval::RunSettings& s) {
   json j = json::object();
   for (const auto& spec : interval::setting_specs()) {
@@ -55,7 +67,8 @@ json settings_json(const interval::RunSettings& s) {
   json overrides = json::object();
   for (const auto& [k, v] : s.analysis.multistart.distribution.overrides) overrides[k] = v;
   j["multistart"]["scale_overrides"] = overrides;
-  j["coordination"]["q"] = s.analysis.coordination.q ? "given" : "uniform";
+  const auto& c = s.analysis.coordination;
+  j["coordination"]["q"] = c.q ? "given" : !c.nominal_q.empty() ? "expression" : "uniform";
   return j;
 }
 

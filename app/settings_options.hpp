@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "coordkit/interval/nominal.hpp"
 #include "coordkit/interval/settings.hpp"
 
 namespace coordkit::app {
@@ -15,6 +16,12 @@ namespace coordkit::app {
 void add_setting_options(po::options_description& d, const std::vector<std::string>& keys = {});
 // The given options over `s`, in table order; a UsageError names the option and what it expects.
 void apply_setting_options(const po::variables_map& vm, interval::RunSettings& s);
+
+// nominal_q's names checked against the compiled game, before any search: an unknown name is an
+// InputError at its place in the file (or a UsageError for --nominal-q).
+void check_nominal_names(const problems::Game& game, const problems::CompiledGame& cg,
+                         const boost::program_options::variables_map& vm,
+                         const interval::RunSettings& s);
 
 // settings.<section>.<report_key> for every echoed entry, plus the per-variable start scales and
 // whether a nominal distribution q was given.

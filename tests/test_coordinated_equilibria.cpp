@@ -9,6 +9,7 @@
 #include <string>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/nominal.hpp"
 #include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
@@ -367,6 +368,91 @@ TEST(Coalitions, BadLinksAreErrorsAtTheirPlace) {
       EXPECT_GE(e.line(), 12) << e.what();
     }
   }
+}
+
+}  // namespace
+
+namespace {
+
+// nominal_q: q_S from an expression of the set, normalised over the family.
+TEST(NominalQ, AnExpressionOfTheIntervalNormalised) {
+  const cp::Game game = cp::load_game(coordkit::test::data_path("paper/dynamic_T6.yaml"));
+  ci::RunSettings s = ci::file_settings(game);
+  s.analysis.multistart.threads = 2;
+  s.analysis.coordination.nominal_q = "exp(-(start - 1) / 2) * length";
+  const ci::Analysis a = ci::run_analysis(cp::compile(game), s.analysis);
+  double sum = 0;
+  for (const auto& I : a.intervals) sum += std::exp(-(I.start - 1) / 2.0) * (I.end - I.start + 1);
+  std::vector<double> c, q, f;
+  for (const auto& I : a.intervals) {
+    EXPECT_NEAR(I.q, std::exp(-(I.start - 1) / 2.0) * (I.end - I.start + 1) / sum, 1e-15);
+    if (I.excluded) continue;
+    c.push_back(I.c);
+    q.push_back(I.q);
+    f.push_back(I.fbar);
+  }
+  const auto p = bisected_p(c, q, f);
+  size_t j = 0;
+  for (const auto& I : a.intervals)
+    if (!I.excluded) EXPECT_NEAR(I.p, p[j++], 1e-12);
+}
+
+// distance: the mean distance between the agents over S in the reference solution (the least
+// cost one not rejected), recomputed here from its state trajectory.
+TEST(NominalQ, DistanceBetweenTheAgentsInTheReferenceSolution) {
+  const cp::Game game = cp::load_game(coordkit::test::data_path("robots/swap_2d.yaml"));
+  const cp::CompiledGame g = cp::compile(game);
+  ci::RunSettings s = ci::file_settings(game);
+  s.analysis.multistart.threads = 2;
+  s.analysis.multistart.starts = 20;
+  s.analysis.coordination.nominal_q = "exp(-distance)";
+  const ci::Analysis a = ci::run_analysis(g, s.analysis);
+  const int ref = ci::reference_solution(a);
+  ASSERT_GE(ref, 0);
+  for (size_t id = 0; id < a.classified.size(); ++id)
+    if (a.classified[id].agents_pass())
+      EXPECT_LE(a.multistart.solutions[static_cast<size_t>(ref)].team_cost,
+                a.multistart.solutions[id].team_cost);
+  auto ws = g.make_workspace();
+  std::vector<double> states(g.states().size());
+  const auto& z = a.multistart.solutions[static_cast<size_t>(ref)].z;
+  g.state_trajectory(std::span<const double>(z.data(), g.num_variables()), states, ws);
+  auto state = [&](const std::string& agent, const std::string& name, int stage) {
+    for (size_t k = 0; k < states.size(); ++k) {
+      const auto& info = g.states()[k];
+      if (g.agents()[static_cast<size_t>(info.agent)] == agent && info.name == name &&
+          info.stage == stage)
+        return states[k];
+    }
+    ADD_FAILURE() << "no state " << agent << "." << name << "[" << stage << "]";
+    return 0.0;
+  };
+  std::vector<double> w;
+  double sum = 0;
+  for (const auto& I : a.intervals) {
+    double d = 0;
+    for (int t = I.start; t <= I.end; ++t)
+      d += std::hypot(state("a", "px", t) - state("b", "px", t),
+                      state("a", "py", t) - state("b", "py", t));
+    w.push_back(std::exp(-d / (I.end - I.start + 1)));
+    sum += w.back();
+  }
+  for (size_t k = 0; k < a.intervals.size(); ++k) EXPECT_NEAR(a.intervals[k].q, w[k] / sum, 1e-12);
+  // The agents start far apart and pass close by: q is not uniform.
+  EXPECT_GT(*std::max_element(w.begin(), w.end()) / *std::min_element(w.begin(), w.end()), 2.0);
+}
+
+TEST(NominalQ, BadExpressionsAreRefusedBeforeAnySearch) {
+  const cp::CompiledGame g = coordkit::test::compile_data("paper/dynamic_T6.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 1000000;  // refused before the search, not after
+  for (const char* bad : {"exp(-distance)", "start - 3", "foo + 1"}) {
+    s.coordination.nominal_q = bad;
+    EXPECT_THROW(ci::run_analysis(g, s), std::invalid_argument) << bad;
+  }
+  int offset = -1;
+  EXPECT_NE(ci::check_nominal(g, "1 + foo", &offset), "");
+  EXPECT_EQ(offset, 4);
 }
 
 }  // namespace

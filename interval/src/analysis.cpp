@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "coordkit/interval/nominal.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 
@@ -42,6 +43,7 @@ std::string CoordinationSettings::validate(int horizon) const {
   if (family == Family::AllSubsets && horizon > 16)
     return "family all-subsets needs T <= 16, the horizon is " + std::to_string(horizon);
   if (!(cost_scale > 0)) return "cost_scale = " + std::to_string(cost_scale) + " must be > 0";
+  if (q && !nominal_q.empty()) return "give q or nominal_q, not both";
   if (q) {
     if (q->size() != family_size(family, horizon))
       return "q has " + std::to_string(q->size()) + " entries, the family has " +
@@ -149,10 +151,28 @@ void solve_given_starts(const problems::CompiledGame& game, const AnalysisSettin
 
 }  // namespace
 
+int reference_solution(const Analysis& a) {
+  int best = -1;
+  for (size_t id = 0; id < a.classified.size(); ++id) {
+    if (!a.classified[id].agents_pass()) continue;
+    if (best < 0 || a.multistart.solutions[id].team_cost <
+                        a.multistart.solutions[static_cast<size_t>(best)].team_cost)
+      best = static_cast<int>(id);
+  }
+  return best;
+}
+
 Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings& settings,
                       const std::function<void(int, int)>& progress) {
   if (const std::string e = settings.validate(game.horizon()); !e.empty())
     throw std::invalid_argument("analysis settings: " + e);
+  // nominal_q's names and, with distance 0, its values on every set: refused before the search.
+  if (const auto& nq = settings.coordination.nominal_q; !nq.empty()) {
+    std::vector<int> everyone(game.num_agents());
+    for (size_t i = 0; i < everyone.size(); ++i) everyone[i] = static_cast<int>(i);
+    nominal_values(game, nq, {everyone}, family_sets(settings.coordination.family, game.horizon()),
+                   Eigen::VectorXd());
+  }
   Analysis a;
   a.settings = settings;
   if (settings.search != Search::Deflation) {
@@ -208,6 +228,20 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   const auto& cs = settings.coordination;
   const std::vector<std::vector<int>> family = family_sets(cs.family, T);
   const double q_uniform = 1.0 / static_cast<double>(family.size());
+  std::vector<double> nominal;
+  if (!cs.nominal_q.empty()) {
+    std::vector<int> everyone(game.num_agents());
+    for (size_t i = 0; i < everyone.size(); ++i) everyone[i] = static_cast<int>(i);
+    const int ref = reference_solution(a);
+    const Eigen::VectorXd x =
+        ref < 0 ? Eigen::VectorXd()
+                : Eigen::VectorXd(a.multistart.solutions[static_cast<size_t>(ref)].z.head(
+                      static_cast<Eigen::Index>(game.num_variables())));
+    nominal = nominal_values(game, cs.nominal_q, {everyone}, family, x);
+    double sum = 0;
+    for (double v : nominal) sum += v;
+    for (double& v : nominal) v /= sum;
+  }
   // weight_by_hits: a mirror image carries its twin's hits, and a solution that only deflation
   // found (0 hits) counts as hit once, so that no SOL_S has zero total weight.
   std::vector<double> hit_weight(a.multistart.solutions.size());
@@ -228,7 +262,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
       r.end = r.stages.back();
     }
     r.c = coordination_cost(cs, r.stages.size());
-    r.q = cs.q ? (*cs.q)[k] : q_uniform;
+    r.q = !nominal.empty() ? nominal[k] : cs.q ? (*cs.q)[k] : q_uniform;
     double sum = 0, weight = 0;
     for (size_t id = 0; id < a.classified.size(); ++id) {
       const ClassifiedSolution& c = a.classified[id];

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/nominal.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 #include "coordkit/solvers/partial_game_mcp.hpp"
 
@@ -169,6 +170,18 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
   if (settings.multistart.cancelled()) throw solvers::Cancelled();
   std::vector<double> factor;
   for (const auto& c : out.coalitions) factor.push_back(coalition_factor(game, cs, which, c));
+  std::vector<double> nominal;  // q over every (C, S) from the expression, normalised
+  if (!cs.nominal_q.empty()) {
+    const int ref = reference_solution(analysis);
+    const Eigen::VectorXd x =
+        ref < 0 ? Eigen::VectorXd()
+                : Eigen::VectorXd(analysis.multistart.solutions[static_cast<size_t>(ref)].z.head(
+                      static_cast<Eigen::Index>(game.num_variables())));
+    nominal = nominal_values(game, cs.nominal_q, out.coalitions, family, x);
+    double sum = 0;
+    for (double v : nominal) sum += v;
+    for (double& v : nominal) v /= sum;
+  }
 
   std::vector<double> cc, qq, ff;
   std::vector<size_t> included;
@@ -176,8 +189,10 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
     auto& s = out.sets[k];
     s.c = coordination_cost(cs, s.stages.size()) * factor[k / family.size()];
     // q over the (C, S): the family's q (uniform by default) shared equally by the coalitions.
-    s.q = (cs.q ? (*cs.q)[k % family.size()] : 1.0 / static_cast<double>(family.size())) /
-          static_cast<double>(out.coalitions.size());
+    s.q = !nominal.empty()
+              ? nominal[k]
+              : (cs.q ? (*cs.q)[k % family.size()] : 1.0 / static_cast<double>(family.size())) /
+                    static_cast<double>(out.coalitions.size());
     double sum = 0, weight = 0;
     for (int m : s.members) {
       const auto& e = s.equilibria[static_cast<size_t>(m)];

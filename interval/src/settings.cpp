@@ -356,6 +356,28 @@ std::vector<SettingSpec> build_table() {
       [](R& r) -> CoordinationCost& { return r.analysis.coordination.cost; }));
   t.push_back(positive("cost_scale", "coordination", "cost_scale",
                        [](R& r) -> double& { return r.analysis.coordination.cost_scale; }));
+  {
+    SettingSpec s = entry("nominal_q", "coordination", "nominal_q", SettingType::Text,
+                          "an expression of start, end, length, size, distance, T and the "
+                          "parameters",
+                          "the nominal distribution q as an expression of the set S "
+                          "(normalised; default: uniform)");
+    // The syntax here; the names when the game is known (run_analysis, `coordkit check`).
+    s.check = [](std::string_view text, int& offset) -> std::string {
+      try {
+        problems::parse_expression(text);
+      } catch (const problems::ExprSyntaxError& e) {
+        offset = e.offset();
+        return e.what();
+      }
+      return {};
+    };
+    s.set = [](R& r, const SettingValue& v) {
+      r.analysis.coordination.nominal_q = as<std::string>(v);
+    };
+    s.get = [](const R& r) { return SettingValue(r.analysis.coordination.nominal_q); };
+    t.push_back(with_option(std::move(s), "nominal-q"));
+  }
   t.push_back(with_option(flag(
                               "weight_by_hits", "coordination", "weight_by_hits",
                               [](R& r) -> bool& { return r.analysis.coordination.weight_by_hits; },
@@ -424,6 +446,16 @@ std::optional<SettingValue> parse_setting(const SettingSpec& spec, std::string_v
     case SettingType::Flag:
       if (text == "true" || text == "false") return SettingValue(text == "true");
       return std::nullopt;
+    case SettingType::Text: {
+      int offset = 0;
+      if (spec.check) {
+        if (const std::string why = spec.check(text, offset); !why.empty()) {
+          error = spec.key + " '" + std::string(text) + "': " + why;
+          return std::nullopt;
+        }
+      }
+      return SettingValue(std::string(text));
+    }
     case SettingType::Choice:
       for (const auto& c : spec.choices)
         if (text == c) return SettingValue(c);
@@ -487,6 +519,11 @@ void apply_file_settings(const problems::AnalysisSettings& file, RunSettings& s)
     if (spec.type == SettingType::Number && !e->number && e->number_error) throw *e->number_error;
     std::string error;
     const auto v = parse_setting(spec, e->text, e->number, error);
+    if (!v && spec.type == SettingType::Text && spec.check) {
+      int offset = -1;
+      spec.check(e->text, offset);
+      throw problems::InputError(e->where, offset, error);
+    }
     if (!v) throw problems::InputError(e->where, -1, error);
     spec.set(s, *v);
   }

@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cstdlib>
 
+#include "op_eval.hpp"
+
 namespace coordkit::problems {
 
 const char* to_string(Relation r) {
@@ -362,5 +364,28 @@ class Parser {
 
 Expr parse_expression(std::string_view text) { return Parser(text).expression_only(); }
 Comparison parse_comparison(std::string_view text) { return Parser(text).comparison(); }
+
+double evaluate_named(const Expr& e,
+                      const std::function<std::optional<double>(const std::string&)>& lookup,
+                      int horizon) {
+  switch (e->kind) {
+    case ExprNode::Kind::Number:
+      return e->number;
+    case ExprNode::Kind::Horizon:
+      return horizon;
+    case ExprNode::Kind::Symbol: {
+      if (const auto v = lookup(e->name)) return *v;
+      if (const auto k = named_constant(e->name)) return *k;
+      throw ExprSyntaxError(e->pos < 0 ? 0 : e->pos, "unknown name '" + e->name + "'");
+    }
+    case ExprNode::Kind::Apply: {
+      const double a = evaluate_named(e->args[0], lookup, horizon);
+      const double b = e->args.size() > 1 ? evaluate_named(e->args[1], lookup, horizon) : 0.0;
+      return detail::eval_op(e->op, a, b);
+    }
+    default:
+      throw ExprSyntaxError(e->pos < 0 ? 0 : e->pos, "expected an expression of numbers and names");
+  }
+}
 
 }  // namespace coordkit::problems

@@ -37,6 +37,8 @@ struct CoordinationSettings {
   // Coalitions (coordinated_equilibria.hpp): c_(C,S) = c_S * sum of the links' costs of C's pairs
   // (a pair not listed costs 1); without links c_(C,S) = c_S * |C|.
   std::vector<LinkCost> links;
+  // q as an expression of the set (nominal.hpp), normalised; empty: `q`, else uniform.
+  std::string nominal_q;
   std::string validate(int horizon) const;
 };
 
@@ -131,6 +133,10 @@ using classify::stage_variables;
 // classify::classify_solution with the analysis' classification settings.
 ClassifiedSolution classify_solution(const problems::CompiledGame& game, const Eigen::VectorXd& z,
                                      const AnalysisSettings& settings);
+
+// The solution that `distance` in nominal_q refers to: the least team cost among those not
+// rejected; -1 when there is none.
+int reference_solution(const Analysis& a);
 
 Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings& settings,
                       const std::function<void(int, int)>& progress = {});

@@ -30,6 +30,7 @@ enum class SettingType {
   Seed,     // a whole number in [0, 2^64 - 1]
   Number,   // a finite number in the range (low, high), each end open or closed
   Choice,   // one of `choices`
+  Text,     // any text (an expression), checked by `check`
 };
 
 using SettingValue = std::variant<bool, long long, std::uint64_t, double, std::string>;
@@ -49,6 +50,8 @@ struct SettingSpec {
   std::string help;      // the command line's help text
   // A command-line switch without a value: sets the flag to this.
   std::optional<bool> switch_value;
+  // Text: "" when the text is acceptable, else why not, with the character offset in `offset`.
+  std::function<std::string(std::string_view, int& offset)> check;
   std::function<void(RunSettings&, const SettingValue&)> set;
   std::function<SettingValue(const RunSettings&)> get;
 };

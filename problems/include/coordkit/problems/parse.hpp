@@ -1,5 +1,7 @@
 #pragma once
 // Parser of the expression language (docs/problem-format.md, "Expressions").
+#include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -32,5 +34,12 @@ struct Comparison {
 Expr parse_expression(std::string_view text);
 // Parses `lhs >= rhs`, `lhs <= rhs` or `lhs == rhs`.
 Comparison parse_comparison(std::string_view text);
+
+// The value of an expression of numbers, T (`horizon`), the language's named constants and the
+// names that `lookup` knows (nullopt for any other). Throws ExprSyntaxError at the offending node
+// for an unknown name or a node that is no number (a variable, a vector).
+double evaluate_named(const Expr& e,
+                      const std::function<std::optional<double>(const std::string&)>& lookup,
+                      int horizon);
 
 }  // namespace coordkit::problems
