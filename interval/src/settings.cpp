@@ -364,6 +364,7 @@ std::vector<SettingSpec> build_table() {
                           "(normalised; default: uniform)");
     // The syntax here; the names when the game is known (run_analysis, `coordkit check`).
     s.check = [](std::string_view text, int& offset) -> std::string {
+      if (text.empty()) return {};  // the default: uniform
       try {
         problems::parse_expression(text);
       } catch (const problems::ExprSyntaxError& e) {
