@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "price_report.hpp"
+
 namespace coordkit::app {
 
 using json = nlohmann::ordered_json;
@@ -77,6 +79,17 @@ json equilibria_json(const problems::CompiledGame& game, const interval::Analysi
   json links = json::array();
   for (const auto& l : a.settings.coordination.links)
     links.push_back({{"agents", {l.a, l.b}}, {"cost", l.cost}});
+  json price = nullptr;
+  if (e.price)
+    price = price_json(*e.price, [&](int k) {
+      const auto& s = e.sets[static_cast<size_t>(k)];
+      json set = contiguous ? json{{"start", s.stages.front()}, {"end", s.stages.back()}}
+                            : json{{"stages", s.stages}};
+      json names = json::array();
+      for (int i : s.coalition) names.push_back(game.agents()[static_cast<size_t>(i)]);
+      set["coalition"] = names;
+      return set;
+    });
   return {{"coalitions", interval::to_string(a.settings.equilibria.coalitions)},
           {"links", links},
           {"random_starts", e.random_starts},
@@ -86,6 +99,7 @@ json equilibria_json(const problems::CompiledGame& game, const interval::Analysi
           {"objective", e.objective},
           {"kkt_residual", e.kkt_residual},
           {"multiplier", e.multiplier},
+          {"price_of_communication", price},
           {"sets", sets}};
 }
 

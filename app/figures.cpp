@@ -94,6 +94,7 @@ struct Report {
 class Reader {
  public:
   explicit Reader(const std::string& path) : r_(path) {}
+  const json& document() const { return r_.document(); }
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
     r_.fail(where, what);
   }
@@ -541,14 +542,16 @@ Figure trajectories(const Report& r, const std::vector<const Solution*>& shown,
 // p* (or fbar) of every contiguous interval on a grid of its first stage (x) against its length
 // (y): readable at any T. Intervals outside the coordination problem (SOL_S empty) are grey, a
 // p* of zero is white; values are written in the cells up to T = 12.
-Figure heatmap(const Report& r, bool probability) {
+}  // namespace
+
+Figure interval_heatmap(const std::string& file_name, const std::string& title, int T,
+                        const std::vector<HeatCell>& cells, bool probability) {
   std::ostringstream os;
-  const int T = r.horizon;
   os << "$m << EOD\n";
   std::ostringstream labels, absent;
-  for (const auto& I : r.intervals) {
+  for (const auto& I : cells) {
     const bool defined = !I.excluded;
-    const double v = probability ? I.p : I.fbar;
+    const double v = I.value;
     if (defined)
       os << I.start << ' ' << I.end - I.start + 1 << ' ' << fmt(v, 8) << '\n';
     else
@@ -561,17 +564,12 @@ Figure heatmap(const Report& r, bool probability) {
      << labels.str() << "EOD\n$absent << EOD\n"
      << absent.str() << "EOD\n";
   double lo = INFINITY, hi = -INFINITY;
-  for (const auto& I : r.intervals)
-    if (!I.excluded) {
-      const double v = probability ? I.p : I.fbar;
-      lo = std::min(lo, v), hi = std::max(hi, v);
-    }
+  for (const auto& I : cells)
+    if (!I.excluded) lo = std::min(lo, I.value), hi = std::max(hi, I.value);
   if (!probability && hi - lo <= 1e-12 * (1 + std::abs(hi)))  // one value: a range around it
     os << "set cbrange [" << lo - 0.5 - 0.01 * std::abs(lo) << ":" << hi + 0.5 + 0.01 * std::abs(hi)
        << "]\n";
-  os << "set title "
-     << quote(r.name + (probability ? ": optimal coordination distribution p*"
-                                    : ": mean cost fbar(S) of the solutions coordinated on S"))
+  os << "set title " << quote(title)
      << "\nset xlabel 'first stage s of S = [s, s + length - 1]'\nset ylabel 'length of S'"
      << "\nset xrange [0.5:" << T + 0.5 << "]\nset yrange [0.5:" << T + 0.5 << "]\n"
      << (T <= 24 ? "set xtics 1\nset ytics 1\n" : "") << "set size ratio -1\nunset key\n"
@@ -587,7 +585,20 @@ Figure heatmap(const Report& r, bool probability) {
      << "$m u 1:2:(0.5):(0.5):3 w boxxyerror fs solid 1.0 noborder lc palette";
   if (T <= 12) os << ", $labels u 1:2:3 w labels font '," << (T > 8 ? 7 : 9) << "'";
   os << '\n';
-  return {probability ? "p_heatmap" : "fbar_heatmap", 900, 800, os.str()};
+  return {file_name, 900, 800, os.str()};
+}
+
+namespace {
+
+Figure heatmap(const Report& r, bool probability) {
+  std::vector<HeatCell> cells;
+  for (const auto& I : r.intervals)
+    cells.push_back({I.start, I.end, I.excluded, probability ? I.p : I.fbar});
+  return interval_heatmap(
+      probability ? "p_heatmap" : "fbar_heatmap",
+      r.name + (probability ? ": optimal coordination distribution p*"
+                            : ": mean cost fbar(S) of the solutions coordinated on S"),
+      r.horizon, cells, probability);
 }
 
 // The outline of an obstacle as gnuplot objects (and, for half-planes and lanes, their lines
@@ -831,7 +842,8 @@ std::string find_on_path(const std::string& program) {
 
 std::vector<std::string> plot_report(const std::string& report_path, const std::string& dir,
                                      const PlotOptions& o) {
-  const Report r = Reader(report_path).read();
+  const Reader reader(report_path);
+  const Report r = reader.read();
   const std::string gnuplot = find_on_path(o.gnuplot);
   if (gnuplot.empty())
     throw CommandFailure(
@@ -876,6 +888,7 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
       throw UsageError("--animate: the report has no agents with 2-D positions to animate");
     figures.push_back(animation(r, *it));
   }
+  for (Figure& f : beyond_figures(reader.document())) figures.push_back(std::move(f));
   if (!left_out.empty()) std::cerr << "note: not drawn: " << left_out << '\n';
 
   return render_figures(figures, dir, gnuplot);

@@ -1,6 +1,7 @@
 #pragma once
 // Figures drawn from a report with gnuplot (pngcairo and svg terminals). The plotter reads the
 // report only and never evaluates the model: whatever a figure needs is in the report.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,20 @@ struct Figure {
   std::string body;       // gnuplot commands after the terminal is set
   bool animated = false;  // an animated GIF (each plot a frame) instead of PNG and SVG
 };
+
+// A heatmap over the contiguous intervals [start, end] (x: start, y: length) of `value`;
+// excluded cells grey. `probability`: an orange scale from 0 with labels on nonzero cells.
+struct HeatCell {
+  int start = 1, end = 1;
+  bool excluded = false;
+  double value = 0.0;
+};
+Figure interval_heatmap(const std::string& file_name, const std::string& title, int horizon,
+                        const std::vector<HeatCell>& cells, bool probability);
+
+// The figures of the sections beyond the paper, read from a report's JSON: the price of
+// communication, and p* of the partially coordinated games per coalition (beyond_figures.cpp).
+std::vector<Figure> beyond_figures(const nlohmann::json& report);
 
 // Renders every figure (PNG and SVG) into a temporary directory and moves them into `dir` only
 // when all rendered; `gnuplot` is the executable's path. Returns the files written.

@@ -8,6 +8,7 @@
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
 #include "equilibria_report.hpp"
+#include "price_report.hpp"
 #include "robot_report.hpp"
 #include "settings_options.hpp"
 
@@ -350,6 +351,13 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                        {"objective", a.coordination_objective},
                        {"kkt_residual", a.coordination_kkt_residual},
                        {"multiplier", a.coordination_multiplier}};
+  if (a.price)
+    r["price_of_communication"] = price_json(*a.price, [&](int k) {
+      const auto& I = a.intervals[static_cast<size_t>(k)];
+      return a.settings.coordination.family == interval::Family::Contiguous
+                 ? json{{"start", I.start}, {"end", I.end}}
+                 : json{{"stages", I.stages}};
+    });
   if (a.equilibria) r["coordinated_equilibria"] = equilibria_json(game, a);
   if (a.equilibria && a.equilibria->coalitions.size() > 1)
     r["coalitions"] = coalitions_json(game, a);
@@ -453,6 +461,7 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
   std::snprintf(line, sizeof line, "coordination problem: objective %.6f, KKT residual %.1e\n",
                 a.coordination_objective, a.coordination_kkt_residual);
   os << line;
+  if (a.price) os << price_summary(*a.price, a.settings.coordination.cost_scale);
   // When every interval's SOL_S has the same expected cost, coordinating anywhere changes
   // nothing: p* follows the nominal q and the costs c alone, and listing it says nothing.
   double lo = INFINITY, hi = -INFINITY;

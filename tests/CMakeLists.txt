@@ -13,7 +13,7 @@ else()
     test_deflation.cpp test_standard_problems.cpp test_mcp_files.cpp test_verdicts.cpp
     test_symmetry.cpp test_settings.cpp test_hostile_inputs.cpp test_staged_intervals.cpp
     test_smoothing.cpp test_json_schema.cpp test_infeasibility.cpp test_robot_language.cpp
-    test_process_group.cpp test_sweep.cpp test_coordinated_equilibria.cpp)
+    test_process_group.cpp test_sweep.cpp test_beyond_the_paper.cpp)
 endif()
 add_executable(coordkit_tests ${test_sources})
 target_include_directories(coordkit_tests PRIVATE ${PROJECT_SOURCE_DIR}/app)

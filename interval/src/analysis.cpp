@@ -43,6 +43,8 @@ std::string CoordinationSettings::validate(int horizon) const {
   if (family == Family::AllSubsets && horizon > 16)
     return "family all-subsets needs T <= 16, the horizon is " + std::to_string(horizon);
   if (!(cost_scale > 0)) return "cost_scale = " + std::to_string(cost_scale) + " must be > 0";
+  if (!(pays_threshold > 0 && pays_threshold < 1))
+    return "pays_threshold = " + std::to_string(pays_threshold) + " must be in (0, 1)";
   if (q && !nominal_q.empty()) return "give q or nominal_q, not both";
   if (q) {
     if (q->size() != family_size(family, horizon))
@@ -298,6 +300,8 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     a.coordination_kkt_residual = sol.kkt_residual;
     a.coordination_multiplier = sol.multiplier;
     a.coordination_solved = true;
+    a.price = price_of_communication(cc, qq, ff, cs.pays_threshold);
+    for (size_t k : included) a.price->sets.push_back(static_cast<int>(k));
   }
   if (settings.equilibria.active()) a.equilibria = coordinated_equilibria(game, settings, a);
   return a;

@@ -215,6 +215,8 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
     out.multiplier = sol.multiplier;
     out.kkt_residual = sol.kkt_residual;
     out.solved = true;
+    out.price = price_of_communication(cc, qq, ff, cs.pays_threshold);
+    for (size_t k : included) out.price->sets.push_back(static_cast<int>(k));
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   return out;

@@ -356,6 +356,11 @@ std::vector<SettingSpec> build_table() {
       [](R& r) -> CoordinationCost& { return r.analysis.coordination.cost; }));
   t.push_back(positive("cost_scale", "coordination", "cost_scale",
                        [](R& r) -> double& { return r.analysis.coordination.cost_scale; }));
+  t.push_back(number(
+      "pays_threshold", "coordination", "pays_threshold", 0, true, 1, true, "a number in (0, 1)",
+      [](R& r) -> double& { return r.analysis.coordination.pays_threshold; },
+      "the price of communication: coordinating stops paying where it saves less "
+      "than this share of what it could (default 0.01)"));
   {
     SettingSpec s = entry("nominal_q", "coordination", "nominal_q", SettingType::Text,
                           "an expression of start, end, length, size, distance, T and the "

@@ -249,6 +249,40 @@ def test_figures_render():
     assert "robots" in figures  # the merge has bodies and a lane
 
 
+BYSTANDER = """
+name: static game with a bystander
+parameters: {tau: 0.5, gamma: 1.0, rho: 1.5}
+agents:
+  - {name: a, controls: [x]}
+  - {name: b, controls: [y]}
+  - {name: c, controls: [z]}
+objective:
+  - {over: controls, expr: "tau * (a.x^2 + b.y^2) + gamma * exp(-((a.x - b.y) / rho)^2) + tau * c.z^2"}
+"""
+
+
+def test_beyond_the_paper_from_python():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    # Coalitions: of the three pairs only a and b gain from talking (fbar below the others').
+    r = coordkit.loads(BYSTANDER).analyze(starts=40, coalitions="pairs").report()
+    masses = {"+".join(c["agents"]): c for c in r["coalitions"]}
+    assert set(masses) == {"a+b", "a+c", "b+c", "a+b+c"}
+    assert masses["a+b"]["p"] > masses["a+b"]["q"]
+    assert masses["a+c"]["p"] < masses["a+c"]["q"] and masses["b+c"]["p"] < masses["b+c"]["q"]
+    # The price of communication: the saving falls with the scale of c, and its figures render.
+    t6 = coordkit.load(data("paper/dynamic_T6.yaml")).analyze(starts=200).report()
+    share = t6["price_of_communication"]["share"]
+    assert all(b <= a + 1e-9 for a, b in zip(share, share[1:])) and share[-1] < 0.01
+    for fig in [coordkit.plot.price_of_communication(t6), coordkit.plot.coalitions(r)]:
+        png = io.BytesIO()
+        fig.savefig(png, format="png")
+        assert png.getvalue()[:4] == b"\x89PNG" and len(png.getvalue()) > 5000
+    assert {"price_of_communication", "coalitions_p"} <= set(coordkit.plot.figures(t6)) | set(
+        coordkit.plot.figures(r))
+
+
 def test_ctrl_c_interrupts_a_deflated_search_and_an_mcp_search():
     import time
 

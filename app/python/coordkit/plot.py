@@ -1,5 +1,5 @@
 """The figures of ``coordkit plot`` with matplotlib (landscape, slice, hessians, trajectories,
-p_heatmap, fbar_heatmap, robots), from a report (a dict from
+p_heatmap, fbar_heatmap, robots, price_of_communication, coalitions), from a report (a dict from
 ``Analysis.report()`` or a report.json path). Each function returns a matplotlib Figure."""
 import json
 import math
@@ -275,6 +275,59 @@ def hessians(report, limit=9):
     return fig
 
 
+def _set_label(s):
+    name = "+".join(s["coalition"]) + " " if "coalition" in s else ""
+    if "start" in s:
+        return f"{name}[{s['start']}, {s['end']}]"
+    return name + "{" + ",".join(str(t) for t in s["stages"]) + "}"
+
+
+def price_of_communication(report, section=None, top=8):
+    """p* of the sets with the most mass at some scale, and the share of the attainable saving,
+    against the scale of the communication cost c (a line where coordinating stops paying).
+    ``section``: the report's price_of_communication (default) or a dict like it (e.g.
+    ``report["coordinated_equilibria"]["price_of_communication"]``)."""
+    r = _report(report)
+    price = section if section is not None else r["price_of_communication"]
+    scales = np.array(price["scales"])
+    sets = sorted(price["sets"], key=lambda s: -max(s["p"]))[:top]
+    fig = _figure(figsize=(8, 6.5))
+    ax, bx = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2)
+    for s in sets:
+        ax.semilogx(scales, s["p"], lw=2, label=_set_label(s))
+    ax.set_ylabel("p*_S")
+    ax.legend(fontsize=7, loc="upper right")
+    bx.semilogx(scales, price["share"], lw=2, label="saving / attainable")
+    bx.axhline(price["threshold"], ls=":", color="#d62728", label=f"{100 * price['threshold']:g} %")
+    stop = price["stops_paying_at"]
+    for a in (ax, bx):
+        a.grid(True, alpha=0.3)
+        a.set_xlabel("scale of the communication cost c")
+        if stop is not None:
+            a.axvline(stop, ls="--", color="#555555")
+    bx.set_ylabel("share of the attainable saving")
+    bx.set_ylim(0, 1.05)
+    bx.legend(fontsize=7)
+    fig.suptitle(f"{r['problem']['name']}: the price of communication")
+    return fig
+
+
+def coalitions(report):
+    """Each coalition's mass in p* against its nominal mass q (report with coalitions)."""
+    r = _report(report)
+    names = ["+".join(c["agents"]) for c in r["coalitions"]]
+    x = np.arange(len(names))
+    fig = _figure(figsize=(7, 4))
+    ax = fig.add_subplot(1, 1, 1)
+    ax.bar(x - 0.2, [c["p"] for c in r["coalitions"]], 0.4, label="p*", color="#e6550d")
+    ax.bar(x + 0.2, [c["q"] for c in r["coalitions"]], 0.4, label="q (nominal)", color="#9ecae1")
+    ax.set_xticks(x, names)
+    ax.set_ylabel("probability")
+    ax.legend()
+    ax.set_title(f"{r['problem']['name']}: mass of each coalition in p* and in q")
+    return fig
+
+
 def figures(report):
     """Every figure the report supports, by name."""
     r = _report(report)
@@ -295,4 +348,8 @@ def figures(report):
     if (geometry and geometry.get("agents")) or any(
             "px" in st for s in r["solutions"][:1] for st in s["states"].values()):
         out["robots"] = robots(r)
+    if "price_of_communication" in r:
+        out["price_of_communication"] = price_of_communication(r)
+    if "coalitions" in r:
+        out["coalitions_p"] = coalitions(r)
     return out

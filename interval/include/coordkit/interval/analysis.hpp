@@ -10,6 +10,7 @@
 #include "coordkit/interval/coordinated_equilibria.hpp"
 #include "coordkit/interval/coordination.hpp"
 #include "coordkit/interval/interval.hpp"
+#include "coordkit/interval/price_of_communication.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/solvers/multistart.hpp"
 #include "coordkit/solvers/solution_set.hpp"
@@ -39,6 +40,9 @@ struct CoordinationSettings {
   std::vector<LinkCost> links;
   // q as an expression of the set (nominal.hpp), normalised; empty: `q`, else uniform.
   std::string nominal_q;
+  // The price of communication (price_of_communication.hpp): coordinating stops paying where
+  // it saves less than this share of what it could.
+  double pays_threshold = 0.01;
   std::string validate(int horizon) const;
 };
 
@@ -124,6 +128,8 @@ struct Analysis {
   double coordination_kkt_residual = 0.0;
   double coordination_multiplier = 0.0;
   bool coordination_solved = false;  // false when every SOL_S is empty
+  // p* as the cost of communication is scaled (when coordination_solved).
+  std::optional<PriceOfCommunication> price;
   // settings.equilibria.enabled: SOL_S from the partially coordinated games.
   std::optional<CoordinatedEquilibria> equilibria;
 };

@@ -8,16 +8,18 @@
 // team cost and p* solves the paper's coordination problem over the sets with members.
 //
 // For a team game the partially coordinated game on S is the game itself and its tests are the
-// paper's: SOL_S, fbar and p* are the paper's (tests/test_coordinated_equilibria.cpp).
+// paper's: SOL_S, fbar and p* are the paper's (tests/test_beyond_the_paper.cpp).
 //
 // Coalitions: with N agents, coordination on (C, S) — the agents of C coordinate during S. The
 // coordination problem ranges over every (C, S) pair with members, with c_(C,S) = c_S |C| (or
 // c_S times the sum of C's link costs) and q_(C,S) = q_S / (number of coalitions).
 #include <Eigen/Dense>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "coordkit/classify/partial_equilibrium.hpp"
+#include "coordkit/interval/price_of_communication.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/solvers/multistart.hpp"
 
@@ -64,6 +66,7 @@ struct CoordinatedEquilibria {
   std::vector<CoordinatedSet> sets;
   bool solved = false;  // false when every SOL_S is empty
   double objective = 0.0, multiplier = 0.0, kkt_residual = 0.0;
+  std::optional<PriceOfCommunication> price;  // over the (C, S) with members, when solved
   double seconds = 0.0;
 };
 

@@ -1,5 +1,6 @@
-// General-sum coordination (interval/coordinated_equilibria.hpp): SOL_S from the equilibria of
-// the partially coordinated games. Checked against the paper's pipeline on its team games, a
+// Beyond the paper: general-sum coordination (interval/coordinated_equilibria.hpp), coalitions,
+// nominal distributions from expressions and the price of communication. SOL_S from the equilibria
+// of the partially coordinated games. Checked against the paper's pipeline on its team games, a
 // two-stage general-sum game solved by hand, finite differences of the partial game's Jacobian,
 // and the substituted formulation of a constrained game.
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/interval/nominal.hpp"
+#include "coordkit/interval/price_of_communication.hpp"
 #include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
@@ -453,6 +455,51 @@ TEST(NominalQ, BadExpressionsAreRefusedBeforeAnySearch) {
   int offset = -1;
   EXPECT_NE(ci::check_nominal(g, "1 + foo", &offset), "");
   EXPECT_EQ(offset, 4);
+}
+
+}  // namespace
+
+namespace {
+
+// Two sets, c = (1, 1), q = (1/2, 1/2), fbar = (0, 1): p1 = 1/2 + 1/(4 lambda) (all mass on set 1
+// for lambda <= 1/2), so the saving is G = 1/2 - p2 = 1/(4 lambda), the attainable saving 1/2,
+// the share min(1, 1/(2 lambda)), and it falls to 1 % at lambda = 50.
+TEST(PriceOfCommunication, TwoSetsInClosedForm) {
+  const auto price = ci::price_of_communication({1, 1}, {0.5, 0.5}, {0, 1});
+  EXPECT_NEAR(price.nominal_cost, 0.5, 1e-15);
+  EXPECT_NEAR(price.attainable_saving, 0.5, 1e-15);
+  EXPECT_NEAR(price.stops_paying_at, 50.0, 50.0 * 1e-8);
+  ASSERT_EQ(price.scales.size(), 31u);
+  for (size_t s = 0; s < price.scales.size(); ++s) {
+    const double l = price.scales[s];
+    EXPECT_NEAR(price.share[s], std::min(1.0, 1 / (2 * l)), 1e-12) << "lambda " << l;
+    EXPECT_NEAR(price.p[s][0], std::min(1.0, 0.5 + 1 / (4 * l)), 1e-12);
+  }
+}
+
+TEST(PriceOfCommunication, EqualCostsNeverPay) {
+  const auto price = ci::price_of_communication({1, 2, 3}, {0.2, 0.3, 0.5}, {4, 4, 4});
+  EXPECT_EQ(price.attainable_saving, 0.0);
+  EXPECT_EQ(price.stops_paying_at, 0.0);
+}
+
+// On the paper's T = 10 game: the saving falls monotonically with the scale, from the attainable
+// saving (all mass on the best interval) towards 0; at the file's scale (1) it is the saving of
+// the analysis' own p*.
+TEST(PriceOfCommunication, ThePaperT10CurveFallsMonotonically) {
+  const ci::Analysis a = analyse_file("paper/dynamic_T10.yaml");
+  ASSERT_TRUE(a.price);
+  const auto& price = *a.price;
+  for (size_t s = 1; s < price.saving.size(); ++s)
+    EXPECT_LE(price.saving[s], price.saving[s - 1] + 1e-9);  // rounding on the plateau
+  EXPECT_NEAR(price.share.front(), 1.0, 1e-2);
+  EXPECT_LT(price.share.back(), price.threshold);
+  // lambda = 1 is on the grid (1e-3 .. 1e3, 31 points): there p* is the analysis' own.
+  const size_t one = 15;
+  EXPECT_NEAR(price.scales[one], 1.0, 1e-12);
+  for (size_t k = 0; k < price.sets.size(); ++k)
+    EXPECT_NEAR(price.p[one][k], a.intervals[static_cast<size_t>(price.sets[k])].p, 1e-12);
+  EXPECT_GT(price.stops_paying_at, 1.0);
 }
 
 }  // namespace

@@ -1,0 +1,127 @@
+// The figures of the report's sections beyond the paper (figures.hpp: beyond_figures): the price
+// of communication, p* of the partially coordinated games per coalition, and the coalitions' mass.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "figures.hpp"
+
+namespace coordkit::app {
+
+using json = nlohmann::json;
+
+namespace {
+
+std::string set_label(const json& s) {
+  std::ostringstream os;
+  if (s.contains("coalition")) {
+    const auto& c = s["coalition"];
+    for (size_t k = 0; k < c.size(); ++k) os << (k ? "+" : "") << c[k].get<std::string>();
+    os << ' ';
+  }
+  if (s.contains("start")) {
+    os << '[' << s["start"].get<int>() << ", " << s["end"].get<int>() << ']';
+  } else {
+    os << '{';
+    const auto st = s["stages"].get<std::vector<int>>();
+    for (size_t k = 0; k < st.size(); ++k) os << (k ? "," : "") << st[k];
+    os << '}';
+  }
+  return os.str();
+}
+
+// p* of the sets that get the most mass at some scale (at most 8), and the share of the
+// attainable saving, against the scale of c; a line where coordinating stops paying.
+Figure price_figure(const std::string& file_name, const std::string& title, const json& price) {
+  const auto scales = price["scales"].get<std::vector<double>>();
+  const auto share = price["share"].get<std::vector<double>>();
+  const auto& sets = price["sets"];
+  std::vector<std::pair<double, size_t>> peak;
+  for (size_t k = 0; k < sets.size(); ++k) {
+    const auto p = sets[k]["p"].get<std::vector<double>>();
+    peak.emplace_back(*std::max_element(p.begin(), p.end()), k);
+  }
+  std::stable_sort(peak.begin(), peak.end(), [](auto& a, auto& b) { return a.first > b.first; });
+  peak.resize(std::min<size_t>(8, peak.size()));
+  std::ostringstream os;
+  os << "$p << EOD\n";
+  for (size_t s = 0; s < scales.size(); ++s) {
+    os << scales[s];
+    for (const auto& [top, k] : peak) os << ' ' << sets[k]["p"][s].get<double>();
+    os << ' ' << share[s] << '\n';
+  }
+  os << "EOD\n";
+  const double threshold = price["threshold"].get<double>();
+  os << "set multiplot layout 2,1 title " << gnuplot_text(title) << "\nset logscale x\nset grid\n"
+     << "set format x '10^{%L}'\nset key outside right\nset ylabel 'p*_S'\n"
+     << "set xlabel 'scale of the communication cost c'\n";
+  const bool pays = price["stops_paying_at"].is_number();
+  const double stop = pays ? price["stops_paying_at"].get<double>() : 0.0;
+  if (pays)
+    os << "set arrow 1 from " << stop << ", graph 0 to " << stop
+       << ", graph 1 nohead dt 2 lc rgb '#555555'\n";
+  os << "plot ";
+  for (size_t j = 0; j < peak.size(); ++j)
+    os << (j ? ", " : "") << "$p u 1:" << j + 2 << " w l lw 2 title "
+       << gnuplot_text(set_label(sets[peak[j].second]));
+  os << "\nset ylabel 'share of the attainable saving'\nset yrange [0:1.05]\n"
+     << "plot $p u 1:" << peak.size() + 2
+     << " w l lw 2 lc rgb '#1f77b4' title 'saving / attainable', " << threshold
+     << " w l dt 3 lc rgb '#d62728' title "
+     << gnuplot_text(std::to_string(static_cast<int>(std::lround(100 * threshold))) + " %") << '\n'
+     << "unset multiplot\n";
+  return {file_name, 1000, 800, os.str()};
+}
+
+}  // namespace
+
+std::vector<Figure> beyond_figures(const json& r) {
+  std::vector<Figure> out;
+  const std::string name = r["problem"]["name"].get<std::string>();
+  const int T = r["problem"]["horizon"].get<int>();
+  if (r.contains("price_of_communication"))
+    out.push_back(price_figure("price_of_communication", name + ": the price of communication",
+                               r["price_of_communication"]));
+  if (!r.contains("coordinated_equilibria")) return out;
+  const json& e = r["coordinated_equilibria"];
+  if (e["price_of_communication"].is_object())
+    out.push_back(price_figure("coordinated_price_of_communication",
+                               name + ": the price of communication (coordinated equilibria)",
+                               e["price_of_communication"]));
+  const bool contiguous = r["settings"]["coordination"]["family"] == "contiguous";
+  if (!contiguous || T < 2) return out;
+  // One p* heatmap per coalition, its sets in the family's order.
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<HeatCell>> cells;
+  for (const json& s : e["sets"]) {
+    std::string c;
+    for (const auto& a : s["coalition"]) c += (c.empty() ? "" : "+") + a.get<std::string>();
+    if (!cells.count(c)) order.push_back(c);
+    cells[c].push_back({s["start"].get<int>(), s["end"].get<int>(), s["excluded"].get<bool>(),
+                        s["p"].get<double>()});
+  }
+  const bool team = order.size() == 1;
+  for (const auto& c : order)
+    out.push_back(interval_heatmap(
+        team ? "coordinated_p_heatmap" : "coalition_" + c + "_p_heatmap",
+        name + ": p* when " + (team ? "the team" : c) + " chooses the controls of S jointly", T,
+        cells[c], true));
+  if (team || !r.contains("coalitions")) return out;
+  std::ostringstream os;
+  os << "$m << EOD\n";
+  for (const json& c : r["coalitions"]) {
+    std::string n;
+    for (const auto& a : c["agents"]) n += (n.empty() ? "" : "+") + a.get<std::string>();
+    os << '"' << n << "\" " << c["p"].get<double>() << ' ' << c["q"].get<double>() << '\n';
+  }
+  os << "EOD\nset title " << gnuplot_text(name + ": mass of each coalition in p* and in q")
+     << "\nset style data histograms\nset style histogram clustered gap 1\n"
+        "set style fill solid 0.8 border -1\nset ylabel 'probability'\nset yrange [0:*]\n"
+        "set grid ytics\nset key top right\n"
+        "plot $m u 2:xtic(1) title 'p*' lc rgb '#e6550d', '' u 3 title 'q (nominal)' lc rgb "
+        "'#9ecae1'\n";
+  out.push_back({"coalitions_p", 900, 500, os.str()});
+  return out;
+}
+
+}  // namespace coordkit::app
