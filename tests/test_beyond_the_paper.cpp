@@ -395,8 +395,9 @@ TEST(NominalQ, AnExpressionOfTheIntervalNormalised) {
   }
   const auto p = bisected_p(c, q, f);
   size_t j = 0;
-  for (const auto& I : a.intervals)
+  for (const auto& I : a.intervals) {
     if (!I.excluded) EXPECT_NEAR(I.p, p[j++], 1e-12);
+  }
 }
 
 // distance: the mean distance between the agents over S in the reference solution (the least
@@ -411,10 +412,11 @@ TEST(NominalQ, DistanceBetweenTheAgentsInTheReferenceSolution) {
   const ci::Analysis a = ci::run_analysis(g, s.analysis);
   const int ref = ci::reference_solution(a);
   ASSERT_GE(ref, 0);
-  for (size_t id = 0; id < a.classified.size(); ++id)
+  for (size_t id = 0; id < a.classified.size(); ++id) {
     if (a.classified[id].agents_pass())
       EXPECT_LE(a.multistart.solutions[static_cast<size_t>(ref)].team_cost,
                 a.multistart.solutions[id].team_cost);
+  }
   auto ws = g.make_workspace();
   std::vector<double> states(g.states().size());
   const auto& z = a.multistart.solutions[static_cast<size_t>(ref)].z;
