@@ -396,7 +396,8 @@ TEST(NominalQ, AnExpressionOfTheIntervalNormalised) {
   const auto p = bisected_p(c, q, f);
   size_t j = 0;
   for (const auto& I : a.intervals) {
-    if (!I.excluded) EXPECT_NEAR(I.p, p[j++], 1e-12);
+    if (I.excluded) continue;
+    EXPECT_NEAR(I.p, p[j++], 1e-12);
   }
 }
 
@@ -413,9 +414,9 @@ TEST(NominalQ, DistanceBetweenTheAgentsInTheReferenceSolution) {
   const int ref = ci::reference_solution(a);
   ASSERT_GE(ref, 0);
   for (size_t id = 0; id < a.classified.size(); ++id) {
-    if (a.classified[id].agents_pass())
-      EXPECT_LE(a.multistart.solutions[static_cast<size_t>(ref)].team_cost,
-                a.multistart.solutions[id].team_cost);
+    if (!a.classified[id].agents_pass()) continue;
+    EXPECT_LE(a.multistart.solutions[static_cast<size_t>(ref)].team_cost,
+              a.multistart.solutions[id].team_cost);
   }
   auto ws = g.make_workspace();
   std::vector<double> states(g.states().size());
