@@ -4,6 +4,7 @@ coordkit_report_schema_source(report_schema_source)
 add_library(coordkit_report STATIC report.cpp robot_report.cpp settings_options.cpp cli.cpp
                                    solve_report.cpp start_option.cpp report_reader.cpp
                                    verify_report.cpp json_schema.cpp sweep.cpp equilibria_report.cpp price_report.cpp
+                                   miscoordination_report.cpp
                                    ${report_schema_source})
 target_include_directories(coordkit_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coordkit_report PUBLIC coordkit::coordkit Boost::program_options

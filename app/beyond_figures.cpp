@@ -1,7 +1,10 @@
 // The figures of the report's sections beyond the paper (figures.hpp: beyond_figures): the price
-// of communication, p* of the partially coordinated games per coalition, and the coalitions' mass.
+// of communication, the cost of miscoordination, p* of the partially coordinated games per
+// coalition, and the coalitions' mass.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <sstream>
 
 #include "figures.hpp"
@@ -73,6 +76,58 @@ Figure price_figure(const std::string& file_name, const std::string& title, cons
   return {file_name, 1000, 800, os.str()};
 }
 
+// The team cost of each mixed profile in which the first agent executes solution i (rows) and
+// every other agent solution j (columns); the diagonal is the solution itself. Violating
+// profiles are marked. At most the 30 solutions with the most weight.
+Figure miscoordination_figure(const json& r) {
+  const json& m = r["miscoordination"];
+  const std::string first = r["problem"]["agents"][0].get<std::string>();
+  auto ids = m["solutions"].get<std::vector<int>>();
+  const auto w = m["weights"].get<std::vector<double>>();
+  std::vector<size_t> order(ids.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return w[a] > w[b]; });
+  order.resize(std::min<size_t>(30, order.size()));
+  std::map<int, size_t> index;  // solution id -> row and column
+  for (size_t k = 0; k < order.size(); ++k) index[ids[order[k]]] = k;
+  std::map<int, double> own;
+  for (const json& s : r["solutions"]) own[s["id"].get<int>()] = s["team_cost"].get<double>();
+  std::ostringstream cells, marks;
+  for (const auto& [id, k] : index) cells << k << ' ' << k << ' ' << own[id] << '\n';
+  for (const json& p : m["one_agent_out_of_step"]) {
+    if (p["agent"] != first) continue;
+    const auto i = index.find(p["executes"].get<int>()),
+               j = index.find(p["others_execute"].get<int>());
+    if (i == index.end() || j == index.end()) continue;
+    cells << i->second << ' ' << j->second << ' ' << p["team_cost"].get<double>() << '\n';
+    if (p["max_violation"].get<double>() > m["tolerance"].get<double>())
+      marks << i->second << ' ' << j->second << '\n';
+  }
+  std::ostringstream tics;
+  for (const auto& [id, k] : index) tics << (tics.tellp() ? ", " : "") << '"' << id << "\" " << k;
+  std::ostringstream os;
+  char head[256];
+  std::snprintf(head, sizeof head,
+                ": mixed profiles (expected %.4g independent, %.4g agreed; %.0f %% violate)",
+                m["expected_cost"].get<double>(), m["agreed_cost"].get<double>(),
+                100 * m["violation_probability"].get<double>());
+  os << "$m << EOD\n"
+     << cells.str() << "EOD\n$x << EOD\n"
+     << marks.str() << "EOD\n"
+     << "set title " << gnuplot_text(r["problem"]["name"].get<std::string>() + head)
+     << "\nset xlabel " << gnuplot_text("the solution the others execute") << "\nset ylabel "
+     << gnuplot_text("the solution " + first + " executes") << "\nset xtics (" << tics.str()
+     << ") rotate by 90 font ',7'\nset ytics (" << tics.str()
+     << ") font ',7'\nset size ratio -1\nset palette defined (0 '#2ca02c', 1 'white', 2 "
+        "'#d62728')\nset cblabel 'team cost'\nunset key\n"
+     << "set xrange [-0.5:" << order.size() - 0.5 << "]\nset yrange [-0.5:" << order.size() - 0.5
+     << "]\nplot $m u 2:1:(0.5):(0.5):3 w boxxyerror fs solid 1.0 noborder lc palette"
+     << (marks.tellp() ? ", $x u 2:1 w p pt 2 ps 0.8 lc rgb 'black' title 'violates a constraint'"
+                       : "")
+     << '\n';
+  return {"miscoordination", 900, 850, os.str()};
+}
+
 }  // namespace
 
 std::vector<Figure> beyond_figures(const json& r) {
@@ -82,6 +137,7 @@ std::vector<Figure> beyond_figures(const json& r) {
   if (r.contains("price_of_communication"))
     out.push_back(price_figure("price_of_communication", name + ": the price of communication",
                                r["price_of_communication"]));
+  if (r.contains("miscoordination")) out.push_back(miscoordination_figure(r));
   if (!r.contains("coordinated_equilibria")) return out;
   const json& e = r["coordinated_equilibria"];
   if (e["price_of_communication"].is_object())

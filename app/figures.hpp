@@ -40,7 +40,8 @@ Figure interval_heatmap(const std::string& file_name, const std::string& title, 
                         const std::vector<HeatCell>& cells, bool probability);
 
 // The figures of the sections beyond the paper, read from a report's JSON: the price of
-// communication, and p* of the partially coordinated games per coalition (beyond_figures.cpp).
+// communication, the cost of miscoordination, and p* of the partially coordinated games per
+// coalition (beyond_figures.cpp).
 std::vector<Figure> beyond_figures(const nlohmann::json& report);
 
 // Renders every figure (PNG and SVG) into a temporary directory and moves them into `dir` only

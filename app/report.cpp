@@ -8,6 +8,7 @@
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
 #include "equilibria_report.hpp"
+#include "miscoordination_report.hpp"
 #include "price_report.hpp"
 #include "robot_report.hpp"
 #include "settings_options.hpp"
@@ -351,6 +352,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                        {"objective", a.coordination_objective},
                        {"kkt_residual", a.coordination_kkt_residual},
                        {"multiplier", a.coordination_multiplier}};
+  if (a.miscoordination) r["miscoordination"] = miscoordination_json(game, *a.miscoordination);
   if (a.price)
     r["price_of_communication"] = price_json(*a.price, [&](int k) {
       const auto& I = a.intervals[static_cast<size_t>(k)];
@@ -453,6 +455,7 @@ std::string summary_table(const problems::CompiledGame& game, const interval::An
     os << line;
   }
   os << robot_summary(game, a);
+  os << miscoordination_summary(a);
   os << equilibria_summary(game, a);
   if (!a.coordination_solved) {
     os << "coordination problem: no solution is coordinated on any interval\n";

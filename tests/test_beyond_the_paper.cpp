@@ -25,13 +25,13 @@ namespace cs = coordkit::solvers;
 
 namespace {
 
-ci::Analysis analyse_file(const std::string& relative, int starts = -1) {
+ci::Analysis analyse_file(const std::string& relative, int starts = -1, bool equilibria = true) {
   const cp::Game game = cp::load_game(coordkit::test::data_path(relative));
   const cp::CompiledGame g = cp::compile(game);
   ci::RunSettings s = ci::file_settings(game);
   if (starts > 0) s.analysis.multistart.starts = starts;
   s.analysis.multistart.threads = 2;
-  s.analysis.equilibria.enabled = true;
+  s.analysis.equilibria.enabled = equilibria;
   return ci::run_analysis(g, s.analysis);
 }
 
@@ -503,6 +503,82 @@ TEST(PriceOfCommunication, ThePaperT10CurveFallsMonotonically) {
   for (size_t k = 0; k < price.sets.size(); ++k)
     EXPECT_NEAR(price.p[one][k], a.intervals[static_cast<size_t>(price.sets[k])].p, 1e-12);
   EXPECT_GT(price.stops_paying_at, 1.0);
+}
+
+}  // namespace
+
+namespace {
+
+// The paper's static game: a executes x of solution i, b executes y of solution j. The mixed
+// profile's cost is l(x_i, y_j) = tau (x^2 + y^2) + gamma exp(-((x - y) / rho)^2), evaluated
+// here from the formula; picks are independent with probabilities proportional to hits.
+TEST(Miscoordination, StaticGameExpectedCostByHand) {
+  const ci::Analysis a = analyse_file("paper/static.yaml", -1, false);
+  ASSERT_TRUE(a.miscoordination);
+  const auto& m = *a.miscoordination;
+  ASSERT_EQ(m.solutions.size(), 3u);  // the Nash point and the two coordinated points
+  auto l = [](double x, double y) {
+    return 0.5 * (x * x + y * y) + std::exp(-((x - y) / 1.5) * ((x - y) / 1.5));
+  };
+  // A solution's weight: its hits, or its mirror image's when that has more (the analysis'
+  // rule, so that which twin a start happened to reach does not matter).
+  auto weight = [&](int id) {
+    const auto& s = a.multistart.solutions[static_cast<size_t>(id)];
+    int h = s.hits;
+    for (int k : s.mirrors) h = std::max(h, a.multistart.solutions[static_cast<size_t>(k)].hits);
+    return static_cast<double>(std::max(1, h));
+  };
+  double total = 0;
+  for (int id : m.solutions) total += weight(id);
+  double expected = 0, agreed = 0;
+  for (int i : m.solutions)
+    for (int j : m.solutions) {
+      const auto& si = a.multistart.solutions[static_cast<size_t>(i)];
+      const auto& sj = a.multistart.solutions[static_cast<size_t>(j)];
+      expected += weight(i) * weight(j) / (total * total) * l(si.z(0), sj.z(1));
+      if (i == j) agreed += weight(i) / total * l(si.z(0), si.z(1));
+    }
+  EXPECT_FALSE(m.sampled);
+  EXPECT_EQ(m.profiles, 9);
+  EXPECT_NEAR(m.expected_cost, expected, 1e-12);
+  EXPECT_NEAR(m.agreed_cost, agreed, 1e-12);
+  // Miscoordinating costs more than agreeing: the two coordinated points picked half each put
+  // both agents on the same side.
+  EXPECT_GT(m.expected_cost, m.agreed_cost + 0.05);
+  EXPECT_EQ(m.pairs.size(), 2u * 3u * 2u);
+}
+
+// The constrained merge: each car's states follow its own controls (private dynamics), so the
+// mixed profile's trajectory of each car is its trajectory in the solution it executes; the
+// merge gap (a.x - b.x)^2 >= gap^2 at stages 9..13 is checked here from those states.
+TEST(Miscoordination, ConstrainedMergeViolationsFromTheTrajectories) {
+  const cp::CompiledGame g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
+  const ci::Analysis a = analyse_file("robots/merge_general_sum.yaml", -1, false);
+  ASSERT_TRUE(a.miscoordination);
+  const auto& m = *a.miscoordination;
+  auto x_at = [&](int id, const std::string& label) {
+    const auto& vars = g.variables();
+    for (size_t v = 0; v < vars.size(); ++v)
+      if (vars[v].label == label)
+        return a.multistart.solutions[static_cast<size_t>(id)].z(static_cast<Eigen::Index>(v));
+    ADD_FAILURE() << "no variable " << label;
+    return 0.0;
+  };
+  const double gap = 0.6;
+  int violated = 0;
+  for (const auto& p : m.pairs) {
+    const int ia = p.agent == 0 ? p.executes : p.others, ib = p.agent == 0 ? p.others : p.executes;
+    double worst = 0;
+    for (int t = 9; t <= 13; ++t) {
+      const double d =
+          x_at(ia, "a.x[" + std::to_string(t) + "]") - x_at(ib, "b.x[" + std::to_string(t) + "]");
+      worst = std::max(worst, gap * gap - d * d);
+    }
+    EXPECT_NEAR(p.max_violation, worst, 1e-9) << "profile " << p.executes << "/" << p.others;
+    violated += worst > 1e-6;
+  }
+  EXPECT_GT(violated, 0);  // some mixes crash into the merge gap
+  EXPECT_GT(m.violation_probability, 0.0);
 }
 
 }  // namespace

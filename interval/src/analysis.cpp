@@ -153,6 +153,17 @@ void solve_given_starts(const problems::CompiledGame& game, const AnalysisSettin
 
 }  // namespace
 
+std::vector<double> hit_weights(const solvers::MultistartResult& m) {
+  std::vector<double> w(m.solutions.size());
+  for (size_t id = 0; id < w.size(); ++id) {
+    const auto& s = m.solutions[id];
+    int hits = s.hits;
+    for (int k : s.mirrors) hits = std::max(hits, m.solutions[static_cast<size_t>(k)].hits);
+    w[id] = std::max(1, hits);
+  }
+  return w;
+}
+
 int reference_solution(const Analysis& a) {
   int best = -1;
   for (size_t id = 0; id < a.classified.size(); ++id) {
@@ -244,16 +255,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     for (double v : nominal) sum += v;
     for (double& v : nominal) v /= sum;
   }
-  // weight_by_hits: a mirror image carries its twin's hits, and a solution that only deflation
-  // found (0 hits) counts as hit once, so that no SOL_S has zero total weight.
-  std::vector<double> hit_weight(a.multistart.solutions.size());
-  for (size_t id = 0; id < hit_weight.size(); ++id) {
-    const auto& s = a.multistart.solutions[id];
-    int hits = s.hits;
-    for (int m : s.mirrors)
-      hits = std::max(hits, a.multistart.solutions[static_cast<size_t>(m)].hits);
-    hit_weight[id] = std::max(1, hits);
-  }
+  const std::vector<double> hit_weight = hit_weights(a.multistart);
   std::vector<double> cc, qq, ff;
   std::vector<size_t> included;
   for (size_t k = 0; k < family.size(); ++k) {
@@ -302,6 +304,11 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     a.coordination_solved = true;
     a.price = price_of_communication(cc, qq, ff, cs.pays_threshold);
     for (size_t k : included) a.price->sets.push_back(static_cast<int>(k));
+  }
+  if (settings.miscoordination_profiles > 0 && game.num_agents() > 1) {
+    Miscoordination m =
+        miscoordination(game, a, settings.miscoordination_profiles, settings.multistart.seed);
+    if (!m.solutions.empty()) a.miscoordination = std::move(m);
   }
   if (settings.equilibria.active()) a.equilibria = coordinated_equilibria(game, settings, a);
   return a;

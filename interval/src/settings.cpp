@@ -389,6 +389,14 @@ std::vector<SettingSpec> build_table() {
                               [](R& r) -> bool& { return r.analysis.coordination.weight_by_hits; },
                               "fbar(S) as the mean over converged starts, not distinct solutions"),
                           "weight-by-hits", true));
+  t.push_back(with_option(
+      integer(
+          "miscoordination_profiles", "", "miscoordination_profiles", 0, kIntMax,
+          "a number of profiles (an integer >= 0)",
+          [](R& r) -> long long& { return r.analysis.miscoordination_profiles; },
+          "the cost of miscoordination: mixed profiles evaluated exactly up to this many, "
+          "sampled beyond (default 20000; 0: off)"),
+      "miscoordination-profiles"));
   // General-sum coordination (interval/coordinated_equilibria.hpp).
   t.push_back(
       with_option(flag(

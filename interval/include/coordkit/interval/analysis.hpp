@@ -10,6 +10,7 @@
 #include "coordkit/interval/coordinated_equilibria.hpp"
 #include "coordkit/interval/coordination.hpp"
 #include "coordkit/interval/interval.hpp"
+#include "coordkit/interval/miscoordination.hpp"
 #include "coordkit/interval/price_of_communication.hpp"
 #include "coordkit/problems/compiled_game.hpp"
 #include "coordkit/solvers/multistart.hpp"
@@ -87,6 +88,9 @@ struct AnalysisSettings {
   classify::ClassificationSettings classification() const;
   CoordinationSettings coordination;
   EquilibriaSettings equilibria;
+  // The cost of miscoordination (miscoordination.hpp): mixed profiles evaluated exactly up to
+  // this many, sampled beyond; 0: not computed.
+  long long miscoordination_profiles = 20000;
   std::string validate(int horizon) const;
 };
 
@@ -128,6 +132,8 @@ struct Analysis {
   double coordination_kkt_residual = 0.0;
   double coordination_multiplier = 0.0;
   bool coordination_solved = false;  // false when every SOL_S is empty
+  // Agents picking solutions on their own (two or more agents, settings.miscoordination_profiles).
+  std::optional<Miscoordination> miscoordination;
   // p* as the cost of communication is scaled (when coordination_solved).
   std::optional<PriceOfCommunication> price;
   // settings.equilibria.enabled: SOL_S from the partially coordinated games.
@@ -139,6 +145,10 @@ using classify::stage_variables;
 // classify::classify_solution with the analysis' classification settings.
 ClassifiedSolution classify_solution(const problems::CompiledGame& game, const Eigen::VectorXd& z,
                                      const AnalysisSettings& settings);
+
+// Each solution's weight by hits: a mirror image carries its twin's hits, and a solution that
+// only deflation found (0 hits) counts as hit once (weight_by_hits, miscoordination).
+std::vector<double> hit_weights(const solvers::MultistartResult& m);
 
 // The solution that `distance` in nominal_q refers to: the least team cost among those not
 // rejected; -1 when there is none.
