@@ -145,23 +145,25 @@ std::vector<Figure> beyond_figures(const json& r) {
                                name + ": the price of communication (coordinated equilibria)",
                                e["price_of_communication"]));
   const bool contiguous = r["settings"]["coordination"]["family"] == "contiguous";
-  if (!contiguous || T < 2) return out;
-  // One p* heatmap per coalition, its sets in the family's order.
+  // One p* heatmap per coalition, its sets in the family's order (contiguous, T > 1).
   std::vector<std::string> order;
   std::map<std::string, std::vector<HeatCell>> cells;
   for (const json& s : e["sets"]) {
     std::string c;
     for (const auto& a : s["coalition"]) c += (c.empty() ? "" : "+") + a.get<std::string>();
     if (!cells.count(c)) order.push_back(c);
-    cells[c].push_back({s["start"].get<int>(), s["end"].get<int>(), s["excluded"].get<bool>(),
-                        s["p"].get<double>()});
+    if (contiguous)
+      cells[c].push_back({s["start"].get<int>(), s["end"].get<int>(), s["excluded"].get<bool>(),
+                          s["p"].get<double>()});
   }
   const bool team = order.size() == 1;
-  for (const auto& c : order)
+  for (const auto& c : order) {
+    if (!contiguous || T < 2) break;
     out.push_back(interval_heatmap(
         team ? "coordinated_p_heatmap" : "coalition_" + c + "_p_heatmap",
         name + ": p* when " + (team ? "the team" : c) + " chooses the controls of S jointly", T,
         cells[c], true));
+  }
   if (team || !r.contains("coalitions")) return out;
   std::ostringstream os;
   os << "$m << EOD\n";

@@ -82,6 +82,19 @@ add_test(NAME cli.check_paper_data COMMAND coordkit_cli check ${PROJECT_SOURCE_D
          ${PROJECT_SOURCE_DIR}/data/paper/dynamic_T6.yaml ${PROJECT_SOURCE_DIR}/data/paper/dynamic_T10.yaml
          ${PROJECT_SOURCE_DIR}/data/paper/remark_quadratic.yaml ${PROJECT_SOURCE_DIR}/data/robots/swap_2d.yaml)
 
+# Beyond the paper from the command line: the closed forms of data/beyond (the unit tests derive
+# them) reach the summary and the figures.
+add_test(NAME cli.beyond_two_stage
+         COMMAND coordkit_cli analyze ${PROJECT_SOURCE_DIR}/data/beyond/two_stage_general_sum.yaml
+                 --plots --out ${CMAKE_CURRENT_BINARY_DIR}/beyond-two-stage)
+set_tests_properties(cli.beyond_two_stage PROPERTIES PASS_REGULAR_EXPRESSION
+                     "p = 0.3459  \\[1, 2\\]  \\|SOL_S\\| = 1  fbar = 1.384615")
+add_test(NAME cli.beyond_bystander
+         COMMAND coordkit_cli analyze ${PROJECT_SOURCE_DIR}/data/beyond/bystander.yaml --plots
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/beyond-bystander)
+set_tests_properties(cli.beyond_bystander PROPERTIES PASS_REGULAR_EXPRESSION
+                     "a\\+b +p = 0.2552  q = 0.2500.*a\\+c +p = 0.2457")
+
 # find_package(coordkit) against the installed tree, from a separate project (not in a sanitizer
 # build: the consumer links without the sanitizer runtime).
 if(NOT COORDKIT_SANITIZE)

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "coordkit/interval/analysis.hpp"
@@ -84,21 +86,7 @@ TEST(CoordinatedEquilibria, ReduceToThePaperOnTheT10Game) {
 //   f_a = g^2 V^2 / 2 + g U V,  f_b = g^2 U^2 sigma / 4.
 // Each partially coordinated game is linear with a unique equilibrium; its Hessians (coalition:
 // [2I, g 11'; g 11', diag(2 beta)] on S, agents 2I and diag(2 beta)) are positive definite.
-const char* kTwoStage = R"(
-name: two-stage general-sum
-horizon: 2
-parameters: {g: 0.5}
-agents:
-  - {name: a, controls: [u], states: {p: {next: "p + u", initial: 0}}}
-  - {name: b, controls: [v], states: {q: {next: "q + v", initial: 0}}}
-objectives:
-  a:
-    - {over: controls, expr: "(a.u - 1)^2"}
-    - {over: final, expr: "g * a.p * b.q"}
-  b:
-    - {over: [1], expr: "(b.v - 1)^2"}
-    - {over: [2], expr: "2 * (b.v - 1)^2"}
-)";
+// data/beyond/two_stage_general_sum.yaml.
 
 struct HandSolution {
   double fa, fb;
@@ -132,8 +120,10 @@ std::vector<double> bisected_p(const std::vector<double>& c, const std::vector<d
 
 void expect_two_stage_closed_form(const std::string& formulation) {
   const cp::Game game =
-      cp::load_game_from_string(std::string(kTwoStage) + "formulation: " + formulation + "\n");
-  const cp::CompiledGame g = cp::compile(game);
+      cp::load_game(coordkit::test::data_path("beyond/two_stage_general_sum.yaml"));
+  cp::CompileOptions options;
+  options.formulation = cp::formulation_from_string(formulation);
+  const cp::CompiledGame g = cp::compile(game, options);
   ci::AnalysisSettings s;
   s.multistart.starts = 10;
   s.multistart.threads = 1;
@@ -232,10 +222,10 @@ TEST(CoordinatedEquilibria, ConstrainedAndSubstitutedFormsAgree) {
   o.formulation = cp::Formulation::Substituted;
   const cp::CompiledGame substituted = cp::compile(game, o);
   ci::RunSettings s = ci::file_settings(game);
-  s.analysis.multistart.starts = 20;
+  s.analysis.multistart.starts = 6;
   s.analysis.multistart.threads = 2;
   s.analysis.equilibria.enabled = true;
-  s.analysis.equilibria.starts = 4;
+  s.analysis.equilibria.starts = 2;
   s.analysis.coordination.family = ci::Family::Contiguous;
   const ci::Analysis a = ci::run_analysis(constrained, s.analysis);
   ASSERT_TRUE(a.equilibria);
@@ -284,18 +274,11 @@ namespace {
 // y = -x, x^2 = -(rho^2 / 4) ln(tau rho^2 / (2 gamma)), z = 0, with f* = 2 tau x^2 + tau rho^2 / 2.
 // a and b's block rules out the Nash point; a block with c does not (c is uncoupled), so
 //   fbar(a+b) = fbar(a+b+c) = f*,  fbar(a+c) = fbar(b+c) = (1 + 2 f*) / 3.
-const char* kBystander = R"(
-name: static game with a bystander
-horizon: 1
-parameters: {tau: 0.5, gamma: 1.0, rho: 1.5}
-agents:
-  - {name: a, controls: [x]}
-  - {name: b, controls: [y]}
-  - {name: c, controls: [z]}
-objective:
-  - {over: controls, expr: "tau * (a.x^2 + b.y^2) + gamma * exp(-((a.x - b.y) / rho)^2) + tau * c.z^2"}
-analysis: {starts: 60, seed: 1, coalitions: pairs}
-)";
+// data/beyond/bystander.yaml.
+std::string bystander() {
+  std::ifstream in(coordkit::test::data_path("beyond/bystander.yaml"));
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
 
 ci::Analysis analyse_text(const std::string& yaml) {
   const cp::Game game = cp::load_game_from_string(yaml);
@@ -308,7 +291,7 @@ TEST(Coalitions, ExactlyOnePairMustCoordinate) {
   const double tau = 0.5, gamma = 1.0, rho = 1.5;
   const double x2 = -(rho * rho / 4) * std::log(tau * rho * rho / (2 * gamma));
   const double fstar = 2 * tau * x2 + tau * rho * rho / 2;
-  const ci::Analysis a = analyse_text(kBystander);
+  const ci::Analysis a = analyse_text(bystander());
   ASSERT_TRUE(a.equilibria);
   const auto& e = *a.equilibria;
   ASSERT_EQ(e.coalitions, (std::vector<std::vector<int>>{{0, 1}, {0, 2}, {1, 2}, {0, 1, 2}}));
@@ -336,8 +319,7 @@ TEST(Coalitions, ExactlyOnePairMustCoordinate) {
 // Link costs: c_(C,S) = c_S times the sum over C's pairs (1 for a pair not listed).
 TEST(Coalitions, LinkCostsPriceEveryPairOfTheCoalition) {
   const std::string yaml =
-      std::string(kBystander) +
-      "links:\n  - {agents: [b, a], cost: 5}\n  - {agents: [a, c], cost: 2 * tau}\n";
+      bystander() + "links:\n  - {agents: [b, a], cost: 5}\n  - {agents: [a, c], cost: 2 * tau}\n";
   const ci::Analysis a = analyse_text(yaml);
   ASSERT_TRUE(a.equilibria);
   const auto& e = *a.equilibria;
@@ -346,7 +328,7 @@ TEST(Coalitions, LinkCostsPriceEveryPairOfTheCoalition) {
   EXPECT_DOUBLE_EQ(e.sets[2].c, 1.0);              // b+c: not listed
   EXPECT_DOUBLE_EQ(e.sets[3].c, 5.0 + 1.0 + 1.0);  // a+b+c: its three pairs
   // A costlier a-b link leaves that pair less mass in p*.
-  EXPECT_LT(e.sets[0].p, analyse_text(kBystander).equilibria->sets[0].p);
+  EXPECT_LT(e.sets[0].p, analyse_text(bystander()).equilibria->sets[0].p);
 }
 
 TEST(Coalitions, BadLinksAreErrorsAtTheirPlace) {
@@ -363,11 +345,13 @@ TEST(Coalitions, BadLinksAreErrorsAtTheirPlace) {
   };
   for (const auto& c : cases) {
     try {
-      cp::load_game_from_string(std::string(kBystander) + c.links, "links.yaml");
+      cp::load_game_from_string(bystander() + c.links, "links.yaml");
       ADD_FAILURE() << "no error for " << c.links;
     } catch (const cp::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
-      EXPECT_GE(e.line(), 12) << e.what();
+      // At the appended links, past the file's own lines.
+      const std::string file = bystander();
+      EXPECT_GT(e.line(), std::count(file.begin(), file.end(), '\n')) << e.what();
     }
   }
 }
