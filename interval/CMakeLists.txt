@@ -1,6 +1,6 @@
 add_library(coordkit_interval src/interval.cpp src/coordination.cpp src/analysis.cpp src/checks.cpp src/settings.cpp
   src/coordinated_equilibria.cpp src/nominal.cpp src/price_of_communication.cpp
-  src/miscoordination.cpp)
+  src/miscoordination.cpp src/family_coordination.cpp)
 add_library(coordkit::interval ALIAS coordkit_interval)
 set_target_properties(coordkit_interval PROPERTIES EXPORT_NAME interval)
 target_include_directories(coordkit_interval PUBLIC

@@ -182,19 +182,7 @@ TEST(PartialGameMcp, JacobianMatchesFiniteDifferences) {
     ASSERT_GT(mcp.num_adjoints(), 0);
     const auto zv = coordkit::test::random_point(static_cast<size_t>(mcp.dimension()), 5);
     const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(zv.data(), mcp.dimension());
-    Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
-    mcp.jacobian(z, J);
-    const Eigen::MatrixXd D(J);
-    const double h = 1e-6;
-    for (int col = 0; col < mcp.dimension(); ++col) {
-      Eigen::VectorXd zp = z, zm = z, Fp, Fm;
-      zp(col) += h;
-      zm(col) -= h;
-      mcp.evaluate(zp, Fp);
-      mcp.evaluate(zm, Fm);
-      const Eigen::VectorXd fd = (Fp - Fm) / (2 * h);
-      ASSERT_LT((fd - D.col(col)).lpNorm<Eigen::Infinity>(), 1e-6) << "column " << col;
-    }
+    coordkit::test::expect_jacobian_matches_differences(mcp, z);
   }
 }
 

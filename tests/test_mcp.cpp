@@ -339,19 +339,7 @@ TEST(GameMcp, JacobianMatchesFiniteDifferencesWithConstraints) {
   cs::GameMcp mcp(g);
   const auto zv = coordkit::test::random_point(static_cast<size_t>(mcp.dimension()), 9);
   const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(zv.data(), mcp.dimension());
-  Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
-  mcp.jacobian(z, J);
-  const Eigen::MatrixXd D(J);
-  const double h = 1e-6;
-  for (int c = 0; c < mcp.dimension(); ++c) {
-    Eigen::VectorXd zp = z, zm = z, Fp, Fm;
-    zp(c) += h;
-    zm(c) -= h;
-    mcp.evaluate(zp, Fp);
-    mcp.evaluate(zm, Fm);
-    const Eigen::VectorXd fd = (Fp - Fm) / (2 * h);
-    ASSERT_LT((fd - D.col(c)).lpNorm<Eigen::Infinity>(), 1e-6) << "column " << c;
-  }
+  coordkit::test::expect_jacobian_matches_differences(mcp, z);
 }
 
 // A KLU refactorisation keeps the pivot order of the first factorisation. When that order has

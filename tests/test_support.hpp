@@ -1,7 +1,9 @@
 #pragma once
 // Helpers shared by the tests: data paths, seeded random points, finite differences.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <Eigen/SparseCore>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -51,6 +53,25 @@ inline std::vector<double> random_point(size_t n, unsigned seed, double scale = 
 inline double fd_tolerance(double h, double scale) {
   const double eps = std::numeric_limits<double>::epsilon();
   return 1e3 * (h * h + eps / h) * std::max(1.0, scale);
+}
+
+// Every column of an MCP's Jacobian at z against central differences of F (step 1e-6).
+template <class Mcp>
+void expect_jacobian_matches_differences(const Mcp& mcp, const Eigen::VectorXd& z,
+                                         double tolerance = 1e-6) {
+  Eigen::SparseMatrix<double> J = mcp.jacobian_pattern();
+  mcp.jacobian(z, J);
+  const Eigen::MatrixXd D(J);
+  const double h = 1e-6;
+  for (int c = 0; c < mcp.dimension(); ++c) {
+    Eigen::VectorXd zp = z, zm = z, Fp, Fm;
+    zp(c) += h;
+    zm(c) -= h;
+    mcp.evaluate(zp, Fp);
+    mcp.evaluate(zm, Fm);
+    const Eigen::VectorXd fd = (Fp - Fm) / (2 * h);
+    ASSERT_LT((fd - D.col(c)).lpNorm<Eigen::Infinity>(), tolerance) << "column " << c;
+  }
 }
 
 // A shell command line's output and exit: `exited` false when a signal ended it.

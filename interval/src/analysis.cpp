@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "coordkit/interval/family_coordination.hpp"
 #include "coordkit/interval/nominal.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
@@ -164,6 +165,22 @@ std::vector<double> hit_weights(const solvers::MultistartResult& m) {
   return w;
 }
 
+std::vector<double> nominal_distribution(const problems::CompiledGame& game,
+                                         const std::string& text, const Analysis& a,
+                                         const std::vector<std::vector<int>>& coalitions,
+                                         const std::vector<std::vector<int>>& sets) {
+  const int ref = reference_solution(a);
+  const Eigen::VectorXd x =
+      ref < 0 ? Eigen::VectorXd()
+              : Eigen::VectorXd(a.multistart.solutions[static_cast<size_t>(ref)].z.head(
+                    static_cast<Eigen::Index>(game.num_variables())));
+  std::vector<double> q = nominal_values(game, text, coalitions, sets, x);
+  double sum = 0;
+  for (double v : q) sum += v;
+  for (double& v : q) v /= sum;
+  return q;
+}
+
 int reference_solution(const Analysis& a) {
   int best = -1;
   for (size_t id = 0; id < a.classified.size(); ++id) {
@@ -245,19 +262,9 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   if (!cs.nominal_q.empty()) {
     std::vector<int> everyone(game.num_agents());
     for (size_t i = 0; i < everyone.size(); ++i) everyone[i] = static_cast<int>(i);
-    const int ref = reference_solution(a);
-    const Eigen::VectorXd x =
-        ref < 0 ? Eigen::VectorXd()
-                : Eigen::VectorXd(a.multistart.solutions[static_cast<size_t>(ref)].z.head(
-                      static_cast<Eigen::Index>(game.num_variables())));
-    nominal = nominal_values(game, cs.nominal_q, {everyone}, family, x);
-    double sum = 0;
-    for (double v : nominal) sum += v;
-    for (double& v : nominal) v /= sum;
+    nominal = nominal_distribution(game, cs.nominal_q, a, {everyone}, family);
   }
   const std::vector<double> hit_weight = hit_weights(a.multistart);
-  std::vector<double> cc, qq, ff;
-  std::vector<size_t> included;
   for (size_t k = 0; k < family.size(); ++k) {
     IntervalResult r;
     r.stages = family[k];
@@ -286,24 +293,24 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
       weight += w;
     }
     r.excluded = r.members.empty();
-    if (!r.excluded) {
-      r.fbar = sum / weight;
-      included.push_back(k);
-      cc.push_back(r.c);
-      qq.push_back(r.q);
-      ff.push_back(r.fbar);
-    }
+    if (!r.excluded) r.fbar = sum / weight;
     a.intervals.push_back(std::move(r));
   }
-  if (!included.empty()) {
-    const CoordinationSolution sol = solve_coordination(cc, qq, ff);
-    for (size_t j = 0; j < included.size(); ++j) a.intervals[included[j]].p = sol.p[j];
-    a.coordination_objective = sol.objective;
-    a.coordination_kkt_residual = sol.kkt_residual;
-    a.coordination_multiplier = sol.multiplier;
+  std::vector<double> cc, qq, ff;
+  std::vector<bool> excluded;
+  for (const auto& I : a.intervals) {
+    cc.push_back(I.c);
+    qq.push_back(I.q);
+    ff.push_back(I.fbar);
+    excluded.push_back(I.excluded);
+  }
+  if (auto sol = solve_family(cc, qq, ff, excluded, cs.pays_threshold)) {
+    for (size_t k = 0; k < a.intervals.size(); ++k) a.intervals[k].p = sol->p[k];
+    a.coordination_objective = sol->objective;
+    a.coordination_kkt_residual = sol->kkt_residual;
+    a.coordination_multiplier = sol->multiplier;
     a.coordination_solved = true;
-    a.price = price_of_communication(cc, qq, ff, cs.pays_threshold);
-    for (size_t k : included) a.price->sets.push_back(static_cast<int>(k));
+    a.price = std::move(sol->price);
   }
   if (settings.miscoordination_profiles > 0 && game.num_agents() > 1) {
     Miscoordination m =

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/family_coordination.hpp"
 #include "coordkit/interval/nominal.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 #include "coordkit/solvers/partial_game_mcp.hpp"
@@ -172,19 +173,9 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
   for (const auto& c : out.coalitions) factor.push_back(coalition_factor(game, cs, which, c));
   std::vector<double> nominal;  // q over every (C, S) from the expression, normalised
   if (!cs.nominal_q.empty()) {
-    const int ref = reference_solution(analysis);
-    const Eigen::VectorXd x =
-        ref < 0 ? Eigen::VectorXd()
-                : Eigen::VectorXd(analysis.multistart.solutions[static_cast<size_t>(ref)].z.head(
-                      static_cast<Eigen::Index>(game.num_variables())));
-    nominal = nominal_values(game, cs.nominal_q, out.coalitions, family, x);
-    double sum = 0;
-    for (double v : nominal) sum += v;
-    for (double& v : nominal) v /= sum;
+    nominal = nominal_distribution(game, cs.nominal_q, analysis, out.coalitions, family);
   }
 
-  std::vector<double> cc, qq, ff;
-  std::vector<size_t> included;
   for (size_t k = 0; k < out.sets.size(); ++k) {
     auto& s = out.sets[k];
     s.c = coordination_cost(cs, s.stages.size()) * factor[k / family.size()];
@@ -201,22 +192,23 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
       weight += w;
     }
     s.excluded = s.members.empty();
-    if (s.excluded) continue;
-    s.fbar = sum / weight;
-    included.push_back(k);
+    if (!s.excluded) s.fbar = sum / weight;
+  }
+  std::vector<double> cc, qq, ff;
+  std::vector<bool> excluded;
+  for (const auto& s : out.sets) {
     cc.push_back(s.c);
     qq.push_back(s.q);
     ff.push_back(s.fbar);
+    excluded.push_back(s.excluded);
   }
-  if (!included.empty()) {
-    const CoordinationSolution sol = solve_coordination(cc, qq, ff);
-    for (size_t j = 0; j < included.size(); ++j) out.sets[included[j]].p = sol.p[j];
-    out.objective = sol.objective;
-    out.multiplier = sol.multiplier;
-    out.kkt_residual = sol.kkt_residual;
+  if (auto sol = solve_family(cc, qq, ff, excluded, cs.pays_threshold)) {
+    for (size_t k = 0; k < out.sets.size(); ++k) out.sets[k].p = sol->p[k];
+    out.objective = sol->objective;
+    out.multiplier = sol->multiplier;
+    out.kkt_residual = sol->kkt_residual;
     out.solved = true;
-    out.price = price_of_communication(cc, qq, ff, cs.pays_threshold);
-    for (size_t k : included) out.price->sets.push_back(static_cast<int>(k));
+    out.price = std::move(sol->price);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   return out;

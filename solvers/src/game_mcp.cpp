@@ -9,21 +9,30 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
+void game_mcp_bounds(const problems::CompiledGame& game, int extra, Eigen::VectorXd& lower,
+                     Eigen::VectorXd& upper) {
+  const auto n = static_cast<Eigen::Index>(game.num_variables());
+  const auto m = static_cast<Eigen::Index>(game.num_constraints());
+  lower.resize(n + m + extra);
+  upper.resize(n + m + extra);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    lower(i) = game.variables()[static_cast<size_t>(i)].bounds.lower;
+    upper(i) = game.variables()[static_cast<size_t>(i)].bounds.upper;
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const bool ineq =
+        game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality;
+    lower(n + j) = ineq ? 0.0 : -kInf;
+    upper(n + j) = kInf;
+  }
+  lower.tail(extra).setConstant(-kInf);
+  upper.tail(extra).setConstant(kInf);
+}
+
 GameMcp::GameMcp(const problems::CompiledGame& game) : game_(game), ws_(game.make_workspace()) {
   n_ = static_cast<int>(game.num_variables());
   m_ = static_cast<int>(game.num_constraints());
-  lower_.resize(n_ + m_);
-  upper_.resize(n_ + m_);
-  for (int i = 0; i < n_; ++i) {
-    lower_(i) = game.variables()[static_cast<size_t>(i)].bounds.lower;
-    upper_(i) = game.variables()[static_cast<size_t>(i)].bounds.upper;
-  }
-  for (int j = 0; j < m_; ++j) {
-    const bool ineq =
-        game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality;
-    lower_(n_ + j) = ineq ? 0.0 : -kInf;
-    upper_(n_ + j) = kInf;
-  }
+  game_mcp_bounds(game, 0, lower_, upper_);
   shared_ = build();
 }
 

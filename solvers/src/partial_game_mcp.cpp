@@ -4,10 +4,11 @@
 #include <limits>
 #include <stdexcept>
 
+#include "coordkit/solvers/game_mcp.hpp"
+
 namespace coordkit::solvers {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 using problems::ConstraintOrigin;
 using problems::VariableInfo;
 
@@ -48,20 +49,7 @@ PartialGameMcp::PartialGameMcp(const problems::CompiledGame& game, std::vector<i
   shared_ = build();
   k_ = static_cast<int>(std::count_if(shared_->adjoint_of.begin(), shared_->adjoint_of.end(),
                                       [](int a) { return a >= 0; }));
-  lower_.resize(n_ + m_ + k_);
-  upper_.resize(n_ + m_ + k_);
-  for (int i = 0; i < n_; ++i) {
-    lower_(i) = game.variables()[static_cast<size_t>(i)].bounds.lower;
-    upper_(i) = game.variables()[static_cast<size_t>(i)].bounds.upper;
-  }
-  for (int j = 0; j < m_; ++j) {
-    const bool ineq =
-        game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality;
-    lower_(n_ + j) = ineq ? 0.0 : -kInf;
-    upper_(n_ + j) = kInf;
-  }
-  lower_.tail(k_).setConstant(-kInf);
-  upper_.tail(k_).setConstant(kInf);
+  game_mcp_bounds(game, k_, lower_, upper_);
   game_values_.resize(game.mcp_jacobian_pattern().nnz());
   gradient_.resize(game.gradient_pattern().nnz());
   jac_.resize(game.jacobian_pattern().nnz());

@@ -154,6 +154,13 @@ std::vector<double> hit_weights(const solvers::MultistartResult& m);
 // rejected; -1 when there is none.
 int reference_solution(const Analysis& a);
 
+// nominal_q's values (nominal.hpp) for every (coalition, set), normalised, with the analysis'
+// reference solution.
+std::vector<double> nominal_distribution(const problems::CompiledGame& game,
+                                         const std::string& text, const Analysis& a,
+                                         const std::vector<std::vector<int>>& coalitions,
+                                         const std::vector<std::vector<int>>& sets);
+
 Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings& settings,
                       const std::function<void(int, int)>& progress = {});
 

@@ -14,6 +14,11 @@
 
 namespace coordkit::solvers {
 
+// The bounds of a game's MCP z = (x, y): x within its variable bounds, y >= 0 for inequalities
+// and free for equalities; `extra` free components after them (a partial game's adjoints).
+void game_mcp_bounds(const problems::CompiledGame& game, int extra, Eigen::VectorXd& lower,
+                     Eigen::VectorXd& upper);
+
 class GameMcp final : public Mcp {
  public:
   // Keeps a reference to `game`, which must outlive this object. One instance per thread.
