@@ -57,6 +57,8 @@ if(COORDKIT_MPIEXEC AND COORDKIT_PYTHON_EXECUTABLE AND NOT COORDKIT_SANITIZE)
       "until_stable_T6|analyze|${data}/paper/dynamic_T6.yaml|--starts|100|--until-stable|--threads|1"
       "solve_mcp|solve|${data}/mcp/mathiesen.yaml|--starts|50|--deflation-starts|3"
       "solve_game|solve|${data}/robots/swap_2d.yaml|--starts|6"
+      "coordinated_T6|analyze|${data}/paper/dynamic_T6.yaml|--starts|300|--coordinated-equilibria|--search|both|--deflation-starts|2|--threads|1"
+      "coalitions_bystander|analyze|${data}/beyond/bystander.yaml|--search|both|--deflation-starts|2|--threads|1"
       "sweep_T6|sweep|${data}/paper/dynamic_T6.yaml|--param|tau=0.45:0.55:4|--starts|500|--continuation|--no-plots")
   foreach(case IN LISTS mpi_cases)
     string(REPLACE "|" ";" words "${case}")

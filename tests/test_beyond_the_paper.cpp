@@ -554,3 +554,36 @@ TEST(Miscoordination, ConstrainedMergeViolationsFromTheTrajectories) {
 }
 
 }  // namespace
+
+namespace {
+
+// search: both also runs deflated searches per set: on the merge without random starts per set
+// they find equilibria no warm start reached (hits 0), each a solution of its partial game.
+TEST(CoordinatedEquilibria, DeflationPerSetFindsMoreEquilibria) {
+  const cp::CompiledGame g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
+  ci::AnalysisSettings s;
+  s.multistart.starts = 3;
+  s.multistart.threads = 2;
+  s.multistart.distribution.multiplier_scale = 1;
+  s.equilibria.enabled = true;
+  s.equilibria.starts = 0;
+  s.search = ci::Search::Both;
+  s.deflation.starts = 1;
+  s.deflation.max_deflations = 2;
+  const ci::Analysis a = ci::run_analysis(g, s);
+  size_t from_deflation = 0;
+  for (const auto& set : a.equilibria->sets) {
+    const cs::PartialGameMcp mcp(g, set.coalition, set.stages);
+    for (const auto& e : set.equilibria) {
+      if (e.hits > 0) continue;  // a warm start reached it
+      ++from_deflation;
+      Eigen::VectorXd F, r;
+      mcp.evaluate(e.z, F);
+      cs::natural_residual(e.z, F, mcp.lower(), mcp.upper(), r);
+      EXPECT_LT(r.lpNorm<Eigen::Infinity>(), 1e-8);
+    }
+  }
+  EXPECT_GT(from_deflation, 10u);
+}
+
+}  // namespace

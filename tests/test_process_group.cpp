@@ -176,3 +176,44 @@ TEST(ProcessGroup, AnMcpSearchIsTheSameOnThreeProcesses) {
     EXPECT_EQ(r.failures_by_status, alone.failures_by_status);
   }
 }
+
+// The partially coordinated games (coalitions, deflated searches per set) shared between 3
+// processes: every process ends with the single process's sets, bit for bit (4 coalitions of
+// the one-stage bystander game: the deal wraps around).
+TEST(ProcessGroup, CoordinatedEquilibriaAreTheSameOnThreeProcesses) {
+  const auto g = coordkit::test::compile_data("beyond/bystander.yaml");
+  ci::AnalysisSettings s;
+  s.search = ci::Search::Both;
+  s.multistart.starts = 20;
+  s.multistart.threads = 1;
+  s.deflation.starts = 2;
+  s.equilibria.coalitions = ci::Coalitions::Pairs;  // 4 sets on 3 processes
+  s.equilibria.starts = 10;
+  const ci::Analysis alone = ci::run_analysis(g, s);
+  ASSERT_TRUE(alone.equilibria);
+  const auto outcomes = on_processes<ci::Analysis>(3, [&](const cs::ProcessGroup* group) {
+    ci::AnalysisSettings mine = s;
+    mine.multistart.processes = group;
+    return ci::run_analysis(g, mine);
+  });
+  for (const auto& a : outcomes) {
+    ASSERT_TRUE(a.equilibria);
+    ASSERT_EQ(a.equilibria->sets.size(), alone.equilibria->sets.size());
+    for (size_t k = 0; k < a.equilibria->sets.size(); ++k) {
+      const auto& x = a.equilibria->sets[k];
+      const auto& y = alone.equilibria->sets[k];
+      EXPECT_EQ(x.stages, y.stages);
+      EXPECT_EQ(x.coalition, y.coalition);
+      EXPECT_EQ(x.members, y.members);
+      EXPECT_EQ(x.solves, y.solves);
+      EXPECT_EQ(x.p, y.p);
+      ASSERT_EQ(x.equilibria.size(), y.equilibria.size());
+      for (size_t j = 0; j < x.equilibria.size(); ++j) {
+        EXPECT_EQ(x.equilibria[j].z, y.equilibria[j].z);
+        EXPECT_EQ(x.equilibria[j].hits, y.equilibria[j].hits);
+        EXPECT_EQ(x.equilibria[j].verdict.coalition.min_eigenvalue,
+                  y.equilibria[j].verdict.coalition.min_eigenvalue);
+      }
+    }
+  }
+}

@@ -11,6 +11,7 @@
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/interval/family_coordination.hpp"
 #include "coordkit/interval/nominal.hpp"
+#include "coordkit/solvers/exchange.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 #include "coordkit/solvers/partial_game_mcp.hpp"
 
@@ -34,20 +35,24 @@ CoordinatedSet search_set(const problems::CompiledGame& game, const AnalysisSett
   auto ws = game.make_workspace();
   std::vector<double> f(game.num_objectives()), c(game.num_constraints());
 
-  auto add = [&](solvers::SemismoothNewtonResult&& r, int from_solution, int random_start) {
+  // A start's solve (counted = true: a hit) or a deflated root's polish (no hit); true when it
+  // is a new equilibrium.
+  auto add = [&](solvers::SemismoothNewtonResult&& r, int from_solution, int random_start,
+                 bool counted = true) {
     set.solves += r.attempts;
     if (r.status != solvers::SolveStatus::Solved) {
-      ++set.failed;
-      return;
+      if (counted) ++set.failed;
+      return false;
     }
     const Eigen::VectorXd x = r.z.head(n);
     for (auto& e : set.equilibria)
       if ((e.z.head(n) - x).lpNorm<Eigen::Infinity>() <=
           ms.duplicate_tolerance * std::max(1.0, e.z.head(n).lpNorm<Eigen::Infinity>())) {
+        if (!counted) return false;
         ++e.hits;
         ++set.converged;
         if (e.first_random_start < 0) e.first_random_start = random_start;
-        return;
+        return false;
       }
     game.evaluate(std::span<const double>(x.data(), static_cast<size_t>(n)), f, c, ws);
     CoordinatedEquilibrium e;
@@ -55,17 +60,18 @@ CoordinatedSet search_set(const problems::CompiledGame& game, const AnalysisSett
     for (size_t i = 0; i < game.num_agents(); ++i)
       e.agent_costs.push_back(f[static_cast<size_t>(game.objective_of(static_cast<int>(i)))]);
     if (!std::isfinite(e.team_cost)) {
-      ++set.failed;
-      return;
+      if (counted) ++set.failed;
+      return false;
     }
-    ++set.converged;
+    if (counted) ++set.converged;
     e.z = std::move(r.z);
-    e.hits = 1;
+    e.hits = counted ? 1 : 0;
     e.from_solution = from_solution;
     e.first_random_start = random_start;
     e.residual = r.natural_residual;
     e.iterations = r.total_iterations;
     set.equilibria.push_back(std::move(e));
+    return true;
   };
   const auto& solutions = analysis.multistart.solutions;
   for (size_t k = 0; k < solutions.size(); ++k)
@@ -73,6 +79,26 @@ CoordinatedSet search_set(const problems::CompiledGame& game, const AnalysisSett
   for (int k = 0; k < settings.equilibria.starts; ++k) {
     if (ms.cancelled()) throw solvers::Cancelled();
     add(random.solve(mcp.from_game_point(solvers::start_point(game, ms, k))), -1, k);
+  }
+  // search: deflation or both: deflated searches from the first deflation starts, as for the
+  // game (solvers/multistart.hpp): each root, polished by the undeflated solver, is deflated and
+  // the search goes on from the same start until it finds nothing new.
+  if (settings.search != Search::Multistart) {
+    const auto& d = settings.deflation;
+    for (int k = 0; k < d.starts; ++k) {
+      if (ms.cancelled()) throw solvers::Cancelled();
+      const Eigen::VectorXd z0 = mcp.from_game_point(solvers::start_point(game, ms, k));
+      for (int found = 0; found < d.max_deflations; ++found) {
+        solvers::Deflation deflation;
+        deflation.power = d.power;
+        deflation.shift = d.shift;
+        deflation.dimensions = d.all_variables ? -1 : static_cast<int>(n);
+        for (const auto& e : set.equilibria) deflation.roots.push_back(e.z);
+        auto r = solvers::solve_semismooth_newton(mcp, z0, ms.newton, &deflation);
+        set.solves += r.attempts;
+        if (r.status != solvers::SolveStatus::Solved || !add(warm.solve(r.z), -1, -1, false)) break;
+      }
+    }
   }
   const auto cls = settings.classification();
   for (size_t k = 0; k < set.equilibria.size(); ++k) {
@@ -85,6 +111,65 @@ CoordinatedSet search_set(const problems::CompiledGame& game, const AnalysisSett
     if (e.verdict.passes()) set.members.push_back(static_cast<int>(k));
   }
   return set;
+}
+
+// A set's outcome as bytes and back (its coalition and stages are known everywhere).
+void put(solvers::ByteWriter& w, const CoordinatedSet& s) {
+  w.put(s.converged);
+  w.put(s.failed);
+  w.put(s.solves);
+  w.put(s.members.size());
+  for (int m : s.members) w.put(m);
+  w.put(s.equilibria.size());
+  for (const auto& e : s.equilibria) {
+    w.put(e.z);
+    w.put(e.hits);
+    w.put(e.from_solution);
+    w.put(e.first_random_start);
+    w.put(e.solution);
+    w.put(e.team_cost);
+    w.put(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(
+        e.agent_costs.data(), static_cast<Eigen::Index>(e.agent_costs.size()))));
+    w.put(e.residual);
+    w.put(e.iterations);
+    const auto& v = e.verdict;
+    w.put(v.threshold);
+    w.put(v.coalition);
+    w.put(v.agents.size());
+    for (const auto& b : v.agents) w.put(b);
+    w.put(v.exact);
+    w.put(v.inconclusive_reason);
+  }
+}
+
+CoordinatedSet get(solvers::ByteReader& r) {
+  CoordinatedSet s;
+  s.converged = r.get<int>();
+  s.failed = r.get<int>();
+  s.solves = r.get<int>();
+  s.members.resize(r.get<size_t>());
+  for (int& m : s.members) m = r.get<int>();
+  s.equilibria.resize(r.get<size_t>());
+  for (auto& e : s.equilibria) {
+    e.z = r.get_vector();
+    e.hits = r.get<int>();
+    e.from_solution = r.get<int>();
+    e.first_random_start = r.get<int>();
+    e.solution = r.get<int>();
+    e.team_cost = r.get<double>();
+    const Eigen::VectorXd costs = r.get_vector();
+    e.agent_costs.assign(costs.data(), costs.data() + costs.size());
+    e.residual = r.get<double>();
+    e.iterations = r.get<int>();
+    auto& v = e.verdict;
+    v.threshold = r.get<double>();
+    v.coalition = r.get<classify::BlockEvidence>();
+    v.agents.resize(r.get<size_t>());
+    for (auto& b : v.agents) b = r.get<classify::BlockEvidence>();
+    v.exact = r.get<bool>();
+    v.inconclusive_reason = r.get_string();
+  }
+  return s;
 }
 
 // The coalitions of the setting, each sorted: the team; every pair, then the team; or every
@@ -161,14 +246,24 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
   const size_t count = out.coalitions.size() * family.size();
   out.sets.resize(count);
   const int threads = solvers::usable_threads(settings.multistart.threads);
+  // Under mpirun each process searches its share of the (C, S) on its threads, then every
+  // process receives every set's outcome (exact bytes), so all hold the same.
+  const solvers::ProcessGroup* processes = settings.multistart.processes;
   solvers::parallel_for(
       count, threads, [] { return 0; },
       [&](int, size_t k) {
-        if (!settings.multistart.cancelled())
+        if (!settings.multistart.cancelled() && solvers::is_mine(processes, k))
           out.sets[k] = search_set(game, settings, analysis, out.coalitions[k / family.size()],
                                    family[k % family.size()]);
       });
   if (settings.multistart.cancelled()) throw solvers::Cancelled();
+  solvers::exchange(
+      processes, 0, count, [&](solvers::ByteWriter& w, size_t k) { put(w, out.sets[k]); },
+      [&](solvers::ByteReader& r, size_t k) {
+        out.sets[k] = get(r);
+        out.sets[k].coalition = out.coalitions[k / family.size()];
+        out.sets[k].stages = family[k % family.size()];
+      });
   std::vector<double> factor;
   for (const auto& c : out.coalitions) factor.push_back(coalition_factor(game, cs, which, c));
   std::vector<double> nominal;  // q over every (C, S) from the expression, normalised
@@ -187,7 +282,7 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
     double sum = 0, weight = 0;
     for (int m : s.members) {
       const auto& e = s.equilibria[static_cast<size_t>(m)];
-      const double w = cs.weight_by_hits ? e.hits : 1.0;
+      const double w = cs.weight_by_hits ? std::max(1, e.hits) : 1.0;
       sum += w * e.team_cost;
       weight += w;
     }

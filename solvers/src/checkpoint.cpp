@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "coordkit/solvers/multistart.hpp"
-#include "result_codec.hpp"
+#include "coordkit/solvers/result_codec.hpp"
 
 namespace coordkit::solvers {
 

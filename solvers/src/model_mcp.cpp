@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "exchange.hpp"
+#include "coordkit/solvers/exchange.hpp"
 
 namespace coordkit::solvers {
 

@@ -14,8 +14,8 @@
 #include "coordkit/solvers/infeasibility.hpp"
 #include "coordkit/solvers/interior_point_rescue.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
-#include "exchange.hpp"
-#include "result_codec.hpp"
+#include "coordkit/solvers/exchange.hpp"
+#include "coordkit/solvers/result_codec.hpp"
 
 namespace coordkit::solvers {
 

@@ -1,4 +1,4 @@
-#include "result_codec.hpp"
+#include "coordkit/solvers/result_codec.hpp"
 
 namespace coordkit::solvers {
 

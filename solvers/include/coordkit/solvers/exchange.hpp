@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "coordkit/solvers/process_group.hpp"
-#include "result_codec.hpp"
+#include "coordkit/solvers/result_codec.hpp"
 
 namespace coordkit::solvers {
 
