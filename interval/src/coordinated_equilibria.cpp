@@ -29,7 +29,10 @@ CoordinatedSet search_set(const problems::CompiledGame& game, const AnalysisSett
   set.stages = stages;
   const solvers::PartialGameMcp mcp(game, std::move(coalition), std::move(stages));
   const auto& ms = settings.multistart;
-  solvers::RestartingSolver warm(mcp, ms.newton);
+  // Warm starts are many (every game solution, in every set) and cheap to drop: the random
+  // starts' settings, without proximal stages or smoothing (with them a failing warm start of
+  // the four drones could take its whole max_seconds).
+  solvers::RestartingSolver warm(mcp, solvers::random_start_settings(ms.newton));
   solvers::RestartingSolver random(mcp, solvers::random_start_settings(ms.newton));
   const auto n = static_cast<Eigen::Index>(game.num_variables());
   auto ws = game.make_workspace();
