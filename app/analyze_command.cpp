@@ -141,6 +141,11 @@ int run_analyze(const std::vector<std::string>& args) {
       write_output(checkpoint.string(), fingerprint + "\n" + solvers::encode_checkpoint(state));
     };
   }
+  if (bar)
+    settings.equilibria.progress = [](int done, int total) {
+      std::cerr << "\rcoordinated equilibria: " << done << '/' << total << " sets"
+                << (done == total ? "\n" : "") << std::flush;
+    };
   const interval::Analysis analysis = interval::run_analysis(cg, settings, progress);
   if (const std::string note = traffic_note(); !note.empty() && !vm.count("quiet") && is_writer())
     std::cerr << note << '\n';

@@ -94,7 +94,7 @@ struct Report {
 class Reader {
  public:
   explicit Reader(const std::string& path) : r_(path) {}
-  const json& document() const { return r_.document(); }
+  const ReportReader& report() const { return r_; }
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
     r_.fail(where, what);
   }
@@ -888,7 +888,7 @@ std::vector<std::string> plot_report(const std::string& report_path, const std::
       throw UsageError("--animate: the report has no agents with 2-D positions to animate");
     figures.push_back(animation(r, *it));
   }
-  for (Figure& f : beyond_figures(reader.document())) figures.push_back(std::move(f));
+  for (Figure& f : beyond_figures(reader.report())) figures.push_back(std::move(f));
   if (!left_out.empty()) std::cerr << "note: not drawn: " << left_out << '\n';
 
   return render_figures(figures, dir, gnuplot);

@@ -42,7 +42,8 @@ Figure interval_heatmap(const std::string& file_name, const std::string& title, 
 // The figures of the sections beyond the paper, read from a report's JSON: the price of
 // communication, the cost of miscoordination, and p* of the partially coordinated games per
 // coalition (beyond_figures.cpp).
-std::vector<Figure> beyond_figures(const nlohmann::json& report);
+class ReportReader;
+std::vector<Figure> beyond_figures(const ReportReader& report);
 
 // Renders every figure (PNG and SVG) into a temporary directory and moves them into `dir` only
 // when all rendered; `gnuplot` is the executable's path. Returns the files written.

@@ -1,13 +1,16 @@
 #include "verify_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 
 #include "cli.hpp"
+#include "coordkit/classify/partial_equilibrium.hpp"
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
+#include "coordkit/solvers/partial_game_mcp.hpp"
 #include "report_reader.hpp"
 #include "settings_options.hpp"
 
@@ -93,6 +96,87 @@ std::vector<std::vector<int>> stored_sets(const ReportReader& r, const json& s, 
   return out;
 }
 
+// Every stored equilibrium of the partially coordinated games, recomputed in its own game.
+void verify_equilibria(const ReportReader& r, const problems::CompiledGame& g,
+                       const interval::AnalysisSettings& settings, Verification& out) {
+  const json& doc = r.document();
+  if (!doc.contains("coordinated_equilibria")) return;
+  const json& sets =
+      r.at(r.at(doc, "coordinated_equilibria", "report"), "sets", "coordinated_equilibria");
+  const json& sols = r.at(doc, "solutions", "report");
+  const auto n = static_cast<Eigen::Index>(g.num_variables());
+  const auto cls = settings.classification();
+  auto ws = g.make_workspace();
+  std::vector<double> f(g.num_objectives()), c(g.num_constraints());
+  for (size_t k = 0; k < sets.size(); ++k) {
+    const std::string w = "coordinated_equilibria.sets[" + std::to_string(k) + "]";
+    std::vector<int> coalition, stages;
+    for (const auto& name : r.get<std::vector<std::string>>(sets[k], "coalition", w)) {
+      const auto it = std::find(g.agents().begin(), g.agents().end(), name);
+      if (it == g.agents().end()) r.fail(w + ".coalition", "unknown agent '" + name + "'");
+      coalition.push_back(static_cast<int>(it - g.agents().begin()));
+    }
+    if (sets[k].contains("stages")) {
+      stages = r.get<std::vector<int>>(sets[k], "stages", w);
+    } else {
+      for (int t = r.get<int>(sets[k], "start", w); t <= r.get<int>(sets[k], "end", w); ++t)
+        stages.push_back(t);
+    }
+    std::sort(coalition.begin(), coalition.end());
+    for (int t : stages)
+      if (t < 1 || t > g.horizon()) r.fail(w, "stage " + std::to_string(t) + " is outside 1..T");
+    const solvers::PartialGameMcp mcp(g, coalition, stages);
+    const auto members = r.get<std::vector<int>>(sets[k], "members", w);
+    const json& eqs = r.at(sets[k], "equilibria", w);
+    for (size_t j = 0; j < eqs.size(); ++j) {
+      const std::string we = w + ".equilibria[" + std::to_string(j) + "]";
+      const int id = r.get<int>(eqs[j], "solution", we);
+      Eigen::VectorXd z;
+      if (id >= 0) {
+        if (static_cast<size_t>(id) >= sols.size())
+          r.fail(we + ".solution", "solution " + std::to_string(id) + " does not exist");
+        const std::vector<double> x = r.variables(static_cast<size_t>(id)),
+                                  y = r.multipliers(static_cast<size_t>(id));
+        Eigen::VectorXd xy(n + static_cast<Eigen::Index>(y.size()));
+        for (Eigen::Index i = 0; i < n; ++i) xy(i) = x[static_cast<size_t>(i)];
+        for (size_t i = 0; i < y.size(); ++i) xy(n + static_cast<Eigen::Index>(i)) = y[i];
+        z = mcp.from_game_point(xy);
+      } else {
+        const auto x = r.get<std::vector<double>>(eqs[j], "x", we);
+        const auto m = r.get<std::vector<double>>(eqs[j], "multipliers", we);
+        if (static_cast<int>(x.size() + m.size()) != mcp.dimension())
+          r.fail(we, "x and multipliers have " + std::to_string(x.size() + m.size()) +
+                         " values, the partially coordinated game " +
+                         std::to_string(mcp.dimension()));
+        z.resize(mcp.dimension());
+        for (size_t i = 0; i < x.size(); ++i) z(static_cast<Eigen::Index>(i)) = x[i];
+        for (size_t i = 0; i < m.size(); ++i) z(n + static_cast<Eigen::Index>(i)) = m[i];
+      }
+      VerifiedEquilibrium v;
+      v.set = static_cast<int>(k);
+      v.index = static_cast<int>(j);
+      Eigen::VectorXd F, res;
+      mcp.evaluate(z, F);
+      solvers::natural_residual(z, F, mcp.lower(), mcp.upper(), res);
+      v.residual = res.lpNorm<Eigen::Infinity>();
+      g.evaluate(std::span<const double>(z.data(), static_cast<size_t>(n)), f, c, ws);
+      const double stored = r.get<double>(eqs[j], "team_cost", we);
+      v.cost_difference = std::abs(g.team_cost(f) - stored);
+      v.stored_passes = r.get<bool>(eqs[j], "passes", we);
+      v.recomputed_passes = classify::classify_partial_equilibrium(mcp, z, cls).passes();
+      const bool member =
+          std::find(members.begin(), members.end(), static_cast<int>(j)) != members.end();
+      if (v.residual > out.tolerance) v.failures.push_back("residual");
+      if (v.cost_difference > out.cost_tolerance * std::max(1.0, std::abs(stored)))
+        v.failures.push_back("cost");
+      if (v.stored_passes != v.recomputed_passes) v.failures.push_back("passes");
+      if (member != v.stored_passes) v.failures.push_back("members");
+      out.failures += v.failures.empty() ? 0 : 1;
+      out.equilibria.push_back(std::move(v));
+    }
+  }
+}
+
 }  // namespace
 
 Verification verify_report(const std::string& report_path, const std::string& problem_file,
@@ -153,6 +237,7 @@ Verification verify_report(const std::string& report_path, const std::string& pr
     out.solutions.push_back({stored_cost, cost_diff, stationarity, feasibility, compl_sign,
                              stored_class, recomputed, std::move(why)});
   }
+  verify_equilibria(r, g, settings, out);
   return out;
 }
 
@@ -172,9 +257,35 @@ std::string verification_table(const Verification& v) {
                   s.complementarity, s.stored_class.c_str(), s.recomputed_class.c_str());
     out += line + verdict + "\n";
   }
+  if (!v.equilibria.empty()) {
+    int failed = 0;
+    double residual = 0;
+    for (const auto& e : v.equilibria) {
+      failed += e.failures.empty() ? 0 : 1;
+      residual = std::max(residual, e.residual);
+      if (e.failures.empty()) continue;
+      std::string why;
+      for (const auto& reason : e.failures) why += " " + reason;
+      std::snprintf(line, sizeof line,
+                    "coordinated_equilibria.sets[%d].equilibria[%d]: residual %.2e, |cost d| "
+                    "%.2e, passes stored %s recomputed %s: FAIL:%s\n",
+                    e.set, e.index, e.residual, e.cost_difference, e.stored_passes ? "yes" : "no",
+                    e.recomputed_passes ? "yes" : "no", why.c_str());
+      out += line;
+    }
+    std::snprintf(line, sizeof line,
+                  "%zu equilibria of the partially coordinated games, %d failed (largest residual "
+                  "%.1e)\n",
+                  v.equilibria.size(), failed, residual);
+    out += line;
+  }
   std::snprintf(line, sizeof line,
                 "%zu solutions, %d failed (tolerances: residual %.1e, relative cost %.1e)\n",
-                v.solutions.size(), v.failures, v.tolerance, v.cost_tolerance);
+                v.solutions.size(),
+                v.failures - static_cast<int>(std::count_if(
+                                 v.equilibria.begin(), v.equilibria.end(),
+                                 [](const VerifiedEquilibrium& e) { return !e.failures.empty(); })),
+                v.tolerance, v.cost_tolerance);
   return out + line;
 }
 

@@ -14,9 +14,20 @@ struct VerifiedSolution {
   std::vector<std::string> failures;  // "residual", "cost", "class", "coordinated sets"
 };
 
+// An equilibrium of a partially coordinated game (the report's coordinated_equilibria):
+// its residual in that game's MCP, its team cost and whether it passes that game's tests,
+// recomputed from its stored point (or, for one named by `solution`, that solution's).
+struct VerifiedEquilibrium {
+  int set = 0, index = 0;  // coordinated_equilibria.sets[set].equilibria[index]
+  double residual = 0, cost_difference = 0;
+  bool stored_passes = false, recomputed_passes = false;
+  std::vector<std::string> failures;  // "residual", "cost", "passes", "members"
+};
+
 struct Verification {
   std::vector<VerifiedSolution> solutions;  // in the report's order
-  int failures = 0;                         // solutions with a failure
+  std::vector<VerifiedEquilibrium> equilibria;
+  int failures = 0;  // solutions and equilibria with a failure
   double tolerance = 0, cost_tolerance = 0;
 };
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 
@@ -252,12 +253,18 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
   // Under mpirun each process searches its share of the (C, S) on its threads, then every
   // process receives every set's outcome (exact bytes), so all hold the same.
   const solvers::ProcessGroup* processes = settings.multistart.processes;
+  std::mutex progress_mutex;
+  int done = 0;
+  const int mine = static_cast<int>(solvers::my_share(processes, 0, count).size());
   solvers::parallel_for(
       count, threads, [] { return 0; },
       [&](int, size_t k) {
-        if (!settings.multistart.cancelled() && solvers::is_mine(processes, k))
-          out.sets[k] = search_set(game, settings, analysis, out.coalitions[k / family.size()],
-                                   family[k % family.size()]);
+        if (settings.multistart.cancelled() || !solvers::is_mine(processes, k)) return;
+        out.sets[k] = search_set(game, settings, analysis, out.coalitions[k / family.size()],
+                                 family[k % family.size()]);
+        if (!settings.equilibria.progress) return;
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        settings.equilibria.progress(++done, mine);
       });
   if (settings.multistart.cancelled()) throw solvers::Cancelled();
   solvers::exchange(

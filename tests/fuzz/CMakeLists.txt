@@ -11,7 +11,7 @@ endforeach()
 set(app_dir ${PROJECT_SOURCE_DIR}/app)
 coordkit_report_schema_source(report_schema_source)
 add_executable(fuzz_report fuzz_report.cpp ${app_dir}/report_reader.cpp ${app_dir}/json_schema.cpp
-                           ${app_dir}/figures.cpp ${app_dir}/interrupt_guard.cpp ${app_dir}/cli.cpp
+                           ${app_dir}/figures.cpp ${app_dir}/beyond_figures.cpp ${app_dir}/interrupt_guard.cpp ${app_dir}/cli.cpp
                            ${report_schema_source})
 target_include_directories(fuzz_report PRIVATE ${app_dir})
 target_link_libraries(fuzz_report PRIVATE coordkit::coordkit Boost::program_options

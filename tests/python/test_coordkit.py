@@ -283,6 +283,26 @@ def test_beyond_the_paper_from_python():
         coordkit.plot.figures(r))
 
 
+def test_verify_recomputes_the_coordinated_equilibria():
+    # General-sum: every equilibrium is a new point, stored with x and multipliers.
+    a = coordkit.load(data("beyond/two_stage_general_sum.yaml")).analyze()
+    v = coordkit.verify(a)
+    assert v and "3 equilibria of the partially coordinated games, 0 failed" in v.table, v.table
+    report = a.report()
+    report["coordinated_equilibria"]["sets"][1]["equilibria"][0]["team_cost"] += 1e-6
+    v = coordkit.verify(report)
+    assert not v and v.failures == 1 and "sets[1].equilibria[0]" in v.table and "cost" in v.table
+    report = a.report()
+    report["coordinated_equilibria"]["sets"][0]["equilibria"][0]["x"][0] += 1e-3
+    v = coordkit.verify(report)
+    assert not v and "residual" in v.table, v.table
+    # A team game: the equilibria are the game's solutions, named by id.
+    b = coordkit.load(data("beyond/bystander.yaml")).analyze(starts=30)
+    assert all(e["solution"] >= 0 for s in b.report()["coordinated_equilibria"]["sets"]
+               for e in s["equilibria"])
+    assert coordkit.verify(b)
+
+
 def test_ctrl_c_interrupts_a_deflated_search_and_an_mcp_search():
     import time
 

@@ -2,6 +2,7 @@
 // Algorithm 1 end to end: first-order solutions from the multistart, their second-order
 // classification, membership of every interval S of the family (SOL_S), the mean costs fbar(S)
 // and the optimal coordination distribution p*.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,6 +65,8 @@ struct EquilibriaSettings {
   bool enabled = false;  // also on when coalitions is not Team
   int starts = 20;       // random starts per set, beside the game's solutions as warm starts
   Coalitions coalitions = Coalitions::Team;
+  // When set, called (serialised) with (sets done, sets in all) after each (C, S) is searched.
+  std::function<void(int, int)> progress;
   bool active() const { return enabled || coalitions != Coalitions::Team; }
   std::string validate() const;
 };
