@@ -174,6 +174,9 @@ int run_analyze(const std::vector<std::string>& args) {
               << " of them no equilibrium of the game), " << checks->starts.missed.size()
               << " missed by the multistart\n";
   if (vm.count("plots") && is_writer()) {
+    // Everything printed so far goes out before gnuplot writes its own lines to stderr (a
+    // piped stdout is flushed in blocks, which split the summary's lines between them).
+    std::cout << std::flush;
     const auto files = plot_report((dir / "report.json").string(), dir.string());
     if (!quiet) std::cout << "figures: " << files.size() / 3 << " in " << dir.string() << '\n';
   }
