@@ -560,6 +560,9 @@ namespace {
 // search: both also runs deflated searches per set: on the merge without random starts per set
 // they find equilibria no warm start reached (hits 0), each a solution of its partial game.
 TEST(CoordinatedEquilibria, DeflationPerSetFindsMoreEquilibria) {
+#ifdef COORDKIT_SANITIZED
+  GTEST_SKIP() << "97 s under ASan; the simulated processes' test runs deflation per set there";
+#endif
   const cp::CompiledGame g = coordkit::test::compile_data("robots/merge_general_sum.yaml");
   ci::AnalysisSettings s;
   s.multistart.starts = 3;
