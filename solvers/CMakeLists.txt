@@ -1,5 +1,10 @@
 add_library(coordkit_solvers src/linear_solver.cpp src/semismooth_newton.cpp src/proximal_perturbation.cpp src/problem_file.cpp src/interior_point_rescue.cpp src/solution_set.cpp src/game_mcp.cpp src/multistart.cpp src/cross_checks.cpp
   src/kkt_residuals.cpp src/model_mcp.cpp src/infeasibility.cpp src/result_codec.cpp src/checkpoint.cpp src/partial_game_mcp.cpp)
+# The small dense LU runs in AVX-512, AVX2 and baseline clones that must round alike: no
+# contraction into FMA (GCC contracts under the avx512f target otherwise).
+# The precompiled header would bring its own options back, so this file goes without it.
+set_source_files_properties(src/linear_solver.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off
+  SKIP_PRECOMPILE_HEADERS ON)
 add_library(coordkit::solvers ALIAS coordkit_solvers)
 set_target_properties(coordkit_solvers PROPERTIES EXPORT_NAME solvers)
 target_include_directories(coordkit_solvers PUBLIC

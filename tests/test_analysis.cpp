@@ -250,9 +250,11 @@ TEST(Multistart, StartsFollowTheDistributionAndItsOverrides) {
   s.distribution.scale = 0.25;
   s.distribution.overrides = {{"b.u", 2.0}, {"a.u[3]", 0.0}};
   double max_a = 0, max_b = 0;
+  const coordkit::solvers::StartSampler sampler(g, s);  // what the multistart draws from
   for (int i = 0; i < 200; ++i) {
     const Eigen::VectorXd z = coordkit::solvers::start_point(g, s, i);
     EXPECT_EQ(z, coordkit::solvers::start_point(g, s, i));  // a pure function of (seed, i)
+    EXPECT_EQ(z, sampler.point(i));
     for (size_t v = 0; v < g.num_variables(); ++v) {
       const auto& info = g.variables()[v];
       if (info.agent == 0 && info.stage == 3) {

@@ -65,6 +65,24 @@ TEST(LinearSolver, DenseStorageSolvesLikeSparseStorage) {
   }
 }
 
+TEST(LinearSolver, SmallDenseLuAgreesWithEigenAtEveryPaddedSize) {
+  // The small loop pads the rows to a multiple of 8 (up to 64); every order up to the limit and
+  // one above it (Eigen's blocked LU), with rows permuted so that partial pivoting must swap.
+  for (int n = 1; n <= 65; ++n) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    Eigen::MatrixXd A = Eigen::MatrixXd(random_matrix(n, 3)) + Eigen::MatrixXd::Identity(n, n);
+    A.row(0).swap(A.row(n - 1));
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1, 2);
+    const Eigen::VectorXd expected = Eigen::PartialPivLU<Eigen::MatrixXd>(A).solve(b);
+    auto lu = cs::make_linear_solver(cs::LinearSolverKind::DenseLu);
+    Eigen::VectorXd x;
+    ASSERT_TRUE(lu->factor(A) && lu->solve(b, x)) << lu->last_error();
+    EXPECT_LT((x - expected).lpNorm<Eigen::Infinity>(),
+              1e-12 * std::max(1.0, expected.lpNorm<Eigen::Infinity>()));
+    EXPECT_LT((A * x - b).lpNorm<Eigen::Infinity>(), 1e-12);
+  }
+}
+
 TEST(LinearSolver, KluAnalysesOnceAndRefactorsWithTheSamePattern) {
   auto s = cs::make_linear_solver(cs::LinearSolverKind::Klu);
   auto A = random_matrix(500, 1);

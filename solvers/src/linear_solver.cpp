@@ -39,47 +39,62 @@ constexpr double kPivotRatioBeyondDoubt = 1e-6;
 #endif
 #endif
 #ifndef COORDKIT_LU_CLONES
-#define COORDKIT_LU_CLONES __attribute__((target_clones("avx2", "default")))
+#define COORDKIT_LU_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 
-// The small dense LU's loops on column-major storage, also compiled for AVX2 and chosen at load
-// time. No FMA in either clone, so both round every operation alike: the same results on every
-// machine. In place: L below the diagonal (unit diagonal implied), U on and above; false on an
-// exact zero pivot.
+// The small dense LU's loops on column-major storage whose leading dimension LD is the order
+// rounded up to a multiple of 8 (zero rows below), compiled for AVX-512, AVX2 and the baseline
+// and chosen at load time. No FMA in any clone (this file is compiled with -ffp-contract=off:
+// GCC contracts under the avx512f target otherwise), so every clone rounds every operation
+// alike: the same results on every machine. The multipliers of step k are copied to `l` with
+// zeros on the rows <= k, so that each column's update runs over all LD rows, a fixed trip count
+// the compiler unrolls into whole vectors (the rows <= k lose v * 0); on the paper's T = 10 game
+// (n = 20) this is 0.8 of the time of the loop over the rows below k alone. In place: L below the
+// diagonal (unit diagonal implied), U on and above; false on an exact zero pivot.
+template <Eigen::Index LD>
 COORDKIT_LU_CLONES bool lu_in_place(double* a, Eigen::Index n, Eigen::Index* pivot) {
+  alignas(64) double l[LD];
   for (Eigen::Index k = 0; k < n; ++k) {
-    double* ck = a + k * n;
+    double* ck = a + k * LD;
     Eigen::Index p = k;
-    for (Eigen::Index i = k + 1; i < n; ++i)
-      if (std::abs(ck[i]) > std::abs(ck[p])) p = i;
+    double largest = std::abs(ck[k]);  // kept in a register: no reload of ck[p] per row
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      const double v = std::abs(ck[i]);
+      if (v > largest) {
+        largest = v;
+        p = i;
+      }
+    }
     pivot[k] = p;
     if (ck[p] == 0.0) return false;
     if (p != k)
-      for (Eigen::Index c = 0; c < n; ++c) std::swap(a[c * n + k], a[c * n + p]);
+      for (Eigen::Index c = 0; c < n; ++c) std::swap(a[c * LD + k], a[c * LD + p]);
     const double d = ck[k];
-    for (Eigen::Index i = k + 1; i < n; ++i) ck[i] /= d;
+    for (Eigen::Index i = 0; i < LD; ++i) l[i] = i > k && i < n ? ck[i] / d : 0.0;
+    for (Eigen::Index i = k + 1; i < n; ++i) ck[i] = l[i];
     for (Eigen::Index c = k + 1; c < n; ++c) {
-      double* cc = a + c * n;
+      double* cc = a + c * LD;
       const double v = cc[k];
       if (v != 0.0)
-        for (Eigen::Index i = k + 1; i < n; ++i) cc[i] -= v * ck[i];
+        for (Eigen::Index i = 0; i < LD; ++i) cc[i] -= v * l[i];
     }
   }
   return true;
 }
 
-// Solves with lu_in_place's factors: x = P b on entry, the solution on return.
-COORDKIT_LU_CLONES void lu_solve_in_place(const double* a, Eigen::Index n,
+// Solves with lu_in_place's factors (leading dimension ld): x = P b on entry, the solution on
+// return.
+COORDKIT_LU_CLONES void lu_solve_in_place(const double* a, Eigen::Index n, Eigen::Index ld,
                                           const Eigen::Index* pivot, double* x) {
   for (Eigen::Index k = 0; k < n; ++k) std::swap(x[k], x[pivot[k]]);
   for (Eigen::Index c = 0; c < n; ++c) {  // L y = P b, L unit lower
     const double v = x[c];
-    const double* col = a + c * n;
+    const double* col = a + c * ld;
     if (v != 0.0)
       for (Eigen::Index i = c + 1; i < n; ++i) x[i] -= v * col[i];
   }
   for (Eigen::Index c = n - 1; c >= 0; --c) {  // U x = y
-    const double* col = a + c * n;
+    const double* col = a + c * ld;
     x[c] /= col[c];
     const double v = x[c];
     if (v != 0.0)
@@ -87,18 +102,51 @@ COORDKIT_LU_CLONES void lu_solve_in_place(const double* a, Eigen::Index n,
   }
 }
 
+// lu_in_place for the leading dimension `ld` (a multiple of 8 up to 64).
+bool lu_padded(double* a, Eigen::Index n, Eigen::Index ld, Eigen::Index* pivot) {
+  switch (ld) {
+    case 8:
+      return lu_in_place<8>(a, n, pivot);
+    case 16:
+      return lu_in_place<16>(a, n, pivot);
+    case 24:
+      return lu_in_place<24>(a, n, pivot);
+    case 32:
+      return lu_in_place<32>(a, n, pivot);
+    case 40:
+      return lu_in_place<40>(a, n, pivot);
+    case 48:
+      return lu_in_place<48>(a, n, pivot);
+    case 56:
+      return lu_in_place<56>(a, n, pivot);
+    default:
+      return lu_in_place<64>(a, n, pivot);
+  }
+}
+
 // Dense LU with partial pivoting on storage kept between calls. Small systems (the paper's games,
-// n <= kUnblockedLimit) use a plain right-looking loop, which beats Eigen's blocked LU there by
-// avoiding its packing and kernel dispatch; larger ones use Eigen's blocked PartialPivLU.
+// n <= kUnblockedLimit) use the padded right-looking loop above, which beats Eigen's blocked LU
+// there by avoiding its packing and kernel dispatch; larger ones use Eigen's blocked PartialPivLU.
 class DenseLu final : public LinearSolver {
  public:
   bool factor(const Eigen::SparseMatrix<double>& A) override {
-    load(A);
-    return factor_loaded([&] { load(A); });
+    const Eigen::Index n = A.rows();
+    if (n > kUnblockedLimit) {
+      load(A, a_);
+      return factor_with_eigen([&] { load(A, a_); });
+    }
+    load(A, packed_, padded(n));
+    return factor_small(n, [&] { load(A, a_); });
   }
   bool factor(const Eigen::MatrixXd& A) override {
-    a_ = A;
-    return factor_loaded([&] { a_ = A; });
+    const Eigen::Index n = A.rows();
+    if (n > kUnblockedLimit) {
+      a_ = A;
+      return factor_with_eigen([&] { a_ = A; });
+    }
+    packed_.setZero(padded(n), n);
+    packed_.topRows(n) = A;
+    return factor_small(n, [&] { a_ = A; });
   }
   bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
     if (using_eigen_) {
@@ -106,36 +154,58 @@ class DenseLu final : public LinearSolver {
       return x.allFinite();
     }
     x = b;
-    lu_solve_in_place(a_.data(), a_.rows(), pivot_.data(), x.data());
+    lu_solve_in_place(packed_.data(), packed_.cols(), packed_.rows(), pivot_.data(), x.data());
     return x.allFinite();
   }
   LinearSolverKind kind() const override { return LinearSolverKind::DenseLu; }
 
  private:
   static constexpr Eigen::Index kUnblockedLimit = 64;
+  static Eigen::Index padded(Eigen::Index n) { return std::max<Eigen::Index>(8, (n + 7) / 8 * 8); }
 
-  // Factors a_ (loaded with A); `reload` loads A into a_ again (the LU overwrites it).
-  template <class Reload>
-  bool factor_loaded(const Reload& reload) {
+  static void load(const Eigen::SparseMatrix<double>& A, Eigen::MatrixXd& to,
+                   Eigen::Index rows = -1) {
+    to.setZero(rows < 0 ? A.rows() : rows, A.cols());
+    for (Eigen::Index c = 0; c < A.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
+        to(it.row(), c) = it.value();
+  }
+
+  // Factors packed_ (A, padded) with the small loop; `load_a` loads A into a_ for Eigen's LU,
+  // which takes over after an exact zero pivot or to estimate the condition number.
+  template <class LoadA>
+  bool factor_small(Eigen::Index n, const LoadA& load_a) {
     ++stats_.fresh_factorizations;
-    const Eigen::Index n = a_.rows();
-    using_eigen_ = n > kUnblockedLimit || !factor_small();
-    if (using_eigen_) {
-      if (n <= kUnblockedLimit) reload();  // the small loop stopped on a zero pivot midway
+    pivot_.resize(static_cast<size_t>(n));
+    using_eigen_ = !lu_padded(packed_.data(), n, packed_.rows(), pivot_.data());
+    if (using_eigen_) {  // the small loop stopped on a zero pivot midway
+      load_a();
       lu_.compute(a_);
+      return judge(lu_.matrixLU().diagonal(), load_a);
     }
-    // A zero pivot makes the condition estimate meaningless, so test the pivots first; the
-    // estimate (several triangular solves) only when the pivots leave the factorisation in doubt.
-    const Eigen::VectorXd pivots = using_eigen_
-                                       ? Eigen::VectorXd(lu_.matrixLU().diagonal().cwiseAbs())
-                                       : Eigen::VectorXd(a_.diagonal().cwiseAbs());
-    const double ratio = pivots.size() == 0 ? 0.0 : pivots.minCoeff() / pivots.maxCoeff();
+    return judge(packed_.topRows(n).diagonal(), load_a);
+  }
+
+  template <class LoadA>
+  bool factor_with_eigen(const LoadA& load_a) {
+    ++stats_.fresh_factorizations;
+    using_eigen_ = true;
+    lu_.compute(a_);
+    return judge(lu_.matrixLU().diagonal(), load_a);
+  }
+
+  // A zero pivot makes the condition estimate meaningless, so test the pivots first; the
+  // estimate (several triangular solves) only when the pivots leave the factorisation in doubt.
+  template <class Diagonal, class LoadA>
+  bool judge(const Diagonal& pivots, const LoadA& load_a) {
+    const double ratio =
+        pivots.size() == 0 ? 0.0 : pivots.cwiseAbs().minCoeff() / pivots.cwiseAbs().maxCoeff();
     double rc = 1.0;
     if (!(ratio > 1e-14)) {
       rc = 0.0;
     } else if (!(ratio > kPivotRatioBeyondDoubt)) {
       if (!using_eigen_) {  // Eigen's estimator needs its own factorisation of A
-        reload();
+        load_a();
         lu_.compute(a_);
         using_eigen_ = true;
       }
@@ -149,19 +219,8 @@ class DenseLu final : public LinearSolver {
     return true;
   }
 
-  void load(const Eigen::SparseMatrix<double>& A) {
-    a_.setZero(A.rows(), A.cols());
-    for (Eigen::Index c = 0; c < A.outerSize(); ++c)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it)
-        a_(it.row(), c) = it.value();
-  }
-
-  bool factor_small() {
-    pivot_.resize(static_cast<size_t>(a_.rows()));
-    return lu_in_place(a_.data(), a_.rows(), pivot_.data());
-  }
-
-  Eigen::MatrixXd a_;
+  Eigen::MatrixXd packed_;  // the small loop's factors, rows padded to a multiple of 8
+  Eigen::MatrixXd a_;       // A for Eigen's LU
   std::vector<Eigen::Index> pivot_;
   bool using_eigen_ = false;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;

@@ -10,11 +10,11 @@
 #include <stdexcept>
 #include <thread>
 
+#include "coordkit/solvers/exchange.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/infeasibility.hpp"
 #include "coordkit/solvers/interior_point_rescue.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
-#include "coordkit/solvers/exchange.hpp"
 #include "coordkit/solvers/result_codec.hpp"
 
 namespace coordkit::solvers {
@@ -145,8 +145,17 @@ void follow_dynamics(const problems::CompiledGame& g, std::span<double> x) {
 }
 
 Eigen::VectorXd start_point(const problems::CompiledGame& g, const MultistartSettings& s, int i) {
+  return StartSampler(g, s).point(i);
+}
+
+StartSampler::StartSampler(const problems::CompiledGame& game, const MultistartSettings& s)
+    : game_(game), settings_(s), scales_(scales(game, s.distribution)) {}
+
+Eigen::VectorXd StartSampler::point(int i) const {
+  const problems::CompiledGame& g = game_;
+  const MultistartSettings& s = settings_;
   auto rng = stream(s.seed, i);
-  const auto sc = scales(g, s.distribution);
+  const auto& sc = scales_;
   const int n = static_cast<int>(g.num_variables());
   Eigen::VectorXd z = Eigen::VectorXd::Zero(n + static_cast<int>(g.num_constraints()));
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -253,6 +262,7 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
     RestartingSolver restarting;
     SemismoothNewtonSolver plain;
   };
+  const StartSampler sampler(g, s);
   threads = parallel_for(
       share.size(), std::min(threads, std::max<int>(1, static_cast<int>(share.size()))),
       [&] { return std::make_unique<Solvers>(g, random_start_settings(s.newton)); },
@@ -262,7 +272,7 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
           failures[k] = to_string(SolveStatus::NotRun);
           return;
         }
-        const Eigen::VectorXd z0 = start_point(g, s, begin + static_cast<int>(k));
+        const Eigen::VectorXd z0 = sampler.point(begin + static_cast<int>(k));
         results[k] = s.restart_on_failure ? t->restarting.solve(z0) : t->plain.solve(z0);
         if (results[k].status != SolveStatus::Solved && s.interior_point_rescue)
           results[k] = interior_point_rescue(g, t->plain, z0, std::move(results[k]));
@@ -510,7 +520,8 @@ std::string DeflationSettings::validate() const {
 DeflationStats run_deflation(const problems::CompiledGame& g, const MultistartSettings& s,
                              const DeflationSettings& d, MultistartResult& out) {
   std::vector<Eigen::VectorXd> starts;
-  for (int i = 0; i < d.starts; ++i) starts.push_back(start_point(g, s, i));
+  const StartSampler sampler(g, s);
+  for (int i = 0; i < d.starts; ++i) starts.push_back(sampler.point(i));
   return run_deflation_from(g, s, d, starts, out);
 }
 

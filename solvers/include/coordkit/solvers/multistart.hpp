@@ -137,6 +137,19 @@ double good_turing(const std::vector<int>& hits, int converged);
 // The start of index i (x drawn from the distribution and clamped to the bounds, multipliers 0).
 Eigen::VectorXd start_point(const problems::CompiledGame& game, const MultistartSettings& s, int i);
 
+// The same for many indices: the per-variable scales (the distribution's overrides, looked up by
+// name) are resolved once. point(i) == start_point(game, s, i); both must outlive the sampler.
+class StartSampler {
+ public:
+  StartSampler(const problems::CompiledGame& game, const MultistartSettings& s);
+  Eigen::VectorXd point(int i) const;
+
+ private:
+  const problems::CompiledGame& game_;
+  const MultistartSettings& settings_;
+  std::vector<double> scales_;
+};
+
 // Agent pairs (i, j) whose variables correspond one to one by name and stage (in order when the
 // two agents name their variables differently, as a.x and b.y) and whose swap leaves the
 // objectives (f_i <-> f_j for general-sum games) unchanged and maps the constraints onto each
