@@ -11,6 +11,7 @@
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/problems/parse.hpp"
+#include "coordkit/solvers/seed_sequence.hpp"
 #include "test_support.hpp"
 
 namespace cp = coordkit::problems;
@@ -241,6 +242,34 @@ TEST(Classification, IntervalSweepAgreesWithEigenvaluesOfEverySubBlock) {
             << "solution " << id << " [" << s << "," << e << "]";
       }
   }
+}
+
+TEST(Multistart, SeedSequenceGivesStdSeedSeqsWords) {
+  // Every output length (the standard's t switches at 7, 39, 68 and 623) and seed counts around
+  // it (m = max(s + 1, n)), word for word, and the engine the starts are drawn from.
+  std::mt19937 pick(5);
+  for (const std::size_t n : {1, 2, 3, 6, 7, 8, 38, 39, 40, 67, 68, 100, 622, 623, 624, 700}) {
+    for (const std::size_t count : {0, 1, 4, 9}) {
+      std::vector<std::uint32_t> seeds(count);
+      for (auto& w : seeds) w = static_cast<std::uint32_t>(pick());
+      std::seed_seq expected_seq(seeds.begin(), seeds.end());
+      coordkit::solvers::SeedSequence seq({});
+      if (count == 1) seq = coordkit::solvers::SeedSequence({seeds[0]});
+      if (count == 4)
+        seq = coordkit::solvers::SeedSequence({seeds[0], seeds[1], seeds[2], seeds[3]});
+      if (count == 9)
+        seq = coordkit::solvers::SeedSequence({seeds[0], seeds[1], seeds[2], seeds[3], seeds[4],
+                                               seeds[5], seeds[6], seeds[7], seeds[8]});
+      std::vector<std::uint32_t> got(n), want(n);
+      seq.generate(got.begin(), got.end());
+      expected_seq.generate(want.begin(), want.end());
+      EXPECT_EQ(got, want) << "n = " << n << ", " << count << " seeds";
+    }
+  }
+  coordkit::solvers::SeedSequence seq{7u, 0u, 12u, 0x636f6f72u};
+  std::seed_seq expected_seq{7u, 0u, 12u, 0x636f6f72u};
+  std::mt19937_64 a(seq), b(expected_seq);
+  for (int k = 0; k < 1000; ++k) ASSERT_EQ(a(), b());
 }
 
 TEST(Multistart, StartsFollowTheDistributionAndItsOverrides) {

@@ -16,6 +16,7 @@
 #include "coordkit/solvers/interior_point_rescue.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 #include "coordkit/solvers/result_codec.hpp"
+#include "coordkit/solvers/seed_sequence.hpp"
 
 namespace coordkit::solvers {
 
@@ -38,8 +39,8 @@ std::string MultistartSettings::validate() const {
 namespace {
 
 std::mt19937_64 stream(std::uint64_t seed, int i) {
-  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                    static_cast<std::uint32_t>(i), 0x636f6f72u};
+  SeedSequence seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                   static_cast<std::uint32_t>(i), 0x636f6f72u};  // std::seed_seq's words
   return std::mt19937_64(seq);
 }
 
