@@ -389,7 +389,9 @@ TEST(SemismoothNewton, ProximalPerturbationLeavesALocalMinimiserOfTheMerit) {
   const auto r = cs::RestartingSolver(p, {}).solve(Eigen::VectorXd::Zero(1));
   ASSERT_EQ(r.status, cs::SolveStatus::Solved) << r.message;
   EXPECT_NEAR(r.z(0), 1 + std::sqrt(1.01), 1e-12);
-  EXPECT_EQ(r.attempts, 4);  // first solve, penalised and monotone restarts, proximal stages
+  // First solve, penalised and monotone restarts, the smoothing restart from the near miss (the
+  // local minimiser's residual is below near_miss_residual; it does not solve it), proximal stages.
+  EXPECT_EQ(r.attempts, 5);
   EXPECT_NE(r.message.find("proximal stages"), std::string::npos) << r.message;
   EXPECT_GT(r.total_iterations, r.iterations);
 }

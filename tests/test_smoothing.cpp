@@ -4,12 +4,15 @@
 // iterations that does not grow with T, at the team optimum Ipopt finds from the same guess.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
+#include "coordkit/interval/settings.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/solvers/cross_checks.hpp"
 #include "coordkit/solvers/game_mcp.hpp"
+#include "coordkit/solvers/multistart.hpp"
 #include "coordkit/solvers/problem_file.hpp"
 #include "coordkit/solvers/semismooth_newton.hpp"
 #include "test_support.hpp"
@@ -165,5 +168,57 @@ TEST(Smoothing, SwapFromAPathGuessInBoundedIterations) {
     g.evaluate(x, f, c, ws);
     EXPECT_NEAR(g.team_cost(f), ip.cost, 1e-7 * ip.cost);
     EXPECT_LE((r.z.head(n) - ip.x).lpNorm<Eigen::Infinity>(), 1e-4);
+  }
+}
+
+TEST(Smoothing, NearMissesOfRandomStartsAreSolvedBySmoothingFromWhereTheyStalled) {
+  // The swap at T = 100 as `analyze --horizon 100` runs it (the file's dt and starts), random
+  // starts 20..35. FB Newton and both restarts stall on some of them next to a solution (natural
+  // residual about 1e-3, where a contact must move between stages); without the near-miss
+  // restart they fail, with it they are solved to a root of F whose team cost one of starts 0..35
+  // reached without it (no new solution made up by the restart).
+  cp::LoadOptions lo;
+  lo.horizon = 100;
+  const cp::Game game = cp::load_game(coordkit::test::data_path("robots/swap_2d.yaml"), lo);
+  const cp::CompiledGame g = cp::compile(game);
+  const cs::MultistartSettings ms = coordkit::interval::file_settings(game).analysis.multistart;
+  const cs::GameMcp mcp(g);
+  cs::SemismoothNewtonSettings off = cs::random_start_settings({});
+  off.near_miss_residual = 0;
+  cs::RestartingSolver with_restart(mcp, cs::random_start_settings({})), without(mcp, off);
+  const long n = static_cast<long>(g.num_variables());
+  auto team_cost = [&](const Eigen::VectorXd& z) {
+    auto ws = g.make_workspace();
+    std::vector<double> x(z.data(), z.data() + n), f(g.num_objectives()), c(g.num_constraints());
+    g.evaluate(x, f, c, ws);
+    return g.team_cost(f);
+  };
+  std::vector<double> known_costs, rescued_costs;
+  int near_misses = 0;
+  for (int i = 0; i <= 35; ++i) {
+    const Eigen::VectorXd z0 = cs::start_point(g, ms, i);
+    const auto a = without.solve(z0);
+    if (a.status == cs::SolveStatus::Solved) {
+      known_costs.push_back(team_cost(a.z));
+      if (i >= 20) {
+        EXPECT_EQ(with_restart.solve(z0).z, a.z) << "start " << i << ": the near-miss restart "
+                                                 << "only runs after every other failed";
+      }
+      continue;
+    }
+    if (i < 20) continue;
+    const auto b = with_restart.solve(z0);
+    ++near_misses;
+    ASSERT_EQ(b.status, cs::SolveStatus::Solved) << "start " << i << ": " << b.message;
+    EXPECT_NE(b.message.find("smoothing restart from a near miss"), std::string::npos) << b.message;
+    EXPECT_EQ(b.attempts, 4);  // first solve, penalised and monotone restarts, this one
+    EXPECT_LE(residual_of(mcp, b.z), 1e-10);
+    rescued_costs.push_back(team_cost(b.z));
+  }
+  EXPECT_GE(near_misses, 3);
+  for (const double c : rescued_costs) {
+    const bool known = std::any_of(known_costs.begin(), known_costs.end(),
+                                   [&](double k) { return std::abs(k - c) <= 1e-9; });
+    EXPECT_TRUE(known) << "team cost " << c << " was not reached without the restart";
   }
 }

@@ -284,6 +284,9 @@ std::vector<SettingSpec> build_table() {
           "stages of proximal perturbation after a given start's restarts fail "
           "(default 30; 0: none)"),
       "proximal-stages"));
+  t.push_back(number("near_miss_residual", "newton", "near_miss_residual", 0, false, kInf, true,
+                     "a residual >= 0 (0: no smoothing restart)",
+                     [nw](R& r) -> double& { return nw(r).near_miss_residual; }));
   t.push_back(integer("dense_threshold", "newton", "dense_threshold", 0, kIntMax,
                       "a dimension (an integer >= 0)",
                       [nw](R& r) -> int& { return nw(r).dense_threshold; }));

@@ -64,6 +64,8 @@ std::string SemismoothNewtonSettings::validate() const {
   if (!(stagnation_gradient >= 0 && stagnation_gradient < 1))
     return bad("stagnation_gradient", stagnation_gradient, "in [0, 1)");
   if (proximal_stages < 0) return bad("proximal_stages", proximal_stages, ">= 0");
+  if (!(near_miss_residual >= 0 && std::isfinite(near_miss_residual)))
+    return bad("near_miss_residual", near_miss_residual, ">= 0 and finite");
   if (!(smoothing_start > 0 && std::isfinite(smoothing_start)))
     return bad("smoothing_start", smoothing_start, "> 0 and finite");
   if (!(smoothing_reduction > 0 && smoothing_reduction < 1))
@@ -763,6 +765,7 @@ SemismoothNewtonResult RestartingSolver::solve(const Eigen::VectorXd& z0) {
   first_.set_deadline(deadline);
   if (penalized_) penalized_->set_deadline(deadline);
   if (monotone_) monotone_->set_deadline(deadline);
+  if (smoothing_) smoothing_->set_deadline(deadline);
   if (proximal_) proximal_->set_deadline(deadline);
   SemismoothNewtonResult r = first_.solve(z0);
   if (r.status == SolveStatus::Solved) return r;
@@ -802,6 +805,18 @@ SemismoothNewtonResult RestartingSolver::solve(const Eigen::VectorXd& z0) {
     count(again);
     if (again.status == SolveStatus::Solved)
       return success(std::move(again), " (after a restart with other settings)");
+  }
+  if (bounded_ && r.z.size() == z0.size() && r.natural_residual <= settings_.near_miss_residual) {
+    if (!smoothing_) {
+      SemismoothNewtonSettings s = with(settings_, false, 0);
+      s.smoothing = SmoothingPhase::On;
+      smoothing_.emplace(problem_, s);
+      smoothing_->set_deadline(deadline);
+    }
+    SemismoothNewtonResult again = smoothing_->solve(r.z);
+    count(again);
+    if (again.status == SolveStatus::Solved)
+      return success(std::move(again), " (after a smoothing restart from a near miss)");
   }
   if (settings_.proximal_stages > 0) {
     if (!proximal_) {

@@ -92,6 +92,17 @@ struct SemismoothNewtonSettings {
   // proximal perturbation (proximal_perturbation.hpp); 0 disables it. The searches use it for
   // given starts only (random_start_settings).
   int proximal_stages = 30;
+  // RestartingSolver, after its restarts failed (before proximal perturbation): a failure whose
+  // first attempt stopped with a natural residual at most this (a near miss) is solved again
+  // from that point with the smoothing phase on (0 disables it; only when a component is
+  // bounded). FB Newton on a long horizon moves a contact one stage per step and stalls where
+  // a contact must change stages; the smoothed path moves them all at once. Measured on 100
+  // random starts of the robot swap at T = 100: the 9 starts that all restarts failed stop at
+  // residuals 1.0e-3 to 1.7e-3, and this solves all 9 (to the known two solutions, in 9 to 125
+  // iterations) instead of handing them to Ipopt (0.3 s each); on the doorway and highway
+  // problems the failures far from a solution (residuals 0.05 to 39) are not rescued by it, and
+  // the two highway near misses (3e-4) are, in 7 iterations.
+  double near_miss_residual = 1e-2;
   LinearSolverChoice linear_solver = LinearSolverChoice::Automatic;
   int dense_threshold = 300;  // Automatic: dense LU up to this dimension, KLU above
 
@@ -170,9 +181,10 @@ class SemismoothNewtonSolver {
 };
 
 // The solve, and after a failure the same start again with the penalised FB function, then with
-// the monotone line search, then (when settings.proximal_stages > 0) proximal perturbation (the
-// first that succeeds is returned, marked `restarted`, with iterations, evaluations and seconds
-// summed over the attempts; when all fail, the first failure). The penalised restart is skipped
+// the monotone line search, then from a near miss the smoothing phase (see near_miss_residual),
+// then (when settings.proximal_stages > 0) proximal perturbation (the first that succeeds is
+// returned, marked `restarted`, with iterations, evaluations and seconds summed over the
+// attempts; when all fail, the first failure). The penalised restart is skipped
 // when no component is bounded: it would repeat the first solve exactly. Measured on the robot swap
 // and the paper's T = 10 game (issue notes).
 class ProximalPerturbationSolver;
@@ -187,7 +199,7 @@ class RestartingSolver {
   const Mcp& problem_;
   SemismoothNewtonSettings settings_;
   SemismoothNewtonSolver first_;
-  std::optional<SemismoothNewtonSolver> penalized_, monotone_;
+  std::optional<SemismoothNewtonSolver> penalized_, monotone_, smoothing_;
   std::unique_ptr<ProximalPerturbationSolver> proximal_;
   bool bounded_ = true;  // some component has a finite bound (else the penalised restart is moot)
 };
