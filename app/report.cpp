@@ -7,6 +7,7 @@
 
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
+#include "coordkit/solvers/parallel_for.hpp"
 #include "equilibria_report.hpp"
 #include "miscoordination_report.hpp"
 #include "price_report.hpp"
@@ -60,6 +61,153 @@ json potential_json(const problems::CompiledGame& game) {
   const auto t = classify::potential_game_test(game);
   if (!t.general_sum) return nullptr;
   return {{"potential", t.potential}, {"asymmetry", t.asymmetry}, {"witness", t.witness}};
+}
+
+// One solution's entry: its trajectory, multipliers, KKT residuals recomputed from the game,
+// solve, evidence of its class, maximal sets and (small games) the team Lagrangian's Hessian.
+json solution_json(const problems::CompiledGame& game, const interval::Analysis& a,
+                   const interval::CrossChecks* checks, size_t id,
+                   problems::CompiledGame::Workspace& ws) {
+  const int n = static_cast<int>(game.num_variables());
+  const auto& s = a.multistart.solutions[id];
+  const auto& c = a.classified[id];
+  std::vector<double> x(s.z.data(), s.z.data() + n), z(game.states().size());
+  game.state_trajectory(x, z, ws);
+  json variables = json::object(), states = json::object(), multipliers = json::object();
+  json direction = nullptr;
+  if (c.improving_direction.size() == n) direction = json::object();
+  for (size_t i = 0; i < game.num_agents(); ++i) {
+    json per = json::object(), dir = json::object();
+    for (int v : game.agent_variables(static_cast<int>(i))) {
+      const auto& info = game.variables()[static_cast<size_t>(v)];
+      per[info.name].push_back(x[static_cast<size_t>(v)]);  // ascending stages
+      if (!direction.is_null()) dir[info.name].push_back(c.improving_direction(v));
+    }
+    variables[game.agents()[i]] = per;
+    if (!direction.is_null()) direction[game.agents()[i]] = dir;
+    json st = json::object();
+    for (size_t k = 0; k < game.states().size(); ++k)
+      if (game.states()[k].agent == static_cast<int>(i)) st[game.states()[k].name].push_back(z[k]);
+    states[game.agents()[i]] = st;
+  }
+  for (size_t j = 0; j < game.num_constraints(); ++j)
+    multipliers[game.constraints()[j].label] = s.z(n + static_cast<long>(j));
+  json collisions = json::array();
+  for (const auto& e : problems::continuous_collisions(game.geometry(), game.states(), z))
+    collisions.push_back({{"kind", e.pair ? "pair" : "obstacle"},
+                          {"name", e.name},
+                          {"stage", e.stage},
+                          {"fraction", e.fraction},
+                          {"depth", e.depth}});
+  json residuals = json::object();
+  for (size_t k = 0; k < s.solve.condition_names.size(); ++k)
+    residuals[s.solve.condition_names[k]] = s.solve.residual_per_condition[k];
+  json agent_costs = json::object(), agent_eigs = json::object();
+  for (size_t i = 0; i < game.num_agents(); ++i) {
+    agent_costs[game.agents()[i]] = s.agent_costs[i];
+    agent_eigs[game.agents()[i]] = c.verdict.agents[i].min_eigenvalue;
+  }
+  json maximal = json::array();
+  for (size_t k = 0; k < c.maximal_sets.size(); ++k)
+    maximal.push_back({{"set", set_json(c.maximal_sets[k], a.settings.coordination.family)},
+                       {"min_eigenvalue", c.maximal_min_eigenvalues[k]}});
+  // KKT residuals per condition, recomputed from the game (not from the solver).
+  const std::vector<double> yv(s.z.data() + n, s.z.data() + s.z.size());
+  const auto kkt = solvers::kkt_residuals(game, x, yv);
+  json stationarity = json::object();
+  for (size_t i = 0; i < game.num_agents(); ++i)
+    stationarity[game.agents()[i]] = kkt.stationarity[i];
+  const json kkt_json = {{"max", kkt.max()},
+                         {"stationarity", stationarity},
+                         {"bound_violation", kkt.bound_violation},
+                         {"inequality_violation", kkt.inequality_violation},
+                         {"equality_violation", kkt.equality_violation},
+                         {"complementarity", kkt.complementarity},
+                         {"multiplier_sign", kkt.multiplier_sign}};
+  json hessian = nullptr;
+  if (n <= kMaxReportedHessian) {  // the team Lagrangian's, at the team's multipliers
+    std::vector<double> h(game.hessian_pattern().nnz());
+    game.weighted_hessian(x, game.team_weights(), c.team.multipliers, h, ws);
+    const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
+    hessian = json::array();
+    for (int i = 0; i < n; ++i) {
+      json row = json::array();
+      for (int j = 0; j < n; ++j) row.push_back(H(i, j));
+      hessian.push_back(row);
+    }
+  }
+  const auto& dims = a.solution_sets.local_dimension;
+  const int local_dimension = static_cast<size_t>(id) < dims.size() ? dims[id] : -1;
+  json out = {{"id", id},
+              {"class", classify::to_string(c.verdict.solution_class)},
+              {"team_cost", s.team_cost},
+              {"agent_costs", agent_costs},
+              {"hits", s.hits},
+              {"local_dimension", local_dimension >= 0 ? json(local_dimension) : json(nullptr)},
+              {"origin", s.origin},
+              {"first_start", s.first_start},
+              {"mirrors", s.mirrors},
+              {"variables", variables},
+              {"states", states},
+              {"multipliers", multipliers},
+              {"kkt", kkt_json},
+              {"solve",
+               {{"status", to_string(s.solve.status)},
+                {"natural_residual", s.solve.natural_residual},
+                {"residuals", residuals},
+                {"iterations", s.solve.iterations},
+                {"newton_steps", s.solve.newton_steps},
+                {"gradient_steps", s.solve.gradient_steps},
+                {"smoothing_steps", s.solve.smoothing_steps},
+                {"linear_solver", to_string(s.solve.linear_solver)}}},
+              {"evidence",
+               {{"threshold", c.verdict.threshold},
+                {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
+                {"agent_min_eigenvalues", agent_eigs},
+                {"team_kkt",
+                 {{"satisfied", c.team.satisfied},
+                  {"residual", c.team.residual},
+                  {"scale", c.team.scale},
+                  {"equilibrium_multipliers", c.team.equilibrium_multipliers}}},
+                {"improving_direction",
+                 {{"order", c.improving_order.empty() ? json(nullptr) : json(c.improving_order)},
+                  {"variables", direction}}},
+                {"tested_on", c.on_subspace ? "critical cone" : "all directions"},
+                {"route", c.on_subspace ? classify::to_string(c.route) : "dense"},
+                {"exact", c.exact},
+                {"inconclusive_reason", c.inconclusive_reason},
+                {"active_set",
+                 {{"equalities", c.active.equalities.size()},
+                  {"strongly_active", c.active.strongly_active.size()},
+                  {"weakly_active", c.active.weakly_active.size()},
+                  {"bounds_strongly_active", c.active.bounds_strong.size()},
+                  {"bounds_weakly_active", c.active.bounds_weak.size()},
+                  {"degenerate", c.active.degenerate()}}}}},
+              {"maximal_coordinated_sets", maximal},
+              {"hessian", hessian}};
+  if (checks) {
+    const auto& c = checks->solutions[id];
+    json br = json::object();
+    for (size_t i = 0; i < game.num_agents(); ++i)
+      br[game.agents()[i]] = {{"largest_relative_improvement", c.best_response_improvement[i]},
+                              {"status", c.best_response_status[i]}};
+    out["checks"] = {{"ipopt_from_perturbations",
+                      {{"verdict", c.ipopt_verdict},
+                       {"runs", c.ipopt_runs},
+                       {"recovered", c.ipopt_recovered},
+                       {"lower_cost", c.ipopt_lower_cost},
+                       {"elsewhere", c.ipopt_elsewhere},
+                       {"failed", c.ipopt_failed},
+                       {"best_cost", c.ipopt_best_cost}}},
+                     {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
+  }
+  if (!game.geometry().empty()) out["continuous_collisions"] = collisions;
+  if (const auto w = winding(game, z); !w.empty()) {
+    json turns = json::object();
+    for (const auto& [pair, n] : w) turns[pair] = n;
+    out["behaviour"] = {{"kind", behaviour_key(w)}, {"winding", turns}};
+  }
+  return out;
 }
 
 }  // namespace
@@ -154,151 +302,16 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
   r["classification"] = {{"exact_on_critical_cone", a.classified_second_order},
                          {"note", a.classification_note}};
 
-  auto ws = game.make_workspace();
+  // The entries in parallel (each thread its own workspace), in id order whatever the count.
+  std::vector<json> entries(a.multistart.solutions.size());
+  solvers::parallel_for(
+      entries.size(), solvers::usable_threads(a.multistart.threads_used),
+      [&] { return game.make_workspace(); },
+      [&](problems::CompiledGame::Workspace& ws, size_t id) {
+        entries[id] = solution_json(game, a, checks, id, ws);
+      });
   json sols = json::array();
-  for (size_t id = 0; id < a.multistart.solutions.size(); ++id) {
-    const auto& s = a.multistart.solutions[id];
-    const auto& c = a.classified[id];
-    std::vector<double> x(s.z.data(), s.z.data() + n), z(game.states().size());
-    game.state_trajectory(x, z, ws);
-    json variables = json::object(), states = json::object(), multipliers = json::object();
-    json direction = nullptr;
-    if (c.improving_direction.size() == n) direction = json::object();
-    for (size_t i = 0; i < game.num_agents(); ++i) {
-      json per = json::object(), dir = json::object();
-      for (int v : game.agent_variables(static_cast<int>(i))) {
-        const auto& info = game.variables()[static_cast<size_t>(v)];
-        per[info.name].push_back(x[static_cast<size_t>(v)]);  // ascending stages
-        if (!direction.is_null()) dir[info.name].push_back(c.improving_direction(v));
-      }
-      variables[game.agents()[i]] = per;
-      if (!direction.is_null()) direction[game.agents()[i]] = dir;
-      json st = json::object();
-      for (size_t k = 0; k < game.states().size(); ++k)
-        if (game.states()[k].agent == static_cast<int>(i))
-          st[game.states()[k].name].push_back(z[k]);
-      states[game.agents()[i]] = st;
-    }
-    for (size_t j = 0; j < game.num_constraints(); ++j)
-      multipliers[game.constraints()[j].label] = s.z(n + static_cast<long>(j));
-    json collisions = json::array();
-    for (const auto& e : problems::continuous_collisions(game.geometry(), game.states(), z))
-      collisions.push_back({{"kind", e.pair ? "pair" : "obstacle"},
-                            {"name", e.name},
-                            {"stage", e.stage},
-                            {"fraction", e.fraction},
-                            {"depth", e.depth}});
-    json residuals = json::object();
-    for (size_t k = 0; k < s.solve.condition_names.size(); ++k)
-      residuals[s.solve.condition_names[k]] = s.solve.residual_per_condition[k];
-    json agent_costs = json::object(), agent_eigs = json::object();
-    for (size_t i = 0; i < game.num_agents(); ++i) {
-      agent_costs[game.agents()[i]] = s.agent_costs[i];
-      agent_eigs[game.agents()[i]] = c.verdict.agents[i].min_eigenvalue;
-    }
-    json maximal = json::array();
-    for (size_t k = 0; k < c.maximal_sets.size(); ++k)
-      maximal.push_back({{"set", set_json(c.maximal_sets[k], a.settings.coordination.family)},
-                         {"min_eigenvalue", c.maximal_min_eigenvalues[k]}});
-    // KKT residuals per condition, recomputed from the game (not from the solver).
-    const std::vector<double> yv(s.z.data() + n, s.z.data() + s.z.size());
-    const auto kkt = solvers::kkt_residuals(game, x, yv);
-    json stationarity = json::object();
-    for (size_t i = 0; i < game.num_agents(); ++i)
-      stationarity[game.agents()[i]] = kkt.stationarity[i];
-    const json kkt_json = {{"max", kkt.max()},
-                           {"stationarity", stationarity},
-                           {"bound_violation", kkt.bound_violation},
-                           {"inequality_violation", kkt.inequality_violation},
-                           {"equality_violation", kkt.equality_violation},
-                           {"complementarity", kkt.complementarity},
-                           {"multiplier_sign", kkt.multiplier_sign}};
-    json hessian = nullptr;
-    if (n <= kMaxReportedHessian) {  // the team Lagrangian's, at the team's multipliers
-      std::vector<double> h(game.hessian_pattern().nnz());
-      game.weighted_hessian(x, game.team_weights(), c.team.multipliers, h, ws);
-      const Eigen::MatrixXd H = problems::to_dense(game.hessian_pattern(), h, true);
-      hessian = json::array();
-      for (int i = 0; i < n; ++i) {
-        json row = json::array();
-        for (int j = 0; j < n; ++j) row.push_back(H(i, j));
-        hessian.push_back(row);
-      }
-    }
-    const auto& dims = a.solution_sets.local_dimension;
-    const int local_dimension = static_cast<size_t>(id) < dims.size() ? dims[id] : -1;
-    sols.push_back(
-        {{"id", id},
-         {"class", classify::to_string(c.verdict.solution_class)},
-         {"team_cost", s.team_cost},
-         {"agent_costs", agent_costs},
-         {"hits", s.hits},
-         {"local_dimension", local_dimension >= 0 ? json(local_dimension) : json(nullptr)},
-         {"origin", s.origin},
-         {"first_start", s.first_start},
-         {"mirrors", s.mirrors},
-         {"variables", variables},
-         {"states", states},
-         {"multipliers", multipliers},
-         {"kkt", kkt_json},
-         {"solve",
-          {{"status", to_string(s.solve.status)},
-           {"natural_residual", s.solve.natural_residual},
-           {"residuals", residuals},
-           {"iterations", s.solve.iterations},
-           {"newton_steps", s.solve.newton_steps},
-           {"gradient_steps", s.solve.gradient_steps},
-           {"smoothing_steps", s.solve.smoothing_steps},
-           {"linear_solver", to_string(s.solve.linear_solver)}}},
-         {"evidence",
-          {{"threshold", c.verdict.threshold},
-           {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
-           {"agent_min_eigenvalues", agent_eigs},
-           {"team_kkt",
-            {{"satisfied", c.team.satisfied},
-             {"residual", c.team.residual},
-             {"scale", c.team.scale},
-             {"equilibrium_multipliers", c.team.equilibrium_multipliers}}},
-           {"improving_direction",
-            {{"order", c.improving_order.empty() ? json(nullptr) : json(c.improving_order)},
-             {"variables", direction}}},
-           {"tested_on", c.on_subspace ? "critical cone" : "all directions"},
-           {"route", c.on_subspace ? classify::to_string(c.route) : "dense"},
-           {"exact", c.exact},
-           {"inconclusive_reason", c.inconclusive_reason},
-           {"active_set",
-            {{"equalities", c.active.equalities.size()},
-             {"strongly_active", c.active.strongly_active.size()},
-             {"weakly_active", c.active.weakly_active.size()},
-             {"bounds_strongly_active", c.active.bounds_strong.size()},
-             {"bounds_weakly_active", c.active.bounds_weak.size()},
-             {"degenerate", c.active.degenerate()}}}}},
-         {"maximal_coordinated_sets", maximal},
-         {"hessian", hessian}});
-    if (checks) {
-      const auto& c = checks->solutions[id];
-      json br = json::object();
-      for (size_t i = 0; i < game.num_agents(); ++i)
-        br[game.agents()[i]] = {{"largest_relative_improvement", c.best_response_improvement[i]},
-                                {"status", c.best_response_status[i]}};
-      sols.back()["checks"] = {
-          {"ipopt_from_perturbations",
-           {{"verdict", c.ipopt_verdict},
-            {"runs", c.ipopt_runs},
-            {"recovered", c.ipopt_recovered},
-            {"lower_cost", c.ipopt_lower_cost},
-            {"elsewhere", c.ipopt_elsewhere},
-            {"failed", c.ipopt_failed},
-            {"best_cost", c.ipopt_best_cost}}},
-          {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
-    }
-    if (!game.geometry().empty()) sols.back()["continuous_collisions"] = collisions;
-    if (const auto w = winding(game, z); !w.empty()) {
-      json turns = json::object();
-      for (const auto& [pair, n] : w) turns[pair] = n;
-      sols.back()["behaviour"] = {{"kind", behaviour_key(w)}, {"winding", turns}};
-    }
-  }
+  for (auto& e : entries) sols.push_back(std::move(e));
   r["solutions"] = sols;
   json sets = json::array();
   for (const auto& set : a.solution_sets.sets)
