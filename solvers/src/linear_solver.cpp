@@ -144,7 +144,9 @@ class DenseLu final : public LinearSolver {
       a_ = A;
       return factor_with_eigen([&] { a_ = A; });
     }
-    packed_.setZero(padded(n), n);
+    // The padding rows are never read (their multipliers are 0, pivots and solves stop at row
+    // n): zeroed only when the order changes.
+    if (packed_.rows() != padded(n) || packed_.cols() != n) packed_.setZero(padded(n), n);
     packed_.topRows(n) = A;
     return factor_small(n, [&] { a_ = A; });
   }
