@@ -5,6 +5,9 @@
 # stored in bench/baseline.json (ratios now / baseline; the baseline names its commit).
 #   scripts/bench.sh [--starts N]                 measure and compare with the baseline
 #   scripts/bench.sh --update [--starts N]        measure and store as the new baseline
+#   scripts/bench.sh --problems "FILE..." ...      these problems only (default: the paper's two and
+#                                                 every data/robots file; the four and ten drones
+#                                                 take most of an hour at 200 starts, three runs)
 #   scripts/bench.sh --paired OTHER_BUILD [--rounds R] [--starts N]
 #                                                 this build and OTHER_BUILD (a build directory of
 #                                                 another commit, configured with
@@ -14,13 +17,14 @@
 # median of three runs and only --paired (alternating builds) gives ratios worth quoting.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-starts=200 update=0 paired="" rounds=3
+starts=200 update=0 paired="" rounds=3 chosen=""
 while (($#)); do
   case "$1" in
     --starts) starts=$2; shift 2 ;;
     --update) update=1; shift ;;
     --paired) paired=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
+    --problems) chosen=$2; shift 2 ;;
     *) echo "bench.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -30,7 +34,11 @@ BENCH_DIR=${COORDKIT_BENCH_DIR:-build-bench}
 cmake -S . -B "$BENCH_DIR" -DCMAKE_BUILD_TYPE=Release -DCOORDKIT_BUILD_BENCH=ON \
   -DCOORDKIT_BUILD_TESTS=OFF >/dev/null
 cmake --build "$BENCH_DIR" --target start_costs -j "$(nproc)" >/dev/null
-problems=(data/paper/dynamic_T6.yaml data/paper/dynamic_T10.yaml data/robots/*.yaml)
+if [ -n "$chosen" ]; then
+  read -r -a problems <<<"$chosen"
+else
+  problems=(data/paper/dynamic_T6.yaml data/paper/dynamic_T10.yaml data/robots/*.yaml)
+fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 

@@ -2,7 +2,9 @@
 
 #include <klu.h>
 
+#include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace coordkit::solvers {
@@ -103,25 +105,13 @@ COORDKIT_LU_CLONES void lu_solve_in_place(const double* a, Eigen::Index n, Eigen
 }
 
 // lu_in_place for the leading dimension `ld` (a multiple of 8 up to 64).
+template <size_t... K>
+constexpr auto lu_kernels(std::index_sequence<K...>) {
+  return std::array{&lu_in_place<8 * static_cast<Eigen::Index>(K + 1)>...};
+}
 bool lu_padded(double* a, Eigen::Index n, Eigen::Index ld, Eigen::Index* pivot) {
-  switch (ld) {
-    case 8:
-      return lu_in_place<8>(a, n, pivot);
-    case 16:
-      return lu_in_place<16>(a, n, pivot);
-    case 24:
-      return lu_in_place<24>(a, n, pivot);
-    case 32:
-      return lu_in_place<32>(a, n, pivot);
-    case 40:
-      return lu_in_place<40>(a, n, pivot);
-    case 48:
-      return lu_in_place<48>(a, n, pivot);
-    case 56:
-      return lu_in_place<56>(a, n, pivot);
-    default:
-      return lu_in_place<64>(a, n, pivot);
-  }
+  static constexpr auto kernels = lu_kernels(std::make_index_sequence<8>{});
+  return kernels[static_cast<size_t>(ld / 8 - 1)](a, n, pivot);
 }
 
 // Dense LU with partial pivoting on storage kept between calls. Small systems (the paper's games,
