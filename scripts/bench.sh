@@ -6,8 +6,9 @@
 #   scripts/bench.sh [--starts N]                 measure and compare with the baseline
 #   scripts/bench.sh --update [--starts N]        measure and store as the new baseline
 #   scripts/bench.sh --problems "FILE..." ...      these problems only (default: the paper's two and
-#                                                 every data/robots file; the four and ten drones
-#                                                 take most of an hour at 200 starts, three runs)
+#                                                 every data/robots file; with the doorway, four
+#                                                 and ten drones one of the three runs took over
+#                                                 7 minutes at 200 starts)
 #   scripts/bench.sh --paired OTHER_BUILD [--rounds R] [--starts N]
 #                                                 this build and OTHER_BUILD (a build directory of
 #                                                 another commit, configured with
