@@ -12,6 +12,7 @@
 #include <string>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/interval/miscoordination.hpp"
 #include "coordkit/interval/nominal.hpp"
 #include "coordkit/interval/price_of_communication.hpp"
 #include "coordkit/interval/settings.hpp"
@@ -551,6 +552,23 @@ TEST(Miscoordination, ConstrainedMergeViolationsFromTheTrajectories) {
   }
   EXPECT_GT(violated, 0);  // some mixes crash into the merge gap
   EXPECT_GT(m.violation_probability, 0.0);
+  // The profiles are evaluated on the analysis' threads and summed in one order: the same numbers,
+  // bit for bit, on one thread and on all the machine has, exact (K^N profiles) and sampled.
+  for (const long long profiles : {20000LL, 50LL}) {
+    ci::Analysis one = a, three = a;
+    one.multistart.threads_used = 1;
+    three.multistart.threads_used = 3;
+    const auto p1 = ci::miscoordination(g, one, profiles, 11);
+    const auto p3 = ci::miscoordination(g, three, profiles, 11);
+    EXPECT_EQ(p1.sampled, profiles == 50);
+    EXPECT_EQ(p1.expected_cost, p3.expected_cost);
+    EXPECT_EQ(p1.violation_probability, p3.violation_probability);
+    ASSERT_EQ(p1.pairs.size(), p3.pairs.size());
+    for (size_t k = 0; k < p1.pairs.size(); ++k) {
+      EXPECT_EQ(p1.pairs[k].team_cost, p3.pairs[k].team_cost);
+      EXPECT_EQ(p1.pairs[k].worst, p3.pairs[k].worst);
+    }
+  }
 }
 
 }  // namespace

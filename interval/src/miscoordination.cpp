@@ -4,8 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 
 #include "coordkit/interval/analysis.hpp"
+#include "coordkit/solvers/parallel_for.hpp"
 
 namespace coordkit::interval {
 
@@ -22,7 +24,7 @@ class ProfileEvaluator {
   }
 
   // choice[agent]: an index into ids_.
-  MixedProfile evaluate(const std::vector<int>& choice) {
+  MixedProfile evaluate(std::span<const int> choice) {
     const auto& vars = g_.variables();
     for (size_t v = 0; v < vars.size(); ++v) {
       const int id = ids_[static_cast<size_t>(choice[static_cast<size_t>(vars[v].agent)])];
@@ -74,29 +76,21 @@ Miscoordination miscoordination(const problems::CompiledGame& game, const Analys
         a.multistart.solutions[static_cast<size_t>(out.solutions[static_cast<size_t>(k)])]
             .team_cost;
 
-  ProfileEvaluator eval(game, a, out.solutions);
-  double sum = 0, feasible_sum = 0, feasible_weight = 0, violated = 0, weight = 0;
-  auto count = [&](const std::vector<int>& choice, double w) {
-    const MixedProfile p = eval.evaluate(choice);
-    sum += w * p.team_cost;
-    weight += w;
-    if (p.max_violation > out.tolerance) {
-      violated += w;
-    } else {
-      feasible_sum += w * p.team_cost;
-      feasible_weight += w;
-    }
-    ++out.profiles;
-  };
-  // Every profile when there are few enough (K^N), else seeded samples of independent picks.
+  // The profiles, in order: every profile (K^N) when there are few enough, else seeded samples of
+  // independent picks; then every "one agent out of step" profile. They are evaluated on the
+  // analysis' threads (one evaluator each) and summed in this order: the same sums as one thread.
+  const auto n = static_cast<size_t>(N);
+  std::vector<int> choices;
+  std::vector<double> weight_of;
   double all = 1;
   for (int i = 0; i < N && all <= static_cast<double>(max_profiles); ++i) all *= K;
-  std::vector<int> choice(static_cast<size_t>(N), 0);
+  std::vector<int> choice(n, 0);
   if (all <= static_cast<double>(max_profiles)) {
     for (;;) {
       double w = 1;
       for (int c : choice) w *= out.weights[static_cast<size_t>(c)];
-      count(choice, w);
+      choices.insert(choices.end(), choice.begin(), choice.end());
+      weight_of.push_back(w);
       int i = 0;
       while (i < N && ++choice[static_cast<size_t>(i)] == K) choice[static_cast<size_t>(i++)] = 0;
       if (i == N) break;
@@ -107,25 +101,54 @@ Miscoordination miscoordination(const problems::CompiledGame& game, const Analys
     std::discrete_distribution<int> pick(out.weights.begin(), out.weights.end());
     for (long long s = 0; s < max_profiles; ++s) {
       for (int& c : choice) c = pick(rng);
-      count(choice, 1.0);
+      choices.insert(choices.end(), choice.begin(), choice.end());
+      weight_of.push_back(1.0);
     }
   }
-  out.expected_cost = sum / weight;
-  out.violation_probability = violated / weight;
-  out.feasible_expected_cost = feasible_weight > 0 ? feasible_sum / feasible_weight
-                                                   : std::numeric_limits<double>::quiet_NaN();
-  // One agent out of step: agent i executes solution k while the others execute l.
+  const size_t mixed = weight_of.size();
   for (int i = 0; i < N; ++i)
     for (int k = 0; k < K; ++k)
       for (int l = 0; l < K; ++l) {
         if (k == l) continue;
         std::fill(choice.begin(), choice.end(), l);
         choice[static_cast<size_t>(i)] = k;
-        MixedProfile p = eval.evaluate(choice);
-        p.agent = i;
-        p.executes = out.solutions[static_cast<size_t>(k)];
-        p.others = out.solutions[static_cast<size_t>(l)];
-        out.pairs.push_back(std::move(p));
+        choices.insert(choices.end(), choice.begin(), choice.end());
+      }
+  std::vector<MixedProfile> evaluated(choices.size() / n);
+  solvers::parallel_for(
+      evaluated.size(), solvers::usable_threads(a.multistart.threads_used),
+      [&] { return ProfileEvaluator(game, a, out.solutions); },
+      [&](ProfileEvaluator& eval, size_t p) {
+        evaluated[p] = eval.evaluate(std::span<const int>(choices.data() + p * n, n));
+      });
+  double sum = 0, feasible_sum = 0, feasible_weight = 0, violated = 0, weight = 0;
+  for (size_t p = 0; p < mixed; ++p) {
+    const double w = weight_of[p];
+    sum += w * evaluated[p].team_cost;
+    weight += w;
+    if (evaluated[p].max_violation > out.tolerance) {
+      violated += w;
+    } else {
+      feasible_sum += w * evaluated[p].team_cost;
+      feasible_weight += w;
+    }
+    ++out.profiles;
+  }
+  out.expected_cost = sum / weight;
+  out.violation_probability = violated / weight;
+  out.feasible_expected_cost = feasible_weight > 0 ? feasible_sum / feasible_weight
+                                                   : std::numeric_limits<double>::quiet_NaN();
+  // One agent out of step: agent i executes solution k while the others execute l.
+  size_t p = mixed;
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < K; ++k)
+      for (int l = 0; l < K; ++l) {
+        if (k == l) continue;
+        MixedProfile& e = evaluated[p++];
+        e.agent = i;
+        e.executes = out.solutions[static_cast<size_t>(k)];
+        e.others = out.solutions[static_cast<size_t>(l)];
+        out.pairs.push_back(std::move(e));
       }
   return out;
 }

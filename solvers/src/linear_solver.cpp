@@ -2,9 +2,7 @@
 
 #include <klu.h>
 
-#include <array>
 #include <cmath>
-#include <utility>
 #include <vector>
 
 namespace coordkit::solvers {
@@ -53,8 +51,10 @@ constexpr double kPivotRatioBeyondDoubt = 1e-6;
 // the compiler unrolls into whole vectors (the rows <= k lose v * 0); on the paper's T = 10 game
 // (n = 20) this is 0.8 of the time of the loop over the rows below k alone. In place: L below the
 // diagonal (unit diagonal implied), U on and above; false on an exact zero pivot.
+// The steps for one LD, inlined into each kernel below (multiversioned functions cannot be
+// templates).
 template <Eigen::Index LD>
-COORDKIT_LU_CLONES bool lu_in_place(double* a, Eigen::Index n, Eigen::Index* pivot) {
+[[gnu::always_inline]] inline bool lu_steps(double* a, Eigen::Index n, Eigen::Index* pivot) {
   alignas(64) double l[LD];
   for (Eigen::Index k = 0; k < n; ++k) {
     double* ck = a + k * LD;
@@ -104,14 +104,26 @@ COORDKIT_LU_CLONES void lu_solve_in_place(const double* a, Eigen::Index n, Eigen
   }
 }
 
-// lu_in_place for the leading dimension `ld` (a multiple of 8 up to 64).
-template <size_t... K>
-constexpr auto lu_kernels(std::index_sequence<K...>) {
-  return std::array{&lu_in_place<8 * static_cast<Eigen::Index>(K + 1)>...};
-}
+// The kernels, one per leading dimension (a multiple of 8 up to 64), each in the clones above.
+#define COORDKIT_LU_KERNEL(LD)                                                               \
+  COORDKIT_LU_CLONES bool lu_in_place_##LD(double* a, Eigen::Index n, Eigen::Index* pivot) { \
+    return lu_steps<LD>(a, n, pivot);                                                        \
+  }
+COORDKIT_LU_KERNEL(8)
+COORDKIT_LU_KERNEL(16)
+COORDKIT_LU_KERNEL(24)
+COORDKIT_LU_KERNEL(32)
+COORDKIT_LU_KERNEL(40)
+COORDKIT_LU_KERNEL(48)
+COORDKIT_LU_KERNEL(56)
+COORDKIT_LU_KERNEL(64)
+#undef COORDKIT_LU_KERNEL
+
 bool lu_padded(double* a, Eigen::Index n, Eigen::Index ld, Eigen::Index* pivot) {
-  static constexpr auto kernels = lu_kernels(std::make_index_sequence<8>{});
-  return kernels[static_cast<size_t>(ld / 8 - 1)](a, n, pivot);
+  using Kernel = bool (*)(double*, Eigen::Index, Eigen::Index*);
+  static const Kernel kernels[] = {lu_in_place_8,  lu_in_place_16, lu_in_place_24, lu_in_place_32,
+                                   lu_in_place_40, lu_in_place_48, lu_in_place_56, lu_in_place_64};
+  return kernels[ld / 8 - 1](a, n, pivot);
 }
 
 // Dense LU with partial pivoting on storage kept between calls. Small systems (the paper's games,
