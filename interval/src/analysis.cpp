@@ -296,15 +296,7 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
     if (!r.excluded) r.fbar = sum / weight;
     a.intervals.push_back(std::move(r));
   }
-  std::vector<double> cc, qq, ff;
-  std::vector<bool> excluded;
-  for (const auto& I : a.intervals) {
-    cc.push_back(I.c);
-    qq.push_back(I.q);
-    ff.push_back(I.fbar);
-    excluded.push_back(I.excluded);
-  }
-  if (auto sol = solve_family(cc, qq, ff, excluded, cs.pays_threshold)) {
+  if (auto sol = solve_family(a.intervals, cs.pays_threshold)) {
     for (size_t k = 0; k < a.intervals.size(); ++k) a.intervals[k].p = sol->p[k];
     a.coordination_objective = sol->objective;
     a.coordination_kkt_residual = sol->kkt_residual;

@@ -299,15 +299,7 @@ CoordinatedEquilibria coordinated_equilibria(const problems::CompiledGame& game,
     s.excluded = s.members.empty();
     if (!s.excluded) s.fbar = sum / weight;
   }
-  std::vector<double> cc, qq, ff;
-  std::vector<bool> excluded;
-  for (const auto& s : out.sets) {
-    cc.push_back(s.c);
-    qq.push_back(s.q);
-    ff.push_back(s.fbar);
-    excluded.push_back(s.excluded);
-  }
-  if (auto sol = solve_family(cc, qq, ff, excluded, cs.pays_threshold)) {
+  if (auto sol = solve_family(out.sets, cs.pays_threshold)) {
     for (size_t k = 0; k < out.sets.size(); ++k) out.sets[k].p = sol->p[k];
     out.objective = sol->objective;
     out.multiplier = sol->multiplier;

@@ -23,4 +23,19 @@ std::optional<FamilyCoordination> solve_family(const std::vector<double>& c,
                                                const std::vector<bool>& excluded,
                                                double pays_threshold);
 
+// The same over a family's sets themselves: anything with members c, q, fbar and excluded
+// (IntervalResult, a coordinated-equilibria set).
+template <class Sets>
+std::optional<FamilyCoordination> solve_family(const Sets& sets, double pays_threshold) {
+  std::vector<double> c, q, fbar;
+  std::vector<bool> excluded;
+  for (const auto& s : sets) {
+    c.push_back(s.c);
+    q.push_back(s.q);
+    fbar.push_back(s.fbar);
+    excluded.push_back(s.excluded);
+  }
+  return solve_family(c, q, fbar, excluded, pays_threshold);
+}
+
 }  // namespace coordkit::interval
