@@ -1,6 +1,8 @@
 // Gradient + Hessian from the compiled tapes against hand-written derivatives of the same
 // functions, in one process: the paper's proximity cost in the substituted form (T = 10, 100)
 // and the Lagrangian of the constrained form (T = 1000). Prints each ratio tape / hand-written.
+// Every iteration evaluates at the other of two points, as a Newton iteration does at a new
+// iterate: the tapes keep the values of the last point and would only copy them at the same one.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -114,22 +116,37 @@ struct HandConstrained {
   }
 };
 
+// The point of iteration k: x at even k, the other point at odd k.
+std::vector<double> other_point(const std::vector<double>& x) {
+  std::vector<double> o(x);
+  for (double& v : o) v = 1.01 * v + 1e-3;
+  return o;
+}
+
 struct Fixture {
   cp::CompiledGame game;
-  std::vector<double> x, y, grad, jac, hess;
+  std::vector<double> x, x_other, y, grad, jac, hess;
   cp::CompiledGame::Workspace ws;
+  bool other = false;
   explicit Fixture(cp::CompiledGame g) : game(std::move(g)), ws(game.make_workspace()) {
     x.resize(game.num_variables());
     for (size_t i = 0; i < x.size(); ++i) x[i] = 0.3 * std::sin(1.7 * static_cast<double>(i) + 0.2);
+    x_other = other_point(x);
     y.resize(game.num_constraints());
     for (size_t j = 0; j < y.size(); ++j) y[j] = std::cos(0.9 * static_cast<double>(j));
     grad.resize(game.gradient_pattern().nnz());
     jac.resize(game.jacobian_pattern().nnz());
     hess.resize(game.hessian_pattern().nnz());
   }
-  void tape() {
-    game.first_derivatives(x, grad, jac, ws);
-    game.lagrangian_hessian(0, x, y, hess, ws);
+  const std::vector<double>& next_point() {
+    other = !other;
+    return other ? x_other : x;
+  }
+  // Gradient and Hessian at the next point; at x itself with `at_x`.
+  void tape(bool at_x = false) {
+    const std::vector<double>& p = at_x ? x : next_point();
+    game.first_derivatives(p, grad, jac, ws);
+    game.lagrangian_hessian(0, p, y, hess, ws);
   }
 };
 
@@ -148,7 +165,7 @@ void BM_HandSubstituted(benchmark::State& state) {
   HandSubstituted hand{T, {}, {}};
   std::vector<double> grad(f.grad.size()), hess(f.hess.size());
   // The hand-written code must compute the same numbers as the tape.
-  f.tape();
+  f.tape(true);
   hand.run(f.x, grad, hess);
   for (size_t k = 0; k < hess.size(); ++k)
     if (std::abs(hess[k] - f.hess[k]) > 1e-12)
@@ -156,8 +173,10 @@ void BM_HandSubstituted(benchmark::State& state) {
   for (size_t k = 0; k < grad.size(); ++k)
     if (std::abs(grad[k] - f.grad[k]) > 1e-12)
       throw std::logic_error("hand-written gradient differs");
+  bool other = false;
   for (auto _ : state) {
-    hand.run(f.x, grad, hess);
+    other = !other;
+    hand.run(other ? f.x_other : f.x, grad, hess);
     benchmark::DoNotOptimize(hess.data());
   }
 }
@@ -165,9 +184,11 @@ void BM_HandSubstituted(benchmark::State& state) {
 void BM_TapeConstrained(benchmark::State& state) {
   Fixture f(
       cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Constrained)));
+  const std::vector<double> w{1.0};
   for (auto _ : state) {
-    f.game.first_derivatives(f.x, f.grad, f.jac, f.ws);
-    f.game.weighted_hessian(f.x, std::vector<double>{1.0}, f.y, f.hess, f.ws);
+    const std::vector<double>& p = f.next_point();
+    f.game.first_derivatives(p, f.grad, f.jac, f.ws);
+    f.game.weighted_hessian(p, w, f.y, f.hess, f.ws);
     benchmark::DoNotOptimize(f.hess.data());
   }
 }
@@ -175,15 +196,27 @@ void BM_TapeConstrained(benchmark::State& state) {
 void BM_HandConstrained(benchmark::State& state) {
   const int T = static_cast<int>(state.range(0));
   Fixture f(cp::compile(paper_game(T, cp::Formulation::Constrained)));
-  std::vector<double> za(static_cast<size_t>(T) + 2), zb(za.size()), ua(static_cast<size_t>(T)),
-      ub(ua.size());
-  for (size_t i = 0; i < f.x.size(); ++i) {
-    const auto& v = f.game.variables()[i];
-    auto& target =
-        v.kind == cp::VariableInfo::Kind::Control ? (v.agent ? ub : ua) : (v.agent ? zb : za);
-    target[static_cast<size_t>(v.kind == cp::VariableInfo::Kind::Control ? v.stage - 1
-                                                                         : v.stage - 1)] = f.x[i];
-  }
+  // The hand-written code's arrays at each of the two points.
+  struct Split {
+    std::vector<double> za, zb, ua, ub;
+  };
+  auto split = [&](const std::vector<double>& x) {
+    Split s{std::vector<double>(static_cast<size_t>(T) + 2),
+            {},
+            std::vector<double>(static_cast<size_t>(T)),
+            {}};
+    s.zb = s.za;
+    s.ub = s.ua;
+    for (size_t i = 0; i < x.size(); ++i) {
+      const auto& v = f.game.variables()[i];
+      auto& target = v.kind == cp::VariableInfo::Kind::Control ? (v.agent ? s.ub : s.ua)
+                                                               : (v.agent ? s.zb : s.za);
+      target[static_cast<size_t>(v.stage - 1)] = x[i];
+    }
+    return s;
+  };
+  const Split at_x = split(f.x), at_other = split(f.x_other);
+  const auto& [za, zb, ua, ub] = at_x;
   HandConstrained hand{T};
   std::vector<double> grad(f.grad.size()), jac(f.jac.size()), hess(f.hess.size());
   f.game.first_derivatives(f.x, f.grad, f.jac, f.ws);
@@ -198,8 +231,11 @@ void BM_HandConstrained(benchmark::State& state) {
   if (std::abs(sum(hess) - sum(f.hess)) > 1e-9 || std::abs(sum(grad) - sum(f.grad)) > 1e-9 ||
       std::abs(sum(jac) - sum(f.jac)) > 1e-9 || hess.size() != f.hess.size())
     throw std::logic_error("hand-written constrained derivatives differ from the tape");
+  bool other = false;
   for (auto _ : state) {
-    hand.run(za, zb, ua, ub, grad, jac, hess);
+    other = !other;
+    const Split& p = other ? at_other : at_x;
+    hand.run(p.za, p.zb, p.ua, p.ub, grad, jac, hess);
     benchmark::DoNotOptimize(hess.data());
   }
 }
@@ -209,18 +245,23 @@ void BM_HandConstrained(benchmark::State& state) {
 // constraint Jacobian), from one tape in two groups.
 struct McpFixture {
   cp::CompiledGame game;
-  std::vector<double> z, F, J;
+  std::vector<double> z, z_other, F, J;
+  bool other = false;
   cp::CompiledGame::Workspace ws;
   explicit McpFixture(cp::CompiledGame g) : game(std::move(g)), ws(game.make_workspace()) {
     Fixture f(game);  // the same point as the other benchmarks
     z = f.x;
     z.insert(z.end(), f.y.begin(), f.y.end());
+    z_other = other_point(z);
     F.resize(game.mcp_dimension());
     J.resize(game.mcp_jacobian_pattern().nnz());
   }
-  void run() {
-    game.mcp_function(z, F, ws);
-    game.mcp_jacobian(z, J, ws);
+  // F and its Jacobian at the next point; at z itself with `at_z`.
+  void run(bool at_z = false) {
+    other = !other && !at_z;
+    const std::vector<double>& p = other ? z_other : z;
+    game.mcp_function(p, F, ws);
+    game.mcp_jacobian(p, J, ws);
   }
 };
 
@@ -229,8 +270,8 @@ void BM_McpSubstituted(benchmark::State& state) {
       cp::compile(paper_game(static_cast<int>(state.range(0)), cp::Formulation::Substituted)));
   // F is the gradient of the team objective: the same numbers as the separate tapes.
   Fixture f(m.game);
-  f.tape();
-  m.run();
+  f.tape(true);
+  m.run(true);
   for (size_t k = 0; k < f.grad.size(); ++k)
     if (std::abs(m.F[k] - f.grad[k]) > 1e-12) throw std::logic_error("MCP F differs");
   for (auto _ : state) {

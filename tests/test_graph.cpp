@@ -256,3 +256,67 @@ TEST(Tape, StridedRunsGiveTheValuesOfOneOperationAtATime) {
   ASSERT_EQ(got.size(), want.size());
   for (size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k], want[k]) << "output " << k;
 }
+
+TEST(Graph, AnExpressionAndItsNegativeShareTheirNodes) {
+  cp::Graph g;
+  const auto a = g.input(0), b = g.input(1);
+  EXPECT_EQ(g.sub(b, a), g.neg(g.sub(a, b)));
+  EXPECT_EQ(g.mul(g.constant(-2), a), g.neg(g.mul(g.constant(2), a)));
+  EXPECT_EQ(g.div(a, g.constant(-3)), g.neg(g.div(a, g.constant(3))));
+  EXPECT_EQ(g.sub(g.neg(a), b), g.neg(g.add(a, b)));
+  EXPECT_EQ(g.unary(cp::Op::Sq, g.neg(a)), g.unary(cp::Op::Sq, a));
+  // The Hessian of phi(a - b): the (b, b) entry is the (a, a) node and (b, a) its negative, so
+  // the second row costs one negation, not a second derivative chain.
+  const auto d = g.sub(a, b);
+  const auto phi = g.unary(cp::Op::Exp, g.neg(g.unary(cp::Op::Sq, g.div(d, g.constant(1.5)))));
+  cp::Differentiator diff(g);
+  const auto grad = diff.gradient(phi);
+  ASSERT_EQ(grad.size(), 2u);
+  EXPECT_EQ(grad[1].second, g.neg(grad[0].second));
+  const auto row_a = diff.gradient(grad[0].second), row_b = diff.gradient(grad[1].second);
+  ASSERT_EQ(row_a.size(), 2u);
+  ASSERT_EQ(row_b.size(), 2u);
+  EXPECT_EQ(row_b[1].second, row_a[0].second);
+  EXPECT_EQ(row_b[0].second, g.neg(row_a[0].second));
+}
+
+TEST(Tape, SharedSubexpressionsAreComputedOncePerPointAndChangedInputsRecompute) {
+  cp::Graph g;
+  const auto x = g.input(0), y = g.input(1), w = g.input(2);
+  // Set 0: the gradient of exp(x y); set 1: w times a Hessian entry; exp(x y) is both sets'.
+  const auto e = g.unary(cp::Op::Exp, g.mul(x, y));
+  const std::vector<cp::NodeId> gradient{g.mul(e, y), g.mul(e, x)};
+  const std::vector<cp::NodeId> hessian{g.mul(w, g.mul(e, g.unary(cp::Op::Sq, y))),
+                                        g.div(g.one(), x)};
+  const cp::Tape tape = cp::Tape::sharing(g, {gradient, hessian});
+  ASSERT_EQ(tape.num_groups(), 3u);
+  EXPECT_EQ(tape.num_outputs(0), 0u);
+  EXPECT_EQ(tape.num_instructions(0), 2u);  // x y and its exp, once for both sets
+  const cp::Tape alone_gradient(g, gradient), alone_hessian(g, hessian);
+  EXPECT_EQ(tape.num_instructions(), alone_gradient.num_instructions() +
+                                         alone_hessian.num_instructions() -
+                                         tape.num_instructions(0));
+  auto ws = tape.make_workspace();
+  auto ws_g = alone_gradient.make_workspace(), ws_h = alone_hessian.make_workspace();
+  std::array<double, 2> G, H, G_alone, H_alone;
+  // Each point after the last: a new x, then only the weight, then x = -0 after +0 (1 / x
+  // tells them apart: inputs are compared bit for bit).
+  for (const auto& in :
+       {std::array<double, 3>{0.3, -1.2, 1.0}, std::array<double, 3>{2.0, 0.5, 1.0},
+        std::array<double, 3>{2.0, 0.5, -4.0}, std::array<double, 3>{0.0, 0.5, 2.0},
+        std::array<double, 3>{-0.0, 0.5, 2.0}}) {
+    tape.set_inputs(0, std::span<const double>(in).first(2), ws);
+    tape.run(1, G, ws);
+    tape.set_inputs(2, std::span<const double>(in).last(1), ws);
+    tape.run(2, H, ws);
+    tape.run(1, G, ws);  // asked again at the same point: the same values
+    alone_gradient.evaluate(in, G_alone, ws_g);
+    alone_hessian.evaluate(in, H_alone, ws_h);
+    for (size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(G[k], G_alone[k]) << "gradient " << k << " at x = " << in[0];
+      EXPECT_EQ(H[k], H_alone[k]) << "Hessian " << k << " at x = " << in[0];
+    }
+    EXPECT_EQ(H[0], in[2] * (std::exp(in[0] * in[1]) * (in[1] * in[1])));
+    EXPECT_EQ(H[1], 1.0 / in[0]);
+  }
+}

@@ -552,19 +552,19 @@ class Compiler {
     Differentiator diff(graph_);
 
     // First derivatives, and the owner of each constraint whose sharing is automatic.
-    std::vector<NodeId> first_nodes;
+    std::vector<NodeId> gradient_nodes, jacobian_nodes;
     std::vector<Row> objective_rows, constraint_rows;
     out_.gradient_pattern_.cols = n;
     for (NodeId f : objective_nodes_) {
       objective_rows.push_back(diff.gradient(f));
-      append_row(out_.gradient_pattern_, objective_rows.back(), first_nodes, n - 1);
+      append_row(out_.gradient_pattern_, objective_rows.back(), gradient_nodes, n - 1);
     }
     out_.jacobian_pattern_.cols = n;
     size_t user_index = 0;
     for (int j = 0; j < m; ++j) {
       constraint_rows.push_back(diff.gradient(constraint_nodes_[static_cast<size_t>(j)]));
       const Row& row = constraint_rows.back();
-      append_row(out_.jacobian_pattern_, row, first_nodes, n - 1);
+      append_row(out_.jacobian_pattern_, row, jacobian_nodes, n - 1);
       ConstraintInfo& info = out_.constraints_[static_cast<size_t>(j)];
       if (info.origin != ConstraintOrigin::User) continue;
       const Sharing sharing = sharing_[user_index++];
@@ -595,15 +595,17 @@ class Compiler {
     std::vector<NodeId> value_nodes = objective_nodes_;
     value_nodes.insert(value_nodes.end(), constraint_nodes_.begin(), constraint_nodes_.end());
     out_.values_ = std::make_shared<const Tape>(graph_, value_nodes);
-    out_.first_ = std::make_shared<const Tape>(graph_, first_nodes);
-    out_.hessian_ = std::make_shared<const Tape>(graph_, hessian_nodes);
+    out_.derivatives_ = std::make_shared<const Tape>(
+        Tape::sharing(graph_, {gradient_nodes, jacobian_nodes, hessian_nodes}));
     out_.states_tape_ = std::make_shared<const Tape>(graph_, state_outputs_);
     out_.rollout_ = std::make_shared<const Tape>(graph_, rollout_outputs_);
     build_mcp(diff, objective_rows, constraint_rows);
     out_.stats_.graph_nodes = graph_.size();
     out_.stats_.value_instructions = out_.values_->num_instructions();
-    out_.stats_.first_order_instructions = out_.first_->num_instructions();
-    out_.stats_.hessian_instructions = out_.hessian_->num_instructions();
+    const Tape& d = *out_.derivatives_;  // what each evaluation at a new x runs
+    out_.stats_.first_order_instructions =
+        d.num_instructions(0) + d.num_instructions(1) + d.num_instructions(2);
+    out_.stats_.hessian_instructions = d.num_instructions(0) + d.num_instructions(3);
   }
 
   // The game as compile() reads it: validated, its collisions and obstacles lowered into

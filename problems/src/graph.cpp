@@ -65,10 +65,8 @@ NodeId Graph::make(Op op, NodeId a, NodeId b) {
 NodeId Graph::unary(Op op, NodeId a) {
   const GraphNode& na = node(a);
   if (na.op == Op::Const) return constant(detail::eval_op(op, na.value, 0.0));
-  if (op == Op::Neg) {
-    if (na.op == Op::Neg) return na.a;
-    if (na.op == Op::Sub) return binary(Op::Sub, na.b, na.a);
-  }
+  if (op == Op::Neg && na.op == Op::Neg) return na.a;
+  if (op == Op::Sq && na.op == Op::Neg) return unary(Op::Sq, na.a);
   if (op == Op::Sign && (na.op == Op::Exp || na.op == Op::Sqrt)) return one_;
   GraphNode n;
   n.op = op;
@@ -92,6 +90,9 @@ NodeId Graph::binary(Op op, NodeId a, NodeId b) {
       if (is_constant(a, 0.0)) return unary(Op::Neg, b);
       if (a == b) return zero_;
       if (node(b).op == Op::Neg) return binary(Op::Add, a, node(b).a);
+      if (node(a).op == Op::Neg) return unary(Op::Neg, binary(Op::Add, node(a).a, b));
+      // One of a - b and b - a, the other its negative (the operand with the smaller id first).
+      if (a > b && !is_constant(a) && !is_constant(b)) return unary(Op::Neg, binary(Op::Sub, b, a));
       break;
     case Op::Mul:
       if (is_constant(a, 0.0)) return zero_;
@@ -99,8 +100,10 @@ NodeId Graph::binary(Op op, NodeId a, NodeId b) {
       if (is_constant(a, -1.0)) return unary(Op::Neg, b);
       if (is_constant(a) && node(b).op == Op::Mul && is_constant(node(b).a))
         return binary(Op::Mul, constant(node(a).value * node(node(b).a).value), node(b).b);
+      if (is_constant(a) && node(a).value < 0.0)
+        return unary(Op::Neg, binary(Op::Mul, constant(-node(a).value), b));
       if (is_constant(a) && node(b).op == Op::Neg)
-        return binary(Op::Mul, constant(-node(a).value), node(b).a);
+        return unary(Op::Neg, binary(Op::Mul, a, node(b).a));
       if (a == b) return unary(Op::Sq, a);
       // Hoist negations so that they meet and cancel: (-a) b = -(a b).
       if (node(a).op == Op::Neg) return unary(Op::Neg, binary(Op::Mul, node(a).a, b));
@@ -111,10 +114,16 @@ NodeId Graph::binary(Op op, NodeId a, NodeId b) {
       if (is_constant(b, 1.0)) return a;
       if (is_constant(b, -1.0)) return unary(Op::Neg, a);
       if (node(a).op == Op::Neg) return unary(Op::Neg, binary(Op::Div, node(a).a, b));
+      if (node(b).op == Op::Neg) return unary(Op::Neg, binary(Op::Div, a, node(b).a));
+      if (is_constant(a) && node(a).value < 0.0)
+        return unary(Op::Neg, binary(Op::Div, constant(-node(a).value), b));
+      if (is_constant(b) && node(b).value < 0.0)
+        return unary(Op::Neg, binary(Op::Div, a, constant(-node(b).value)));
       break;
     case Op::Gate:
       if (is_constant(a)) return node(a).value == 0.0 ? zero_ : binary(Op::Mul, a, b);
       if (is_constant(b, 0.0)) return zero_;
+      if (node(b).op == Op::Neg) return unary(Op::Neg, binary(Op::Gate, a, node(b).a));
       break;
     case Op::Pow:
       if (is_constant(b, 0.0)) return one_;

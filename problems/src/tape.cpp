@@ -1,6 +1,7 @@
 #include "coordkit/problems/tape.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <functional>
 #include <numeric>
 #include <queue>
@@ -14,11 +15,14 @@ namespace coordkit::problems {
 
 namespace {
 
+using detail::TapeOutputRun;
+using detail::TapeRun;
+
 // One run of equal operators: a branch-free loop (the switch in eval_op folds away). Sequential:
 // an instruction may read the result of an earlier one in the same run.
 template <Op op>
-void run_op(const double* r, double* out, const std::int32_t* a, const std::int32_t* b,
-            std::int32_t n) {
+[[gnu::always_inline]] inline void run_op(const double* r, double* out, const std::int32_t* a,
+                                          const std::int32_t* b, std::int32_t n) {
   for (std::int32_t k = 0; k < n; ++k) out[k] = detail::eval_op(op, r[a[k]], r[b[k]]);
 }
 
@@ -26,8 +30,9 @@ void run_op(const double* r, double* out, const std::int32_t* a, const std::int3
 // another of the run): no operand indices to load, and with unit or zero strides a loop the
 // compiler vectorises. Each result is still the one operation on the same two values.
 template <Op op>
-void run_affine(const double* ra, const double* rb, double* __restrict out, std::int32_t sa,
-                std::int32_t sb, std::int32_t n) {
+[[gnu::always_inline]] inline void run_affine(const double* ra, const double* rb,
+                                              double* __restrict out, std::int32_t sa,
+                                              std::int32_t sb, std::int32_t n) {
   if (sa == 1 && sb == 1) {
     for (std::int32_t k = 0; k < n; ++k) out[k] = detail::eval_op(op, ra[k], rb[k]);
   } else if (sa == 1 && sb == 0) {
@@ -148,33 +153,160 @@ std::vector<NodeId> schedule(const Graph& graph, const std::vector<int>& shape,
   return order;
 }
 
+// The interpreter's loops, compiled for AVX-512, AVX2 and the baseline and chosen at load time
+// (wider stores for the fills and copies of Hessians, wider strided runs). Every operation is one
+// IEEE operation on the same two values in every clone (this file is compiled with
+// -ffp-contract=off), so every clone gives the same bits.
+#if defined(__SANITIZE_THREAD__)
+#define COORDKIT_TAPE_CLONES
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define COORDKIT_TAPE_CLONES
+#endif
+#endif
+#ifndef COORDKIT_TAPE_CLONES  // TSan cannot run the clones' load-time resolver (linear_solver.cpp)
+#define COORDKIT_TAPE_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+
+COORDKIT_TAPE_CLONES void run_code(const TapeRun* run, const TapeRun* last,
+                                   const std::int32_t* a_all, const std::int32_t* b_all, double* r,
+                                   std::int32_t first_result) {
+  for (; run != last; ++run) {
+    double* out = r + first_result + run->begin;
+    const std::int32_t* a = a_all + run->begin;
+    const std::int32_t* b = b_all + run->begin;
+    const std::int32_t n = run->end - run->begin;
+    const bool affine = run->stride_a != TapeRun::kGather;
+    switch (run->op) {
+#define COORDKIT_TAPE_CASE(OP)                                                      \
+  case Op::OP:                                                                      \
+    if (affine)                                                                     \
+      run_affine<Op::OP>(r + a[0], r + b[0], out, run->stride_a, run->stride_b, n); \
+    else                                                                            \
+      run_op<Op::OP>(r, out, a, b, n);                                              \
+    break;
+      COORDKIT_TAPE_CASE(Add)
+      COORDKIT_TAPE_CASE(Sub)
+      COORDKIT_TAPE_CASE(Mul)
+      COORDKIT_TAPE_CASE(Div)
+      COORDKIT_TAPE_CASE(Pow)
+      COORDKIT_TAPE_CASE(Neg)
+      COORDKIT_TAPE_CASE(Exp)
+      COORDKIT_TAPE_CASE(Log)
+      COORDKIT_TAPE_CASE(Sqrt)
+      COORDKIT_TAPE_CASE(Sin)
+      COORDKIT_TAPE_CASE(Cos)
+      COORDKIT_TAPE_CASE(Tan)
+      COORDKIT_TAPE_CASE(Tanh)
+      COORDKIT_TAPE_CASE(Atan)
+      COORDKIT_TAPE_CASE(Atan2)
+      COORDKIT_TAPE_CASE(Sinh)
+      COORDKIT_TAPE_CASE(Cosh)
+      COORDKIT_TAPE_CASE(Sq)
+      COORDKIT_TAPE_CASE(Hypot)
+      COORDKIT_TAPE_CASE(Abs)
+      COORDKIT_TAPE_CASE(Min)
+      COORDKIT_TAPE_CASE(Max)
+      COORDKIT_TAPE_CASE(Sign)
+      COORDKIT_TAPE_CASE(Le)
+      COORDKIT_TAPE_CASE(Gate)
+#undef COORDKIT_TAPE_CASE
+      case Op::Const:
+      case Op::Input:
+        break;
+    }
+  }
+}
+
+// Outputs [first, ...) of the runs [run, last) into out (output `first` at out[0]).
+COORDKIT_TAPE_CLONES void copy_outputs(const TapeOutputRun* run, const TapeOutputRun* last,
+                                       const std::int32_t* outputs, size_t first, const double* r,
+                                       double* out_all) {
+  for (; run != last; ++run) {
+    double* out = out_all + (run->begin - first);
+    const size_t n = run->end - run->begin;
+    const double* src = r + outputs[run->begin];
+    if (run->stride == 0) {
+      const double v = *src;
+      for (size_t i = 0; i < n; ++i) out[i] = v;
+    } else if (run->stride == 1) {
+      for (size_t i = 0; i < n; ++i) out[i] = src[i];
+    } else if (run->stride == -1) {  // a suffix sum's stages read backwards
+      for (size_t i = 0; i < n; ++i) out[i] = *(src - i);
+    } else if (run->stride == TapeOutputRun::kGather) {
+      const std::int32_t* o = outputs + run->begin;
+      for (size_t i = 0; i < n; ++i) out[i] = r[o[i]];
+    } else {
+      const std::ptrdiff_t stride = run->stride;
+      for (size_t i = 0; i < n; ++i) out[i] = src[static_cast<std::ptrdiff_t>(i) * stride];
+    }
+  }
+}
+
 }  // namespace
 
-Tape::Tape(const Graph& graph, const std::vector<NodeId>& outputs) { build(graph, {outputs}); }
+// The cone of `outputs` (every node their values need), visited once each; `visit` returns false
+// to stop at a node (its operands are not visited then).
+template <class Visit>
+void visit_cone(const Graph& graph, const std::vector<NodeId>& outputs, Visit&& visit) {
+  std::vector<NodeId> stack(outputs.begin(), outputs.end());
+  while (!stack.empty()) {
+    const NodeId id = stack.back();
+    stack.pop_back();
+    if (!visit(id)) continue;
+    const GraphNode& n = graph.node(id);
+    if (n.op == Op::Const || n.op == Op::Input) continue;
+    stack.push_back(n.a);
+    if (n.b >= 0) stack.push_back(n.b);
+  }
+}
+
+Tape::Tape(const Graph& graph, const std::vector<NodeId>& outputs) {
+  *this = grouped(graph, {outputs});
+}
 
 Tape Tape::grouped(const Graph& graph, const std::vector<std::vector<NodeId>>& groups) {
+  // The group of each node: the first group whose outputs need it.
+  std::vector<int> group_of(graph.size(), -1);
+  std::vector<std::uint64_t> needs;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    visit_cone(graph, groups[g], [&](NodeId id) {
+      int& group = group_of[static_cast<size_t>(id)];
+      if (group >= 0) return false;
+      group = static_cast<int>(g);
+      return true;
+    });
+    needs.push_back(g == 0 ? 0 : (std::uint64_t{1} << g) - 1);
+  }
   Tape t;
-  t.build(graph, groups);
+  t.build(graph, groups, group_of, std::move(needs));
   return t;
 }
 
-void Tape::build(const Graph& graph, const std::vector<std::vector<NodeId>>& groups) {
-  // The group of each node: the first group whose outputs need it. Ids are topologically ordered
-  // (children before parents), so a sweep in id order is a valid evaluation order.
+Tape Tape::sharing(const Graph& graph, const std::vector<std::vector<NodeId>>& sets) {
+  // Each node in the cone of exactly one set goes to that set's group, the others to group 0.
   std::vector<int> group_of(graph.size(), -1);
-  for (size_t g = 0; g < groups.size(); ++g) {
-    std::vector<NodeId> stack(groups[g].begin(), groups[g].end());
-    while (!stack.empty()) {
-      const NodeId id = stack.back();
-      stack.pop_back();
-      if (group_of[static_cast<size_t>(id)] >= 0) continue;
-      group_of[static_cast<size_t>(id)] = static_cast<int>(g);
-      const GraphNode& n = graph.node(id);
-      if (n.op == Op::Const || n.op == Op::Input) continue;
-      stack.push_back(n.a);
-      if (n.b >= 0) stack.push_back(n.b);
-    }
-  }
+  for (size_t k = 0; k < sets.size(); ++k)
+    visit_cone(graph, sets[k], [&](NodeId id) {
+      int& group = group_of[static_cast<size_t>(id)];
+      const int mine = static_cast<int>(k) + 1;
+      if (group == mine || group == 0) return false;
+      group = group < 0 ? mine : 0;
+      return true;
+    });
+  std::vector<std::vector<NodeId>> groups{{}};
+  groups.insert(groups.end(), sets.begin(), sets.end());
+  std::vector<std::uint64_t> needs(groups.size(), 1);
+  needs[0] = 0;
+  Tape t;
+  t.build(graph, groups, group_of, std::move(needs));
+  return t;
+}
+
+void Tape::build(const Graph& graph, const std::vector<std::vector<NodeId>>& groups,
+                 const std::vector<int>& group_of, std::vector<std::uint64_t> needs) {
+  if (groups.size() > 64) throw std::invalid_argument("Tape: more than 64 groups");
+  requires_ = std::move(needs);
   // Registers: the inputs first (copied in one block per evaluation, no instruction each), then
   // constants (loaded once into the workspace), then one per instruction in schedule order.
   std::vector<std::int32_t> reg(graph.size(), -1);
@@ -212,6 +344,12 @@ void Tape::build(const Graph& graph, const std::vector<std::vector<NodeId>>& gro
         runs_.push_back({n.op, index, index + 1});
       }
     }
+    std::pair<int, int> reads{INT_MAX, -1};
+    for (size_t k = static_cast<size_t>(base); k < a_.size(); ++k)
+      for (const std::int32_t operand : {a_[k], b_[k]})
+        if (operand <= max_input_)
+          reads = {std::min(reads.first, operand), std::max(reads.second, operand)};
+    reads_.push_back(reads);
     split_affine(group_runs_.back());
     group_runs_.push_back(runs_.size());
     group_code_.push_back(a_.size());
@@ -224,9 +362,9 @@ void Tape::build(const Graph& graph, const std::vector<std::vector<NodeId>>& gro
 }
 
 void Tape::split_affine(size_t first_run) {
-  std::vector<Run> split;
+  std::vector<TapeRun> split;
   for (size_t r = first_run; r < runs_.size(); ++r) {
-    const Run run = runs_[r];
+    const TapeRun run = runs_[r];
     std::int32_t gather_begin = run.begin;
     auto close_gather = [&](std::int32_t end) {
       if (end > gather_begin) split.push_back({run.op, gather_begin, end});
@@ -261,10 +399,10 @@ void Tape::split_outputs(size_t first) {
   // Hessians and Jacobians repeat a register along a row or read a stretch of registers at a
   // fixed stride (a stage-structured derivative): a fill, a block copy or a strided copy there,
   // the gather elsewhere.
-  constexpr size_t kMinStretch = 16;
+  constexpr size_t kMinStretch = 8;
   size_t gather_begin = first, k = first;
   auto close_gather = [&](size_t end) {
-    if (end > gather_begin) output_runs_.push_back({gather_begin, end, OutputRun::kGather});
+    if (end > gather_begin) output_runs_.push_back({gather_begin, end, TapeOutputRun::kGather});
   };
   while (k < outputs_.size()) {
     size_t e = k + 1;
@@ -283,8 +421,8 @@ void Tape::split_outputs(size_t first) {
 
 size_t Tape::num_strided_instructions() const {
   size_t n = 0;
-  for (const Run& run : runs_)
-    if (run.stride_a != Run::kGather) n += static_cast<size_t>(run.end - run.begin);
+  for (const TapeRun& run : runs_)
+    if (run.stride_a != TapeRun::kGather) n += static_cast<size_t>(run.end - run.begin);
   return n;
 }
 
@@ -295,100 +433,69 @@ TapeWorkspace Tape::make_workspace() const {
   return ws;
 }
 
-void Tape::run_group(size_t g, double* r) const {
-  for (size_t k = group_runs_[g]; k < group_runs_[g + 1]; ++k) {
-    const Run& run = runs_[k];
-    double* out = r + first_result_ + run.begin;
-    const std::int32_t* a = a_.data() + run.begin;
-    const std::int32_t* b = b_.data() + run.begin;
-    const std::int32_t n = run.end - run.begin;
-    const bool affine = run.stride_a != Run::kGather;
-    switch (run.op) {
-#define COORDKIT_TAPE_CASE(OP)                                                    \
-  case Op::OP:                                                                    \
-    if (affine)                                                                   \
-      run_affine<Op::OP>(r + a[0], r + b[0], out, run.stride_a, run.stride_b, n); \
-    else                                                                          \
-      run_op<Op::OP>(r, out, a, b, n);                                            \
-    break;
-      COORDKIT_TAPE_CASE(Add)
-      COORDKIT_TAPE_CASE(Sub)
-      COORDKIT_TAPE_CASE(Mul)
-      COORDKIT_TAPE_CASE(Div)
-      COORDKIT_TAPE_CASE(Pow)
-      COORDKIT_TAPE_CASE(Neg)
-      COORDKIT_TAPE_CASE(Exp)
-      COORDKIT_TAPE_CASE(Log)
-      COORDKIT_TAPE_CASE(Sqrt)
-      COORDKIT_TAPE_CASE(Sin)
-      COORDKIT_TAPE_CASE(Cos)
-      COORDKIT_TAPE_CASE(Tan)
-      COORDKIT_TAPE_CASE(Tanh)
-      COORDKIT_TAPE_CASE(Atan)
-      COORDKIT_TAPE_CASE(Atan2)
-      COORDKIT_TAPE_CASE(Sinh)
-      COORDKIT_TAPE_CASE(Cosh)
-      COORDKIT_TAPE_CASE(Sq)
-      COORDKIT_TAPE_CASE(Hypot)
-      COORDKIT_TAPE_CASE(Abs)
-      COORDKIT_TAPE_CASE(Min)
-      COORDKIT_TAPE_CASE(Max)
-      COORDKIT_TAPE_CASE(Sign)
-      COORDKIT_TAPE_CASE(Le)
-      COORDKIT_TAPE_CASE(Gate)
-#undef COORDKIT_TAPE_CASE
-      case Op::Const:
-      case Op::Input:
-        break;
+void Tape::set_inputs(size_t first_slot, std::span<const double> values, TapeWorkspace& ws) const {
+  if (ws.registers_.size() != std::max<size_t>(num_registers_, 1))
+    throw std::invalid_argument("Tape::set_inputs: workspace was made for another tape");
+  const auto slots = static_cast<size_t>(max_input_ + 1);  // the tape reads no slot beyond
+  values = values.first(first_slot >= slots ? 0 : std::min(values.size(), slots - first_slot));
+  double* r = ws.registers_.data() + first_slot;
+  if (values.empty() || std::memcmp(r, values.data(), values.size() * sizeof(double)) == 0) return;
+  std::copy(values.begin(), values.end(), r);
+  // The groups that read a changed slot: each group reads one range of slots, so the changed
+  // range is enough (a finer test would cost a pass over the values).
+  const auto first = static_cast<int>(first_slot),
+             last = first + static_cast<int>(values.size()) - 1;
+  std::uint64_t stale = 0;
+  for (size_t g = 0; g < reads_.size(); ++g)
+    if (reads_[g].first <= last && reads_[g].second >= first) stale |= std::uint64_t{1} << g;
+  for (size_t g = 0; g < requires_.size(); ++g)  // requirements point to earlier groups
+    if (requires_[g] & stale) stale |= std::uint64_t{1} << g;
+  ws.done_ &= ~stale;
+}
+
+void Tape::compute(size_t g, double* r) const {
+  run_code(runs_.data() + group_runs_[g], runs_.data() + group_runs_[g + 1], a_.data(), b_.data(),
+           r, first_result_);
+}
+
+void Tape::run(size_t g, std::span<double> outputs, TapeWorkspace& ws) const {
+  if (ws.registers_.size() != std::max<size_t>(num_registers_, 1))
+    throw std::invalid_argument("Tape::run: workspace was made for another tape");
+  if (g >= num_groups() || outputs.size() != num_outputs(g))
+    throw std::invalid_argument("Tape::run: no group " + std::to_string(g) +
+                                " or wrong number of outputs");
+  double* r = ws.registers_.data();
+  const std::uint64_t needed = requires_[g] | std::uint64_t{1} << g;
+  for (size_t k = 0; k <= g; ++k)
+    if ((needed >> k & 1) && !(ws.done_ >> k & 1)) {
+      compute(k, r);
+      ws.done_ |= std::uint64_t{1} << k;
     }
-  }
+  copy_outputs(output_runs_.data() + group_output_runs_[g],
+               output_runs_.data() + group_output_runs_[g + 1], outputs_.data(), group_outputs_[g],
+               r, outputs.data());
 }
 
 void Tape::evaluate_group(size_t g, std::span<const double> inputs, std::span<double> outputs,
                           TapeWorkspace& ws) const {
-  if (ws.registers_.size() != std::max<size_t>(num_registers_, 1))
-    throw std::invalid_argument("Tape::evaluate: workspace was made for another tape");
-  if (g >= num_groups() || outputs.size() != num_outputs(g))
-    throw std::invalid_argument("Tape::evaluate: no group " + std::to_string(g) +
-                                " or wrong number of outputs");
-  double* r = ws.registers_.data();
   if (g == 0) {
     if (static_cast<long>(inputs.size()) <= max_input_)
       throw std::invalid_argument("Tape::evaluate: wrong number of inputs");
-    std::copy_n(inputs.begin(), max_input_ + 1, r);
-    ws.groups_done_ = -1;
-  } else if (ws.groups_done_ < static_cast<int>(g) - 1) {
+    set_inputs(0, inputs.first(static_cast<size_t>(max_input_ + 1)), ws);
+  } else if (g < num_groups() && (requires_[g] & ~ws.done_) != 0) {
     throw std::logic_error("Tape::evaluate_group: group " + std::to_string(g) +
-                           " needs groups 0.." + std::to_string(g - 1) + " evaluated first");
+                           " needs the groups it needs evaluated first");
   }
-  run_group(g, r);
-  ws.groups_done_ = std::max(ws.groups_done_, static_cast<int>(g));
-  const size_t first = group_outputs_[g];
-  for (size_t k = group_output_runs_[g]; k < group_output_runs_[g + 1]; ++k) {
-    const OutputRun& run = output_runs_[k];
-    double* out = outputs.data() + (run.begin - first);
-    const size_t n = run.end - run.begin;
-    if (run.stride == 0) {
-      std::fill_n(out, n, r[outputs_[run.begin]]);
-    } else if (run.stride == 1) {
-      std::copy_n(r + outputs_[run.begin], n, out);
-    } else if (run.stride == OutputRun::kGather) {
-      const std::int32_t* o = outputs_.data() + run.begin;
-      for (size_t i = 0; i < n; ++i) out[i] = r[o[i]];
-    } else {
-      const double* src = r + outputs_[run.begin];
-      const std::ptrdiff_t stride = run.stride;
-      for (size_t i = 0; i < n; ++i) out[i] = src[static_cast<std::ptrdiff_t>(i) * stride];
-    }
-  }
+  run(g, outputs, ws);
 }
 
 void Tape::evaluate(std::span<const double> inputs, std::span<double> outputs,
                     TapeWorkspace& ws) const {
-  if (outputs.size() != outputs_.size())
+  if (outputs.size() != outputs_.size() || static_cast<long>(inputs.size()) <= max_input_)
     throw std::invalid_argument("Tape::evaluate: wrong number of inputs or outputs");
+  set_inputs(0, inputs.first(static_cast<size_t>(max_input_ + 1)), ws);
   for (size_t g = 0; g < num_groups(); ++g)
-    evaluate_group(g, inputs, outputs.subspan(group_outputs_[g], num_outputs(g)), ws);
+    run(g, outputs.subspan(group_outputs_[g], num_outputs(g)), ws);
 }
 
 }  // namespace coordkit::problems

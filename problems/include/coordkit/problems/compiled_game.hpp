@@ -72,9 +72,8 @@ class CompiledGame {
 
    private:
     friend class CompiledGame;
-    TapeWorkspace values, first, hessian, states, mcp, rollout;
-    std::vector<double> inputs, outputs;
-    std::vector<double> mcp_z, mcp_F;  // the z of the last F evaluation, scratch for F
+    TapeWorkspace values, derivatives, states, mcp, rollout;
+    std::vector<double> weights, outputs;  // the Hessian's objective weights and multipliers
   };
 
   Workspace make_workspace() const;
@@ -118,7 +117,9 @@ class CompiledGame {
   void evaluate(std::span<const double> x, std::span<double> objectives,
                 std::span<double> constraints, Workspace& ws) const;
   // Gradients of the objectives (one row per objective) and the constraint Jacobian, as values
-  // in the order of gradient_pattern() and jacobian_pattern().
+  // in the order of gradient_pattern() and jacobian_pattern(). Asked for again at the same x (bit
+  // for bit) with the same workspace, they are copied, not recomputed; likewise the Hessians
+  // below and the MCP's F and Jacobian.
   void first_derivatives(std::span<const double> x, std::span<double> gradient_values,
                          std::span<double> jacobian_values, Workspace& ws) const;
   const SparsePattern& gradient_pattern() const { return gradient_pattern_; }
@@ -157,6 +158,8 @@ class CompiledGame {
 
  private:
   friend class Compiler;
+  // The Hessian of the weighted Lagrangian at x, with the weights set in ws.weights.
+  void hessian(std::span<const double> x, std::span<double> values, Workspace& ws) const;
   std::string name_;
   int horizon_ = 1;
   Formulation formulation_ = Formulation::Substituted;
@@ -174,7 +177,10 @@ class CompiledGame {
   SparsePattern gradient_pattern_, jacobian_pattern_, hessian_pattern_;
   ColumnPattern mcp_pattern_;
   // Shared so that copies of a CompiledGame are cheap; tapes are immutable after compile().
-  std::shared_ptr<const Tape> values_, first_, hessian_, states_tape_, mcp_, rollout_;
+  // derivatives_: the gradients (group 1), the constraint Jacobian (2) and the Hessian (3)
+  // sharing their subexpressions (group 0), so that a Hessian at the x of the first derivatives
+  // computes only its own part (Tape::sharing).
+  std::shared_ptr<const Tape> values_, derivatives_, states_tape_, mcp_, rollout_;
   std::vector<int> rollout_slots_;  // the state variable of each roll-out output
 };
 

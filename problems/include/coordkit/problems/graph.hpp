@@ -2,7 +2,11 @@
 // A hash-consed expression DAG over numbered inputs. Building a node that already exists returns
 // the existing one (common-subexpression elimination) and algebraic identities with constants are
 // applied on construction (x*1, x+0, x*0, constant folding), so derivative graphs stay small and
-// structural zeros are exact zeros.
+// structural zeros are exact zeros. Negations are hoisted out of products, quotients, gates and
+// differences and constants kept positive ((-a) - b = -(a + b), (-2) x = -(2 x)), so that an
+// expression and its negative share their nodes: the derivatives of a - b in a and in b, the
+// Hessian rows of the two. Rounding to nearest is symmetric in sign, so each rewrite gives the
+// same value, up to the sign of a zero.
 #include <cstdint>
 #include <unordered_map>
 #include <vector>

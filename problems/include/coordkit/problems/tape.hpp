@@ -11,10 +11,12 @@
 // copied the same way (fills, block and strided copies). Values are bit-for-bit those of
 // evaluating each node on its own (the order changes, never an operation).
 //
-// Outputs come in groups: group g computes only the nodes that the groups before it have not,
+// Outputs come in groups: a group computes only the nodes that the groups it needs have not,
 // reading their results from the workspace. A Newton solver evaluates F (group 0) at every trial
 // point and its Jacobian (group 1) only at the accepted one, without recomputing F's
-// subexpressions (each transcendental once per node).
+// subexpressions (each transcendental once per node). The workspace remembers which groups hold
+// values for its inputs: setting inputs to the values they hold (bit for bit) keeps them, so a
+// group asked for again at the same point only copies its outputs.
 #include <climits>
 #include <cstdint>
 #include <span>
@@ -24,6 +26,24 @@
 
 namespace coordkit::problems {
 
+namespace detail {
+// A run of instructions of one operator: instructions [begin, end); instruction k writes register
+// first_result + k. Strided: instruction begin + k reads registers a[begin] + k stride_a and
+// b[begin] + k stride_b, all below the run's results. kGather: a and b per instruction.
+struct TapeRun {
+  static constexpr std::int32_t kGather = INT32_MIN;
+  Op op;
+  std::int32_t begin, end;
+  std::int32_t stride_a = kGather, stride_b = kGather;
+};
+// Outputs [begin, end) read registers outputs[begin] + k stride (0: one repeated), or kGather.
+struct TapeOutputRun {
+  static constexpr std::int32_t kGather = INT32_MIN;
+  size_t begin, end;
+  std::int32_t stride;
+};
+}  // namespace detail
+
 class TapeWorkspace {
  public:
   TapeWorkspace() = default;
@@ -31,7 +51,7 @@ class TapeWorkspace {
  private:
   friend class Tape;
   std::vector<double> registers_;
-  int groups_done_ = -1;  // groups 0..groups_done_ hold values for the inputs last loaded
+  std::uint64_t done_ = 0;  // bit g: group g holds values for the inputs in the registers
 };
 
 class Tape {
@@ -40,8 +60,12 @@ class Tape {
   // Compiles the cone of `outputs` as one group; input slots are read from the span passed to
   // evaluate().
   Tape(const Graph& graph, const std::vector<NodeId>& outputs);
-  // One group per entry of `groups`, in order.
+  // One group per entry of `groups`, in order; each needs the groups before it.
   static Tape grouped(const Graph& graph, const std::vector<std::vector<NodeId>>& groups);
+  // Output sets that share subexpressions but are asked for apart (first derivatives, a
+  // Hessian): group 0, without outputs, computes the nodes that two or more sets need; group
+  // k + 1 the rest of set k's cone, and needs group 0 only.
+  static Tape sharing(const Graph& graph, const std::vector<std::vector<NodeId>>& sets);
 
   // A workspace sized for this tape, with its constants loaded.
   TapeWorkspace make_workspace() const;
@@ -53,6 +77,15 @@ class Tape {
   // been evaluated since the last load).
   void evaluate_group(size_t g, std::span<const double> inputs, std::span<double> outputs,
                       TapeWorkspace& ws) const;
+
+  // Input slots [first_slot, first_slot + values.size()) set to `values` (slots beyond
+  // max_input_slot(), which no instruction reads, are left out). Where a value differs
+  // from the register's (bitwise), the groups whose instructions read that slot, and the groups
+  // that require them, no longer hold values.
+  void set_inputs(size_t first_slot, std::span<const double> values, TapeWorkspace& ws) const;
+  // Group g's outputs at the inputs set: its required groups and g itself evaluated unless they
+  // hold values.
+  void run(size_t g, std::span<double> outputs, TapeWorkspace& ws) const;
 
   size_t num_groups() const { return group_outputs_.size() - 1; }
   size_t num_outputs() const { return outputs_.size(); }
@@ -66,34 +99,27 @@ class Tape {
   int max_input_slot() const { return max_input_; }
 
  private:
-  struct Run {
-    static constexpr std::int32_t kGather = INT32_MIN;
-    Op op;
-    std::int32_t begin, end;  // instructions [begin, end); instruction k writes first_result_ + k
-    // Strided: instruction begin + k reads registers a_[begin] + k stride_a and
-    // b_[begin] + k stride_b, all below the run's results. kGather: a_ and b_ per instruction.
-    std::int32_t stride_a = kGather, stride_b = kGather;
-  };
-  void build(const Graph& graph, const std::vector<std::vector<NodeId>>& groups);
+  // group_of: the group of each node the tape computes (-1: none); needs: each group's
+  // required groups as a bit mask.
+  void build(const Graph& graph, const std::vector<std::vector<NodeId>>& groups,
+             const std::vector<int>& group_of, std::vector<std::uint64_t> needs);
+  void compute(size_t g, double* r) const;
   // Splits the runs from first_run on into strided stretches and the gathered rest.
   void split_affine(size_t first_run);
   // Splits outputs_ from `first` on into fills, block copies and gathers (output_runs_).
   void split_outputs(size_t first);
-  void run_group(size_t g, double* r) const;
 
   std::vector<std::int32_t> a_, b_;  // operand registers of each instruction
-  std::vector<Run> runs_;
+  std::vector<detail::TapeRun> runs_;
   std::vector<size_t> group_runs_{0};     // group g: runs [group_runs_[g], group_runs_[g + 1])
   std::vector<size_t> group_code_{0};     // group g: instructions [group_code_[g], ...[g + 1])
   std::vector<std::int32_t> outputs_;     // register of each output, groups one after another
   std::vector<size_t> group_outputs_{0};  // group g: outputs [group_outputs_[g], ...[g + 1])
-  struct OutputRun {
-    static constexpr std::int32_t kGather = INT32_MIN;
-    size_t begin, end;    // outputs [begin, end)
-    std::int32_t stride;  // registers outputs_[begin] + k stride (0: one repeated), or kGather
-  };
-  std::vector<OutputRun> output_runs_;
+  std::vector<detail::TapeOutputRun> output_runs_;
   std::vector<size_t> group_output_runs_{0};
+  std::vector<std::uint64_t> requires_;  // per group, as a bit mask
+  // Per group: the input slots its own instructions read, [first, last] (first > last: none).
+  std::vector<std::pair<int, int>> reads_;
   std::vector<std::pair<std::int32_t, double>> constants_;
   std::int32_t first_result_ = 0;
   size_t num_registers_ = 0;
