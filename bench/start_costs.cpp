@@ -57,7 +57,9 @@ int main(int argc, char** argv) {
     s.seed = file_multistart.seed;
     s.distribution = file_multistart.distribution;
     coordkit::solvers::GameMcp mcp(g);
-    coordkit::solvers::RestartingSolver solver(mcp, s.newton);  // as each multistart thread
+    // As each multistart thread: the settings of random starts (no proximal perturbation).
+    coordkit::solvers::RestartingSolver solver(mcp,
+                                               coordkit::solvers::random_start_settings(s.newton));
     std::vector<double> ok_time, failed_time, ok_iterations, failed_iterations;
     for (int i = 0; i < starts; ++i) {
       const auto z0 = coordkit::solvers::start_point(g, s, i);
