@@ -257,6 +257,54 @@ TEST(Tape, StridedRunsGiveTheValuesOfOneOperationAtATime) {
   for (size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k], want[k]) << "output " << k;
 }
 
+// Chains as the derivatives of a stage-structured game make them: two running sums side by side
+// (the chain in operand a), a suffix sum in operand b (x - s), a running product, each read by
+// other instructions of its operator along the way, and pairs too short to chain. Each chain
+// keeps its value in a register; the numbers must be those of the operations one by one, to
+// the bit, and the chains must be found (most of the work here).
+TEST(Tape, ChainsGiveTheValuesOfOneOperationAtATime) {
+  constexpr int T = 12;
+  cp::Graph g;
+  std::vector<cp::NodeId> x, y;
+  for (int t = 0; t < T; ++t) x.push_back(g.input(t));
+  for (int t = 0; t < T; ++t) y.push_back(g.input(T + t));
+  std::vector<cp::NodeId> sx, sy, back(T), prod, pair;
+  cp::NodeId a = x[0], b = y[0], p = g.constant(1.25);
+  for (int t = 1; t < T; ++t) {
+    sx.push_back(a = g.add(a, x[t]));
+    sy.push_back(b = g.add(b, y[t]));
+  }
+  cp::NodeId s = g.zero();
+  for (int t = T - 1; t >= 0; --t) back[t] = s = g.sub(x[t], s);
+  for (int t = 0; t < T; ++t) prod.push_back(p = g.mul(p, g.add(y[t], g.constant(0.5))));
+  for (int t = 0; t < T; ++t) pair.push_back(g.mul(g.constant(3.0), g.mul(x[t], back[t])));
+  std::vector<cp::NodeId> out;
+  for (const auto* part : {&sx, &sy, &back, &prod, &pair})
+    for (const cp::NodeId n : *part) out.push_back(n);
+  for (int t = 1; t < T - 1; ++t) out.push_back(g.add(sx[t], y[t]));  // read along the way
+  const cp::Tape tape(g, out);
+  EXPECT_GE(tape.num_chained_instructions(), static_cast<size_t>(4 * (T - 1)));
+
+  std::vector<double> in(2 * T);
+  for (int k = 0; k < 2 * T; ++k) in[k] = std::sin(0.9 * k + 0.1) * (k % 4 == 0 ? 1e-3 : 3.0);
+  std::vector<double> got(out.size());
+  auto ws = tape.make_workspace();
+  tape.evaluate(in, got, ws);
+
+  std::vector<double> want, vx, vback(T);
+  double ra = in[0], rb = in[T], rs = 0.0, rp = 1.25;
+  for (int t = 1; t < T; ++t) vx.push_back(ra = ra + in[t]);
+  want = vx;
+  for (int t = 1; t < T; ++t) want.push_back(rb = rb + in[T + t]);
+  for (int t = T - 1; t >= 0; --t) vback[t] = rs = in[t] - rs;
+  want.insert(want.end(), vback.begin(), vback.end());
+  for (int t = 0; t < T; ++t) want.push_back(rp = rp * (in[T + t] + 0.5));
+  for (int t = 0; t < T; ++t) want.push_back(3.0 * (in[t] * vback[t]));
+  for (int t = 1; t < T - 1; ++t) want.push_back(vx[t] + in[T + t]);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k], want[k]) << "output " << k;
+}
+
 TEST(Graph, AnExpressionAndItsNegativeShareTheirNodes) {
   cp::Graph g;
   const auto a = g.input(0), b = g.input(1);

@@ -46,8 +46,24 @@ template <Op op>
   }
 }
 
+// A chain: each instruction after the first reads the previous result as operand a (chain_a) or
+// b. The value is carried in a register: reloading it from the store just made costs a
+// store-to-load forwarding on top of the operation, about three times the operation's latency.
+template <Op op, bool chain_a>
+[[gnu::always_inline]] inline void run_chain(const double* r, double* out, const std::int32_t* a,
+                                             const std::int32_t* b, std::int32_t n) {
+  double last = detail::eval_op(op, r[a[0]], r[b[0]]);
+  out[0] = last;
+  for (std::int32_t k = 1; k < n; ++k) {
+    last = chain_a ? detail::eval_op(op, last, r[b[k]]) : detail::eval_op(op, r[a[k]], last);
+    out[k] = last;
+  }
+}
+
 // Below this length a strided run saves less than its extra dispatch costs.
 constexpr std::int32_t kMinAffineRun = 8;
+// A chain of this length saves about a dispatch's cost.
+constexpr std::int32_t kMinChain = 5;
 
 // The shape of each node the tape needs (group_of >= 0; their operands are needed too): equal for
 // nodes that apply the same operators to the same constants (a term's instances at each stage),
@@ -132,6 +148,25 @@ std::vector<NodeId> schedule(const Graph& graph, const std::vector<int>& shape,
   };
   for (const NodeId id : members)
     if (waiting[static_cast<size_t>(id)] == 0) make_ready(id);
+  std::vector<int> instances;  // members per shape
+  for (const NodeId id : members) {
+    const auto s = static_cast<size_t>(shape[static_cast<size_t>(id)]);
+    if (s >= instances.size()) instances.resize(s + 1, 0);
+    ++instances[s];
+  }
+  // The longest chain of one operator from each member on, through its readers (ids are in
+  // dependency order, so readers come later).
+  std::vector<int> chain_from(graph.size(), 0);
+  for (auto m = members.rbegin(); m != members.rend(); ++m) {
+    int longest = 0;
+    const Op op = graph.node(*m).op;
+    for (int k = first_reader[static_cast<size_t>(*m)];
+         k < first_reader[static_cast<size_t>(*m) + 1]; ++k) {
+      const NodeId r = readers[static_cast<size_t>(k)];
+      if (graph.node(r).op == op) longest = std::max(longest, chain_from[static_cast<size_t>(r)]);
+    }
+    chain_from[static_cast<size_t>(*m)] = longest + 1;
+  }
   std::vector<NodeId> order;
   order.reserve(members.size());
   while (order.size() < members.size()) {
@@ -139,14 +174,39 @@ std::vector<NodeId> schedule(const Graph& graph, const std::vector<int>& shape,
     for (size_t o = 1; o < kOps; ++o)
       if (ready[o].size() > ready[op].size()) op = o;
     MinHeap& run = ready[op];
-    while (!run.empty()) {
-      const NodeId id = run.top().second;
-      run.pop();
+    // Of the readers that the instruction just scheduled makes ready, the one with this run's
+    // operator that continues the longest chain comes next, if the chain reaches kMinChain and
+    // its shape has too few instances to make a strided run: a chain (a suffix sum) then lies
+    // in consecutive instructions. Instances of a term at many stages stay together in shape
+    // order instead, one strided run per step of their chains.
+    NodeId chained = -1;
+    int length = 0;  // of the chain that ends with the instruction scheduled
+    while (chained >= 0 || !run.empty()) {
+      NodeId id = chained;
+      if (id >= 0) {
+        ++length;
+      } else {
+        id = run.top().second;
+        run.pop();
+        length = 1;
+      }
+      chained = -1;
       order.push_back(id);
       for (int k = first_reader[static_cast<size_t>(id)];
            k < first_reader[static_cast<size_t>(id) + 1]; ++k) {
         const NodeId r = readers[static_cast<size_t>(k)];
-        if (--waiting[static_cast<size_t>(r)] == 0) make_ready(r);
+        if (--waiting[static_cast<size_t>(r)] != 0) continue;
+        const auto ri = static_cast<size_t>(r);
+        const bool continues = static_cast<size_t>(graph.node(r).op) == op &&
+                               length + chain_from[ri] >= kMinChain &&
+                               instances[static_cast<size_t>(shape[ri])] < kMinAffineRun;
+        if (continues &&
+            (chained < 0 || chain_from[ri] > chain_from[static_cast<size_t>(chained)])) {
+          if (chained >= 0) make_ready(chained);
+          chained = r;
+        } else {
+          make_ready(r);
+        }
       }
     }
   }
@@ -176,12 +236,18 @@ COORDKIT_TAPE_CLONES void run_code(const TapeRun* run, const TapeRun* last,
     const std::int32_t* a = a_all + run->begin;
     const std::int32_t* b = b_all + run->begin;
     const std::int32_t n = run->end - run->begin;
-    const bool affine = run->stride_a != TapeRun::kGather;
+    const bool chain_a = run->stride_a == TapeRun::kChain,
+               chain_b = run->stride_b == TapeRun::kChain;
+    const bool affine = !chain_a && !chain_b && run->stride_a != TapeRun::kGather;
     switch (run->op) {
 #define COORDKIT_TAPE_CASE(OP)                                                      \
   case Op::OP:                                                                      \
     if (affine)                                                                     \
       run_affine<Op::OP>(r + a[0], r + b[0], out, run->stride_a, run->stride_b, n); \
+    else if (chain_a)                                                               \
+      run_chain<Op::OP, true>(r, out, a, b, n);                                     \
+    else if (chain_b)                                                               \
+      run_chain<Op::OP, false>(r, out, a, b, n);                                    \
     else                                                                            \
       run_op<Op::OP>(r, out, a, b, n);                                              \
     break;
@@ -235,6 +301,7 @@ COORDKIT_TAPE_CLONES void copy_outputs(const TapeOutputRun* run, const TapeOutpu
       for (size_t i = 0; i < n; ++i) out[i] = *(src - i);
     } else if (run->stride == TapeOutputRun::kGather) {
       const std::int32_t* o = outputs + run->begin;
+#pragma GCC unroll 4
       for (size_t i = 0; i < n; ++i) out[i] = r[o[i]];
     } else {
       const std::ptrdiff_t stride = run->stride;
@@ -363,10 +430,28 @@ void Tape::build(const Graph& graph, const std::vector<std::vector<NodeId>>& gro
 
 void Tape::split_affine(size_t first_run) {
   std::vector<TapeRun> split;
+  // Instruction k reads instruction k - 1's result as operand a (chained_a) or b.
+  auto chained_a = [&](std::int32_t k) { return a_[k] == first_result_ + k - 1; };
+  auto chained_b = [&](std::int32_t k) { return b_[k] == first_result_ + k - 1; };
   for (size_t r = first_run; r < runs_.size(); ++r) {
     const TapeRun run = runs_[r];
     std::int32_t gather_begin = run.begin;
+    // Gathered instructions [gather_begin, end): chains of kMinChain or more apart.
     auto close_gather = [&](std::int32_t end) {
+      std::int32_t k = gather_begin;
+      while (k < end) {
+        std::int32_t e = k + 1;
+        const bool on_a = e < end && chained_a(e);
+        const auto chained = [&](std::int32_t i) { return on_a ? chained_a(i) : chained_b(i); };
+        while (e < end && chained(e)) ++e;
+        if (e - k >= kMinChain) {
+          if (k > gather_begin) split.push_back({run.op, gather_begin, k});
+          split.push_back({run.op, k, e, on_a ? TapeRun::kChain : TapeRun::kGather,
+                           on_a ? TapeRun::kGather : TapeRun::kChain});
+          gather_begin = e;
+        }
+        k = e;
+      }
       if (end > gather_begin) split.push_back({run.op, gather_begin, end});
     };
     std::int32_t k = run.begin;
@@ -399,7 +484,7 @@ void Tape::split_outputs(size_t first) {
   // Hessians and Jacobians repeat a register along a row or read a stretch of registers at a
   // fixed stride (a stage-structured derivative): a fill, a block copy or a strided copy there,
   // the gather elsewhere.
-  constexpr size_t kMinStretch = 8;
+  constexpr size_t kMinStretch = 8, kMinFill = 8;
   size_t gather_begin = first, k = first;
   auto close_gather = [&](size_t end) {
     if (end > gather_begin) output_runs_.push_back({gather_begin, end, TapeOutputRun::kGather});
@@ -408,7 +493,7 @@ void Tape::split_outputs(size_t first) {
     size_t e = k + 1;
     const std::int32_t step = e < outputs_.size() ? outputs_[e] - outputs_[k] : 0;
     while (e < outputs_.size() && outputs_[e] == outputs_[e - 1] + step) ++e;
-    if (e - k >= kMinStretch) {
+    if (e - k >= (step == 0 ? kMinFill : kMinStretch)) {
       close_gather(k);
       output_runs_.push_back({k, e, step});
       gather_begin = k = e;
@@ -422,7 +507,17 @@ void Tape::split_outputs(size_t first) {
 size_t Tape::num_strided_instructions() const {
   size_t n = 0;
   for (const TapeRun& run : runs_)
-    if (run.stride_a != TapeRun::kGather) n += static_cast<size_t>(run.end - run.begin);
+    if (run.stride_a != TapeRun::kGather && run.stride_a != TapeRun::kChain &&
+        run.stride_b != TapeRun::kChain)
+      n += static_cast<size_t>(run.end - run.begin);
+  return n;
+}
+
+size_t Tape::num_chained_instructions() const {
+  size_t n = 0;
+  for (const TapeRun& run : runs_)
+    if (run.stride_a == TapeRun::kChain || run.stride_b == TapeRun::kChain)
+      n += static_cast<size_t>(run.end - run.begin);
   return n;
 }
 

@@ -5,10 +5,12 @@
 //
 // The instructions are scheduled in runs of one operator (the operator with the most ready
 // instructions next), so that the interpreter dispatches once per run and then loops without
-// branches; results are written to consecutive registers. Within a run the instances of one
-// term at successive stages come together, so their operands lie at fixed register strides:
-// such stretches run without index loads, vectorised where the strides are 0 or 1. Outputs are
-// copied the same way (fills, block and strided copies). Values are bit-for-bit those of
+// branches; results are written to consecutive registers. An instruction that becomes ready
+// within its run by reading the one just scheduled comes next, so that chains (suffix sums,
+// running products) are consecutive and run with their value in a register. Within a run the
+// instances of one term at successive stages come together, so their operands lie at fixed register
+// strides: such stretches run without index loads, vectorised where the strides are 0 or 1. Outputs
+// are copied the same way (fills, block and strided copies). Values are bit-for-bit those of
 // evaluating each node on its own (the order changes, never an operation).
 //
 // Outputs come in groups: a group computes only the nodes that the groups it needs have not,
@@ -29,9 +31,13 @@ namespace coordkit::problems {
 namespace detail {
 // A run of instructions of one operator: instructions [begin, end); instruction k writes register
 // first_result + k. Strided: instruction begin + k reads registers a[begin] + k stride_a and
-// b[begin] + k stride_b, all below the run's results. kGather: a and b per instruction.
+// b[begin] + k stride_b, all below the run's results. kGather: a and b per instruction. kChain
+// (in stride_a or stride_b, the other kGather): a chain such as a suffix sum, each instruction
+// after the first reading the one before as that operand, which the interpreter keeps in a
+// register instead of reloading it from the store it has just made.
 struct TapeRun {
   static constexpr std::int32_t kGather = INT32_MIN;
+  static constexpr std::int32_t kChain = INT32_MIN + 1;
   Op op;
   std::int32_t begin, end;
   std::int32_t stride_a = kGather, stride_b = kGather;
@@ -96,6 +102,8 @@ class Tape {
   size_t num_runs() const { return runs_.size(); }
   // Instructions in strided runs (operands at fixed register strides, no index loads).
   size_t num_strided_instructions() const;
+  // Instructions in chains (each reads the one before, kept in a register).
+  size_t num_chained_instructions() const;
   int max_input_slot() const { return max_input_; }
 
  private:
@@ -104,7 +112,7 @@ class Tape {
   void build(const Graph& graph, const std::vector<std::vector<NodeId>>& groups,
              const std::vector<int>& group_of, std::vector<std::uint64_t> needs);
   void compute(size_t g, double* r) const;
-  // Splits the runs from first_run on into strided stretches and the gathered rest.
+  // Splits the runs from first_run on into strided stretches, chains and the gathered rest.
   void split_affine(size_t first_run);
   // Splits outputs_ from `first` on into fills, block copies and gathers (output_runs_).
   void split_outputs(size_t first);
