@@ -235,21 +235,22 @@ COORDKIT_TAPE_CLONES void run_code(const TapeRun* run, const TapeRun* last,
     double* out = r + first_result + run->begin;
     const std::int32_t* a = a_all + run->begin;
     const std::int32_t* b = b_all + run->begin;
-    const std::int32_t n = run->end - run->begin;
+    const std::int32_t h = run->head, n = run->end - run->begin - h;
     const bool chain_a = run->stride_a == TapeRun::kChain,
                chain_b = run->stride_b == TapeRun::kChain;
     const bool affine = !chain_a && !chain_b && run->stride_a != TapeRun::kGather;
     switch (run->op) {
-#define COORDKIT_TAPE_CASE(OP)                                                      \
-  case Op::OP:                                                                      \
-    if (affine)                                                                     \
-      run_affine<Op::OP>(r + a[0], r + b[0], out, run->stride_a, run->stride_b, n); \
-    else if (chain_a)                                                               \
-      run_chain<Op::OP, true>(r, out, a, b, n);                                     \
-    else if (chain_b)                                                               \
-      run_chain<Op::OP, false>(r, out, a, b, n);                                    \
-    else                                                                            \
-      run_op<Op::OP>(r, out, a, b, n);                                              \
+#define COORDKIT_TAPE_CASE(OP)                                                          \
+  case Op::OP:                                                                          \
+    if (h > 0) run_op<Op::OP>(r, out, a, b, h);                                         \
+    if (affine)                                                                         \
+      run_affine<Op::OP>(r + a[h], r + b[h], out + h, run->stride_a, run->stride_b, n); \
+    else if (chain_a)                                                                   \
+      run_chain<Op::OP, true>(r, out + h, a + h, b + h, n);                             \
+    else if (chain_b)                                                                   \
+      run_chain<Op::OP, false>(r, out + h, a + h, b + h, n);                            \
+    else                                                                                \
+      run_op<Op::OP>(r, out + h, a + h, b + h, n);                                      \
     break;
       COORDKIT_TAPE_CASE(Add)
       COORDKIT_TAPE_CASE(Sub)
@@ -290,8 +291,13 @@ COORDKIT_TAPE_CLONES void copy_outputs(const TapeOutputRun* run, const TapeOutpu
                                        double* out_all) {
   for (; run != last; ++run) {
     double* out = out_all + (run->begin - first);
-    const size_t n = run->end - run->begin;
-    const double* src = r + outputs[run->begin];
+    const std::int32_t* o = outputs + run->begin;
+#pragma GCC unroll 4
+    for (size_t i = 0; i < run->head; ++i) out[i] = r[o[i]];
+    out += run->head;
+    o += run->head;
+    const size_t n = run->end - run->begin - run->head;
+    const double* src = r + *o;
     if (run->stride == 0) {
       const double v = *src;
       for (size_t i = 0; i < n; ++i) out[i] = v;
@@ -300,7 +306,6 @@ COORDKIT_TAPE_CLONES void copy_outputs(const TapeOutputRun* run, const TapeOutpu
     } else if (run->stride == -1) {  // a suffix sum's stages read backwards
       for (size_t i = 0; i < n; ++i) out[i] = *(src - i);
     } else if (run->stride == TapeOutputRun::kGather) {
-      const std::int32_t* o = outputs + run->begin;
 #pragma GCC unroll 4
       for (size_t i = 0; i < n; ++i) out[i] = r[o[i]];
     } else {
@@ -435,8 +440,14 @@ void Tape::split_affine(size_t first_run) {
   auto chained_b = [&](std::int32_t k) { return b_[k] == first_result_ + k - 1; };
   for (size_t r = first_run; r < runs_.size(); ++r) {
     const TapeRun run = runs_[r];
-    std::int32_t gather_begin = run.begin;
-    // Gathered instructions [gather_begin, end): chains of kMinChain or more apart.
+    std::int32_t gather_begin = run.begin;  // gathered instructions [gather_begin, k) pending
+    // A strided stretch or chain [k, e), led by the pending gathered instructions (one dispatch
+    // for both: short tapes have many single instructions before a stretch).
+    auto emit = [&](std::int32_t k, std::int32_t e, std::int32_t sa, std::int32_t sb) {
+      split.push_back({run.op, gather_begin, e, sa, sb, k - gather_begin});
+      gather_begin = e;
+    };
+    // The pending gathered instructions up to `end`: chains of kMinChain or more apart.
     auto close_gather = [&](std::int32_t end) {
       std::int32_t k = gather_begin;
       while (k < end) {
@@ -444,15 +455,11 @@ void Tape::split_affine(size_t first_run) {
         const bool on_a = e < end && chained_a(e);
         const auto chained = [&](std::int32_t i) { return on_a ? chained_a(i) : chained_b(i); };
         while (e < end && chained(e)) ++e;
-        if (e - k >= kMinChain) {
-          if (k > gather_begin) split.push_back({run.op, gather_begin, k});
-          split.push_back({run.op, k, e, on_a ? TapeRun::kChain : TapeRun::kGather,
-                           on_a ? TapeRun::kGather : TapeRun::kChain});
-          gather_begin = e;
-        }
+        if (e - k >= kMinChain)
+          emit(k, e, on_a ? TapeRun::kChain : TapeRun::kGather,
+               on_a ? TapeRun::kGather : TapeRun::kChain);
         k = e;
       }
-      if (end > gather_begin) split.push_back({run.op, gather_begin, end});
     };
     std::int32_t k = run.begin;
     while (k < run.end) {
@@ -467,14 +474,15 @@ void Tape::split_affine(size_t first_run) {
           ++e;
         if (e - k >= kMinAffineRun) {
           close_gather(k);
-          split.push_back({run.op, k, e, sa, sb});
-          gather_begin = k = e;
+          emit(k, e, sa, sb);
+          k = e;
           continue;
         }
       }
       ++k;
     }
     close_gather(run.end);
+    if (run.end > gather_begin) split.push_back({run.op, gather_begin, run.end});
   }
   runs_.resize(first_run);
   runs_.insert(runs_.end(), split.begin(), split.end());
@@ -484,24 +492,22 @@ void Tape::split_outputs(size_t first) {
   // Hessians and Jacobians repeat a register along a row or read a stretch of registers at a
   // fixed stride (a stage-structured derivative): a fill, a block copy or a strided copy there,
   // the gather elsewhere.
-  constexpr size_t kMinStretch = 8, kMinFill = 8;
+  constexpr size_t kMinStretch = 8;
+  // The gathered outputs [gather_begin, k) lead the stretch that follows them (one dispatch).
   size_t gather_begin = first, k = first;
-  auto close_gather = [&](size_t end) {
-    if (end > gather_begin) output_runs_.push_back({gather_begin, end, TapeOutputRun::kGather});
-  };
   while (k < outputs_.size()) {
     size_t e = k + 1;
     const std::int32_t step = e < outputs_.size() ? outputs_[e] - outputs_[k] : 0;
     while (e < outputs_.size() && outputs_[e] == outputs_[e - 1] + step) ++e;
-    if (e - k >= (step == 0 ? kMinFill : kMinStretch)) {
-      close_gather(k);
-      output_runs_.push_back({k, e, step});
+    if (e - k >= kMinStretch) {
+      output_runs_.push_back({gather_begin, e, step, k - gather_begin});
       gather_begin = k = e;
     } else {
       ++k;
     }
   }
-  close_gather(outputs_.size());
+  if (outputs_.size() > gather_begin)
+    output_runs_.push_back({gather_begin, outputs_.size(), TapeOutputRun::kGather});
 }
 
 size_t Tape::num_strided_instructions() const {
@@ -509,7 +515,7 @@ size_t Tape::num_strided_instructions() const {
   for (const TapeRun& run : runs_)
     if (run.stride_a != TapeRun::kGather && run.stride_a != TapeRun::kChain &&
         run.stride_b != TapeRun::kChain)
-      n += static_cast<size_t>(run.end - run.begin);
+      n += static_cast<size_t>(run.end - run.begin - run.head);
   return n;
 }
 
@@ -517,7 +523,7 @@ size_t Tape::num_chained_instructions() const {
   size_t n = 0;
   for (const TapeRun& run : runs_)
     if (run.stride_a == TapeRun::kChain || run.stride_b == TapeRun::kChain)
-      n += static_cast<size_t>(run.end - run.begin);
+      n += static_cast<size_t>(run.end - run.begin - run.head);
   return n;
 }
 

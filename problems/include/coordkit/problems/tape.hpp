@@ -30,23 +30,29 @@ namespace coordkit::problems {
 
 namespace detail {
 // A run of instructions of one operator: instructions [begin, end); instruction k writes register
-// first_result + k. Strided: instruction begin + k reads registers a[begin] + k stride_a and
-// b[begin] + k stride_b, all below the run's results. kGather: a and b per instruction. kChain
-// (in stride_a or stride_b, the other kGather): a chain such as a suffix sum, each instruction
-// after the first reading the one before as that operand, which the interpreter keeps in a
-// register instead of reloading it from the store it has just made.
+// first_result + k. The first `head` instructions are gathered (operands a[k] and b[k]); the
+// others, from s = begin + head, are
+// - strided: instruction s + k reads registers a[s] + k stride_a and b[s] + k stride_b, all below
+//   the run's results;
+// - gathered (both strides kGather);
+// - a chain (kChain in stride_a or stride_b, the other kGather), such as a suffix sum: each
+//   instruction after the first reads the one before as that operand, which the interpreter
+//   keeps in a register instead of reloading it from the store it has just made.
 struct TapeRun {
   static constexpr std::int32_t kGather = INT32_MIN;
   static constexpr std::int32_t kChain = INT32_MIN + 1;
   Op op;
   std::int32_t begin, end;
   std::int32_t stride_a = kGather, stride_b = kGather;
+  std::int32_t head = 0;  // instructions [begin, begin + head) gathered before the rest
 };
-// Outputs [begin, end) read registers outputs[begin] + k stride (0: one repeated), or kGather.
+// Outputs [begin, end): the first `head` read registers outputs[k] (gathered); the others, from
+// s = begin + head, registers outputs[s] + k stride (0: one repeated), or outputs[k] (kGather).
 struct TapeOutputRun {
   static constexpr std::int32_t kGather = INT32_MIN;
   size_t begin, end;
   std::int32_t stride;
+  size_t head = 0;
 };
 }  // namespace detail
 
