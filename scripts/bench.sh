@@ -77,13 +77,14 @@ tmp, base_file, update, commit, starts = sys.argv[1:6]
 runs = [{j["problem"]: j for j in map(json.loads, open(f"{tmp}/now{r}.jsonl"))} for r in (1, 2, 3)]
 now = {p: sorted((run[p] for run in runs), key=lambda j: j["seconds_per_start"])[1] for p in runs[0]}
 base = json.load(open(base_file)) if os.path.exists(base_file) else None
-print(f"{'problem':32} {'vars':>6} {'conv':>9} {'s/start':>10} {'iter/start':>10} {'fail share':>10} {'vs base':>8}")
+print(f"{'problem':32} {'vars':>6} {'conv':>9} {'s/start':>10} {'iter/start':>10} {'all iter':>9} {'fail share':>10} {'vs base':>8}")
 for p, j in now.items():
     ratio = ""
     if base and p in base["problems"] and base["problems"][p]["starts"] == j["starts"]:
         ratio = f"{j['seconds_per_start'] / base['problems'][p]['seconds_per_start']:8.3f}"
     print(f"{p:32} {j['variables']:6} {j['converged']:>4}/{j['starts']:<4} {j['seconds_per_start']:10.2e}"
-          f" {j['iterations_per_start']:10.1f} {j['share_of_time_in_failures']:10.2f} {ratio:>8}")
+          f" {j['iterations_per_start']:10.1f} {j.get('attempt_iterations_per_start', float('nan')):9.1f}"
+          f" {j['share_of_time_in_failures']:10.2f} {ratio:>8}")
 if base:
     print(f"baseline: commit {base['commit']}, {base['starts']} starts per problem")
 if update == "1":
