@@ -152,11 +152,11 @@ int run_analyze(const std::vector<std::string>& args) {
   ensure_directory(dir.string());
   std::optional<interval::CrossChecks> checks;
   if (vm.count("checks") && is_writer()) checks = interval::run_cross_checks(cg, analysis);
-  write_output((dir / "report.json").string(), [&] {
+  write_json((dir / "report.json").string(), [&] {
     auto report = make_report(cg, file, analysis, checks ? &*checks : nullptr);
     // verify recompiles the file with the same horizon only when it was overridden.
     report["problem"]["horizon_overridden"] = game.horizon_overridden;
-    return report.dump(2) + "\n";
+    return report;
   }());
   // The report holds everything now: the checkpoint has served.
   if (vm.count("checkpoint") && is_writer()) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 
 #include "coordkit/problems/input_error.hpp"
@@ -92,9 +93,18 @@ void ensure_directory(const std::string& dir) {
 }
 
 void write_output(const std::string& path, const std::string& text) {
+  write_output(path, [&](std::ostream& out) { out << text; });
+}
+
+void write_json(const std::string& path, const nlohmann::ordered_json& json) {
+  // operator<< with width 2 is dump(2), written straight into the stream's buffer.
+  write_output(path, [&](std::ostream& out) { out << std::setw(2) << json << '\n'; });
+}
+
+void write_output(const std::string& path, const std::function<void(std::ostream&)>& write) {
   if (!writes_enabled) return;
   if (path == "-") {
-    std::cout << text;
+    write(std::cout);
     std::cout.flush();
     return;
   }
@@ -102,12 +112,15 @@ void write_output(const std::string& path, const std::string& text) {
   std::filesystem::path tmp = target;
   tmp += ".tmp";
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    std::vector<char> buffer(1 << 16);  // fewer write calls than the default 8 KB
+    std::ofstream out;
+    out.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    out.open(tmp, std::ios::binary | std::ios::trunc);
     if (!out)
       throw problems::InputError(target.string(), 0, 0, "",
                                  "cannot write the output file (through " + tmp.string() +
                                      "): does its directory exist and is it writable?");
-    out << text;
+    write(out);
     out.flush();
     if (!out) throw problems::InputError(tmp.string(), 0, 0, "", "writing the output file failed");
   }

@@ -1,6 +1,9 @@
 #pragma once
 // Shared pieces of the coordkit command line: exit codes, common options, atomic output.
 #include <boost/program_options.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -47,6 +50,12 @@ void ensure_directory(const std::string& dir);
 // Writes `text` to `path` through a temporary file and a rename, so a failure never leaves a
 // half-written output; "-" writes to stdout.
 void write_output(const std::string& path, const std::string& text);
+// The same for what `write` puts on the stream it is given.
+void write_output(const std::string& path, const std::function<void(std::ostream&)>& write);
+// `json` as dump(2) gives it and a newline, the same way but streamed: a report's text (1 MB for
+// the paper's T = 10 game) is never held in memory, whose first touches cost more than the
+// formatting here (about 5 us a page in a VM).
+void write_json(const std::string& path, const nlohmann::ordered_json& json);
 // After this, write_output and ensure_directory do nothing: MPI ranks other than 0 compute the
 // same results as rank 0, which alone writes them.
 void disable_writes();

@@ -169,7 +169,7 @@ int run_eval(const std::vector<std::string>& args) {
   out["problem"] = vm["file"].as<std::string>();
   std::string first;
   const int non_finite = mark_non_finite(out, "", first);
-  write_output(vm["out"].as<std::string>(), out.dump(2) + "\n");
+  write_json(vm["out"].as<std::string>(), out);
   if (non_finite)
     throw CommandFailure(std::to_string(non_finite) +
                          (non_finite == 1 ? " value is" : " values are") +

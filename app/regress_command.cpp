@@ -217,7 +217,7 @@ int run_regress(const std::vector<std::string>& args) {
     ojson lead = ojson::array();
     for (const auto& [stages, p] : now.leading) lead.push_back({{"stages", stages}, {"p", p}});
     e["leading_intervals"] = lead;
-    write_output(expected_path, e.dump(2) + "\n");
+    write_json(expected_path, e);
     if (!have_expected) {
       std::cout << expected_path << ": written\n";
     } else if (problems.empty()) {

@@ -50,7 +50,7 @@ int run_solve(const std::vector<std::string>& args) {
                     vm.count("start") > 0);
   const std::filesystem::path dir(vm["out"].as<std::string>());
   ensure_directory(dir.string());
-  write_output((dir / "report.json").string(), run.report.dump(2) + "\n");
+  write_json((dir / "report.json").string(), run.report);
   if (!vm.count("quiet") && is_writer())
     std::printf("%sreport: %s\n", solve_table(p, run).c_str(),
                 (dir / "report.json").string().c_str());

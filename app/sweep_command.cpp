@@ -227,7 +227,7 @@ int run_sweep(const std::vector<std::string>& args) {
   refusal = from_rank_zero(refusal);
   if (!refusal.empty()) throw UsageError(refusal);
   ensure_directory(dir.string());
-  write_output(manifest_path.string(), wanted.dump(2) + "\n");
+  write_json(manifest_path.string(), wanted);
 
   // The finished points, as rank 0 sees them, on every process.
   std::string done_flags(static_cast<size_t>(grid.size()), '0');

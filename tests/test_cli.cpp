@@ -15,6 +15,8 @@
 #include <thread>
 #include <tuple>
 
+#include "cli.hpp"
+#include "coordkit/problems/input_error.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -50,6 +52,26 @@ std::string temp_file(const std::string& name, const std::string& content) {
 }
 
 }  // namespace
+
+// Reports are streamed into their file: the bytes must be dump(2)'s and a newline, keys in the
+// order they were set (not sorted), and a file that cannot be written leaves nothing behind.
+TEST(Cli, StreamedJsonIsTheDumpedText) {
+  nlohmann::ordered_json j;
+  j["zeta"] = 1.0 / 3.0;
+  j["alpha"] = {{"b", {1, 2, 3}}, {"a", nullptr}, {"text", "quote \" and \u00e9"}};
+  j["empty"] = nlohmann::ordered_json::object();
+  j["big"] = std::vector<double>(5000, -1.25e-300);  // more than one stream buffer
+  const auto path = std::filesystem::temp_directory_path() / "coordkit_cli_streamed.json";
+  coordkit::app::write_json(path.string(), j);
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, j.dump(2) + "\n");
+  EXPECT_LT(text.find("zeta"), text.find("alpha"));
+  EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+  const auto missing = std::filesystem::temp_directory_path() / "coordkit_no_such_dir" / "r.json";
+  EXPECT_THROW(coordkit::app::write_json(missing.string(), j), coordkit::problems::InputError);
+  EXPECT_FALSE(std::filesystem::exists(missing.parent_path()));
+}
 
 TEST(Cli, CheckReportsTheStructureOfEveryDataFile) {
   const CliRun r = run("check " + coordkit::test::data_path("paper/dynamic_T6.yaml") + " " +
