@@ -11,6 +11,7 @@
 #include "coordkit/interval/analysis.hpp"
 #include "coordkit/problems/loader.hpp"
 #include "coordkit/problems/parse.hpp"
+#include "coordkit/solvers/mersenne_twister.hpp"
 #include "coordkit/solvers/seed_sequence.hpp"
 #include "test_support.hpp"
 
@@ -270,6 +271,28 @@ TEST(Multistart, SeedSequenceGivesStdSeedSeqsWords) {
   std::seed_seq expected_seq{7u, 0u, 12u, 0x636f6f72u};
   std::mt19937_64 a(seq), b(expected_seq);
   for (int k = 0; k < 1000; ++k) ASSERT_EQ(a(), b());
+}
+
+TEST(Multistart, MersenneTwisterDrawsStdMt19937_64sNumbers) {
+  // Across the first block's lazy words (0..155), the rest of the block at once (156..311) and
+  // later full regenerations, for seed sequences of several lengths; and the distributions the
+  // starts are drawn with give the same doubles.
+  for (const std::uint32_t i : {0u, 1u, 17u, 1999u, 0xffffffffu}) {
+    std::seed_seq want_seq{7u, 3u, i, 0x636f6f72u};
+    coordkit::solvers::SeedSequence got_seq{7u, 3u, i, 0x636f6f72u};
+    std::mt19937_64 want(want_seq);
+    coordkit::solvers::MersenneTwister64 got(got_seq);
+    for (int k = 0; k < 1000; ++k) ASSERT_EQ(got(), want()) << "draw " << k << ", start " << i;
+  }
+  std::seed_seq a_seq{42u}, b_seq{42u};
+  std::mt19937_64 want(a_seq);
+  coordkit::solvers::MersenneTwister64 got(b_seq);
+  std::normal_distribution<double> n1(0.0, 1.0), n2(0.0, 1.0);
+  std::uniform_real_distribution<double> u1(-1.0, 1.0), u2(-1.0, 1.0);
+  for (int k = 0; k < 400; ++k) {
+    ASSERT_EQ(n1(got), n2(want)) << "normal " << k;
+    ASSERT_EQ(u1(got), u2(want)) << "uniform " << k;
+  }
 }
 
 TEST(Multistart, StartsFollowTheDistributionAndItsOverrides) {

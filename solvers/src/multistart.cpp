@@ -14,6 +14,7 @@
 #include "coordkit/solvers/game_mcp.hpp"
 #include "coordkit/solvers/infeasibility.hpp"
 #include "coordkit/solvers/interior_point_rescue.hpp"
+#include "coordkit/solvers/mersenne_twister.hpp"
 #include "coordkit/solvers/parallel_for.hpp"
 #include "coordkit/solvers/result_codec.hpp"
 #include "coordkit/solvers/seed_sequence.hpp"
@@ -38,10 +39,11 @@ std::string MultistartSettings::validate() const {
 
 namespace {
 
-std::mt19937_64 stream(std::uint64_t seed, int i) {
+// Start i's numbers: std::mt19937_64's from std::seed_seq's words of (seed, i).
+MersenneTwister64 stream(std::uint64_t seed, int i) {
   SeedSequence seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                   static_cast<std::uint32_t>(i), 0x636f6f72u};  // std::seed_seq's words
-  return std::mt19937_64(seq);
+                   static_cast<std::uint32_t>(i), 0x636f6f72u};
+  return MersenneTwister64(seq);
 }
 
 std::vector<double> scales(const problems::CompiledGame& g, const StartDistribution& d) {
