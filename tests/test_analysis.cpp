@@ -273,6 +273,54 @@ TEST(Multistart, SeedSequenceGivesStdSeedSeqsWords) {
   for (int k = 0; k < 1000; ++k) ASSERT_EQ(a(), b());
 }
 
+TEST(Multistart, SeedSequencesInLanesGiveEachSequencesWords) {
+  // Sixteen sequences at once (as the multistart seeds them), word for word what each gives alone,
+  // at the lengths where the standard's t switches and the engine's 624; seed lists of 0, 4 and 9
+  // words.
+  std::mt19937 pick(11);
+  for (const std::size_t n : {1, 6, 7, 39, 68, 623, 624, 700}) {
+    for (const std::size_t count : {0, 4, 9}) {
+      std::vector<coordkit::solvers::SeedSequence> seqs;
+      for (int l = 0; l < 16; ++l) {
+        std::vector<std::uint32_t> w(count);
+        for (auto& x : w) x = static_cast<std::uint32_t>(pick());
+        seqs.push_back(count == 0   ? coordkit::solvers::SeedSequence({})
+                       : count == 4 ? coordkit::solvers::SeedSequence({w[0], w[1], w[2], w[3]})
+                                    : coordkit::solvers::SeedSequence(
+                                          {w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7], w[8]}));
+      }
+      std::array<const coordkit::solvers::SeedSequence*, 16> lanes;
+      for (int l = 0; l < 16; ++l) lanes[l] = &seqs[l];
+      std::vector<std::uint32_t> words(16 * n);
+      coordkit::solvers::SeedSequence::generate_lanes<16>(lanes.data(), words.data(), n);
+      for (int l = 0; l < 16; ++l) {
+        std::vector<std::uint32_t> alone(n);
+        seqs[l].generate(alone.begin(), alone.end());
+        for (std::size_t k = 0; k < n; ++k)
+          ASSERT_EQ(words[k * 16 + l], alone[k])
+              << "n " << n << " seeds " << count << " lane " << l;
+      }
+    }
+  }
+}
+
+TEST(Multistart, StartsDrawnInBatchesAreTheStartsDrawnOneByOne) {
+  for (const char* file : {"paper/dynamic_T10.yaml", "robots/swap_2d.yaml"}) {
+    const auto g = coordkit::test::compile_data(file);
+    coordkit::solvers::MultistartSettings s;
+    s.seed = 0x1234567890abcdefULL;
+    s.distribution.multiplier_scale = 0.5;
+    const coordkit::solvers::StartSampler sampler(g, s);
+    std::vector<int> indices{5, 0, 1, 2, 3, 4, 6, 7, 8, 9, 10, 1000, 12};  // 16 + 3 below
+    for (int i = 13; i < 19; ++i) indices.push_back(i);
+    const auto batch = sampler.points(indices);
+    ASSERT_EQ(batch.size(), indices.size());
+    for (size_t j = 0; j < indices.size(); ++j)
+      EXPECT_EQ(batch[j], sampler.point(indices[j])) << file << " start " << indices[j];
+    EXPECT_NE(batch[0], batch[1]);
+  }
+}
+
 TEST(Multistart, MersenneTwisterDrawsStdMt19937_64sNumbers) {
   // Across the first block's lazy words (0..155), the rest of the block at once (156..311) and
   // later full regenerations, for seed sequences of several lengths; and the distributions the

@@ -1,6 +1,7 @@
 #include "coordkit/solvers/multistart.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -39,12 +40,19 @@ std::string MultistartSettings::validate() const {
 
 namespace {
 
-// Start i's numbers: std::mt19937_64's from std::seed_seq's words of (seed, i).
+// The seeds of start i's numbers: std::mt19937_64's from std::seed_seq's words of these.
+SeedSequence seeds(std::uint64_t seed, int i) {
+  return {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+          static_cast<std::uint32_t>(i), 0x636f6f72u};
+}
+
 MersenneTwister64 stream(std::uint64_t seed, int i) {
-  SeedSequence seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                   static_cast<std::uint32_t>(i), 0x636f6f72u};
+  SeedSequence seq = seeds(seed, i);
   return MersenneTwister64(seq);
 }
+
+// Starts seeded this many at a time (SeedSequence::generate_lanes).
+constexpr std::size_t kSeedLanes = 16;
 
 std::vector<double> scales(const problems::CompiledGame& g, const StartDistribution& d) {
   std::vector<double> s(g.num_variables(), d.scale);
@@ -155,9 +163,33 @@ StartSampler::StartSampler(const problems::CompiledGame& game, const MultistartS
     : game_(game), settings_(s), scales_(scales(game, s.distribution)) {}
 
 Eigen::VectorXd StartSampler::point(int i) const {
+  MersenneTwister64 rng = stream(settings_.seed, i);
+  return draw(rng, i);
+}
+
+std::vector<Eigen::VectorXd> StartSampler::points(std::span<const int> indices) const {
+  std::vector<Eigen::VectorXd> z(indices.size());
+  std::vector<std::uint32_t> words(MersenneTwister64::kSeedWords * kSeedLanes);
+  for (size_t first = 0; first < indices.size(); first += kSeedLanes) {
+    const size_t count = std::min(kSeedLanes, indices.size() - first);
+    std::vector<SeedSequence> seq;  // a short batch repeats its last start
+    for (size_t l = 0; l < kSeedLanes; ++l)
+      seq.push_back(seeds(settings_.seed, indices[first + std::min(l, count - 1)]));
+    std::array<const SeedSequence*, kSeedLanes> lanes;
+    for (size_t l = 0; l < kSeedLanes; ++l) lanes[l] = &seq[l];
+    SeedSequence::generate_lanes<kSeedLanes>(lanes.data(), words.data(),
+                                             MersenneTwister64::kSeedWords);
+    for (size_t l = 0; l < count; ++l) {
+      MersenneTwister64 rng(words.data() + l, kSeedLanes);
+      z[first + l] = draw(rng, indices[first + l]);
+    }
+  }
+  return z;
+}
+
+Eigen::VectorXd StartSampler::draw(MersenneTwister64& rng, int i) const {
   const problems::CompiledGame& g = game_;
   const MultistartSettings& s = settings_;
-  auto rng = stream(s.seed, i);
   const auto& sc = scales_;
   const int n = static_cast<int>(g.num_variables());
   Eigen::VectorXd z = Eigen::VectorXd::Zero(n + static_cast<int>(g.num_constraints()));
@@ -265,7 +297,19 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
     RestartingSolver restarting;
     SemismoothNewtonSolver plain;
   };
+  // The starts first, seeded several at a time (StartSampler::points) on the threads.
   const StartSampler sampler(g, s);
+  std::vector<int> indices(share.size());
+  for (size_t j = 0; j < share.size(); ++j) indices[j] = begin + static_cast<int>(share[j]);
+  std::vector<Eigen::VectorXd> starts(share.size());
+  const size_t batches = (share.size() + kSeedLanes - 1) / kSeedLanes;
+  parallel_for(
+      batches, std::min(threads, std::max<int>(1, static_cast<int>(batches))), [] { return 0; },
+      [&](int, size_t b) {
+        const size_t first = b * kSeedLanes, count = std::min(kSeedLanes, share.size() - first);
+        auto z = sampler.points(std::span<const int>(indices).subspan(first, count));
+        for (size_t l = 0; l < count; ++l) starts[first + l] = std::move(z[l]);
+      });
   threads = parallel_for(
       share.size(), std::min(threads, std::max<int>(1, static_cast<int>(share.size()))),
       [&] { return std::make_unique<Solvers>(g, random_start_settings(s.newton)); },
@@ -275,7 +319,7 @@ std::vector<SemismoothNewtonResult> solve_starts(const problems::CompiledGame& g
           failures[k] = to_string(SolveStatus::NotRun);
           return;
         }
-        const Eigen::VectorXd z0 = sampler.point(begin + static_cast<int>(k));
+        const Eigen::VectorXd& z0 = starts[j];
         results[k] = s.restart_on_failure ? t->restarting.solve(z0) : t->plain.solve(z0);
         if (results[k].status != SolveStatus::Solved && s.interior_point_rescue)
           results[k] = interior_point_rescue(g, t->plain, z0, std::move(results[k]));
@@ -522,10 +566,9 @@ std::string DeflationSettings::validate() const {
 
 DeflationStats run_deflation(const problems::CompiledGame& g, const MultistartSettings& s,
                              const DeflationSettings& d, MultistartResult& out) {
-  std::vector<Eigen::VectorXd> starts;
-  const StartSampler sampler(g, s);
-  for (int i = 0; i < d.starts; ++i) starts.push_back(sampler.point(i));
-  return run_deflation_from(g, s, d, starts, out);
+  std::vector<int> indices(static_cast<size_t>(std::max(0, d.starts)));
+  for (size_t i = 0; i < indices.size(); ++i) indices[i] = static_cast<int>(i);
+  return run_deflation_from(g, s, d, StartSampler(g, s).points(indices), out);
 }
 
 namespace {

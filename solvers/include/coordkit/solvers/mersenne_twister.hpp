@@ -18,18 +18,19 @@ class MersenneTwister64 {
   static constexpr result_type min() { return 0; }
   static constexpr result_type max() { return ~result_type{0}; }
 
+  // The 32-bit words seed(q) takes from its seed sequence.
+  static constexpr std::size_t kSeedWords = 624;
+
   // seed(q) of [rand.eng.mers]: two 32-bit words of q.generate() per state word.
   template <class SeedSeq>
   explicit MersenneTwister64(SeedSeq& q) {
-    std::array<std::uint32_t, 2 * kN> words;
+    std::array<std::uint32_t, kSeedWords> words;
     q.generate(words.begin(), words.end());
-    bool zero = true;
-    for (std::size_t i = 0; i < kN; ++i) {
-      x_[i] = words[2 * i] | std::uint64_t{words[2 * i + 1]} << 32;
-      zero = zero && (i == 0 ? (x_[0] & kUpper) == 0 : x_[i] == 0);
-    }
-    if (zero) x_[0] = std::uint64_t{1} << 63;
+    seed(words.data(), 1);
   }
+  // The same from the words a seed sequence generated: word k at words[k * stride]
+  // (SeedSequence::generate_lanes' layout).
+  MersenneTwister64(const std::uint32_t* words, std::size_t stride) { seed(words, stride); }
 
   result_type operator()() {
     if (first_block_) {
@@ -50,6 +51,14 @@ class MersenneTwister64 {
   static constexpr std::uint64_t kUpper = ~std::uint64_t{0} << 31, kLower = ~kUpper;
   static constexpr std::uint64_t kA = 0xb5026f5aa96619e9ULL;
 
+  void seed(const std::uint32_t* words, std::size_t stride) {
+    bool zero = true;
+    for (std::size_t i = 0; i < kN; ++i) {
+      x_[i] = words[2 * i * stride] | std::uint64_t{words[(2 * i + 1) * stride]} << 32;
+      zero = zero && (i == 0 ? (x_[0] & kUpper) == 0 : x_[i] == 0);
+    }
+    if (zero) x_[0] = std::uint64_t{1} << 63;
+  }
   // The new word at `i`: the upper bits of word i, the lower of word j, word k's contribution.
   std::uint64_t twisted(std::size_t i, std::size_t j, std::size_t k) const {
     const std::uint64_t y = (x_[i] & kUpper) | (x_[j] & kLower);

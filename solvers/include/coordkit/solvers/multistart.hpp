@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -139,12 +140,17 @@ Eigen::VectorXd start_point(const problems::CompiledGame& game, const Multistart
 
 // The same for many indices: the per-variable scales (the distribution's overrides, looked up by
 // name) are resolved once. point(i) == start_point(game, s, i); both must outlive the sampler.
+class MersenneTwister64;
 class StartSampler {
  public:
   StartSampler(const problems::CompiledGame& game, const MultistartSettings& s);
   Eigen::VectorXd point(int i) const;
+  // point(i) for each of `indices`, the engines seeded several at a time (the seeding is most of
+  // drawing a small game's start).
+  std::vector<Eigen::VectorXd> points(std::span<const int> indices) const;
 
  private:
+  Eigen::VectorXd draw(MersenneTwister64& rng, int i) const;
   const problems::CompiledGame& game_;
   const MultistartSettings& settings_;
   std::vector<double> scales_;
