@@ -7,6 +7,7 @@
 // generate_lanes() runs several sequences side by side (the multistart seeds 16 starts at once):
 // on T = 10 the seeding fell from 4.4 % of the analysis' CPU to 1.0 %.
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
@@ -27,20 +28,14 @@ class SeedSequence {
     if (n == 0) return;
     std::fill(begin, end, 0x8b8b8b8bu);
     const std::size_t s = v_.size();
-    const std::size_t t = n >= 623 ? 11 : n >= 68 ? 7 : n >= 39 ? 5 : n >= 7 ? 3 : (n - 1) / 2;
-    const std::size_t p = (n - t) / 2, q = p + t, m = std::max(s + 1, n);
     auto mix = [](std::uint32_t x) { return x ^ (x >> 27); };
     auto at = [&](std::size_t i) -> std::uint32_t& {
       return begin[static_cast<std::ptrdiff_t>(i)];
     };
-    // kn = k mod n, kp = (k + p) mod n, kq = (k + q) mod n, km = (k - 1) mod n.
-    std::size_t kn = 0, kp = p % n, kq = q % n, km = n - 1;
-    auto advance = [&] {
-      km = kn;
-      if (++kn == n) kn = 0;
-      if (++kp == n) kp = 0;
-      if (++kq == n) kq = 0;
-    };
+    Walk w(n, s);
+    auto& [kn, kp, kq, km] = w.k;
+    const std::size_t m = w.m;
+    auto advance = [&] { w.advance(); };
     for (std::size_t k = 0; k < m; ++k, advance()) {
       const std::uint32_t r1 = 1664525u * mix(at(kn) ^ at(kp) ^ at(km));
       const std::uint32_t add = k == 0 ? static_cast<std::uint32_t>(s)
@@ -69,6 +64,26 @@ class SeedSequence {
   std::size_t size() const { return v_.size(); }
 
  private:
+  // The standard's walk over n words from s seeds: the first pass's m steps, and at step k the
+  // indices k mod n, (k + p) mod n, (k + q) mod n and (k - 1) mod n as counters that wrap.
+  struct Walk {
+    Walk(std::size_t n, std::size_t s) : n(n) {
+      const std::size_t t = n >= 623 ? 11 : n >= 68 ? 7 : n >= 39 ? 5 : n >= 7 ? 3 : (n - 1) / 2;
+      const std::size_t p = (n - t) / 2, q = p + t;
+      m = std::max(s + 1, n);
+      k = {0, p % n, q % n, n - 1};
+    }
+    void advance() {
+      auto& [kn, kp, kq, km] = k;
+      km = kn;
+      if (++kn == n) kn = 0;
+      if (++kp == n) kp = 0;
+      if (++kq == n) kq = 0;
+    }
+    std::size_t n, m = 0;
+    std::array<std::size_t, 4> k{};  // kn, kp, kq, km
+  };
+
   std::vector<std::uint32_t> v_;
 };
 
@@ -83,16 +98,10 @@ void SeedSequence::generate_lanes(const SeedSequence* const* seqs, std::uint32_t
   // at[i * L + l]: word i of sequence l. Each step is a loop over the lanes, which the compiler
   // vectorises; the lanes' chains are independent.
   std::vector<std::uint32_t> at(n * L, 0x8b8b8b8bu);
-  const std::size_t t = n >= 623 ? 11 : n >= 68 ? 7 : n >= 39 ? 5 : n >= 7 ? 3 : (n - 1) / 2;
-  const std::size_t p = (n - t) / 2, q = p + t, m = std::max(s + 1, n);
-  // The indices as in generate(): k mod n, (k + p) mod n, (k + q) mod n, (k - 1) mod n.
-  std::size_t kn = 0, kp = p % n, kq = q % n, km = n - 1;
-  auto advance = [&] {
-    km = kn;
-    if (++kn == n) kn = 0;
-    if (++kp == n) kp = 0;
-    if (++kq == n) kq = 0;
-  };
+  Walk w(n, s);
+  auto& [kn, kp, kq, km] = w.k;
+  const std::size_t m = w.m;
+  auto advance = [&] { w.advance(); };
   // Every step reads its four words before it writes three: through copies of the lanes, so
   // that the compiler sees no aliasing (the indices differ from n = 7 on; below, one by one).
   if (n < 7) {
