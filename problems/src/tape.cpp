@@ -294,9 +294,10 @@ COORDKIT_TAPE_CLONES void copy_outputs(const TapeOutputRun* run, const TapeOutpu
     const std::int32_t* o = outputs + run->begin;
 #pragma GCC unroll 4
     for (size_t i = 0; i < run->head; ++i) out[i] = r[o[i]];
+    const size_t n = run->end - run->begin - run->head;
+    if (n == 0) continue;  // gathered outputs only
     out += run->head;
     o += run->head;
-    const size_t n = run->end - run->begin - run->head;
     const double* src = r + *o;
     if (run->stride == 0) {
       const double v = *src;
@@ -305,9 +306,6 @@ COORDKIT_TAPE_CLONES void copy_outputs(const TapeOutputRun* run, const TapeOutpu
       for (size_t i = 0; i < n; ++i) out[i] = src[i];
     } else if (run->stride == -1) {  // a suffix sum's stages read backwards
       for (size_t i = 0; i < n; ++i) out[i] = *(src - i);
-    } else if (run->stride == TapeOutputRun::kGather) {
-#pragma GCC unroll 4
-      for (size_t i = 0; i < n; ++i) out[i] = r[o[i]];
     } else {
       const std::ptrdiff_t stride = run->stride;
       for (size_t i = 0; i < n; ++i) out[i] = src[static_cast<std::ptrdiff_t>(i) * stride];
@@ -506,26 +504,28 @@ void Tape::split_outputs(size_t first) {
       ++k;
     }
   }
-  if (outputs_.size() > gather_begin)
-    output_runs_.push_back({gather_begin, outputs_.size(), TapeOutputRun::kGather});
+  if (outputs_.size() > gather_begin)  // the rest gathered: all head
+    output_runs_.push_back(
+        {gather_begin, outputs_.size(), TapeOutputRun::kGather, outputs_.size() - gather_begin});
 }
 
-size_t Tape::num_strided_instructions() const {
+namespace {
+bool chained(const TapeRun& run) {
+  return run.stride_a == TapeRun::kChain || run.stride_b == TapeRun::kChain;
+}
+bool strided(const TapeRun& run) { return !chained(run) && run.stride_a != TapeRun::kGather; }
+// The instructions after the heads of the runs that `kind` selects.
+template <class Kind>
+size_t instructions(const std::vector<TapeRun>& runs, Kind kind) {
   size_t n = 0;
-  for (const TapeRun& run : runs_)
-    if (run.stride_a != TapeRun::kGather && run.stride_a != TapeRun::kChain &&
-        run.stride_b != TapeRun::kChain)
-      n += static_cast<size_t>(run.end - run.begin - run.head);
+  for (const TapeRun& run : runs)
+    if (kind(run)) n += static_cast<size_t>(run.end - run.begin - run.head);
   return n;
 }
+}  // namespace
 
-size_t Tape::num_chained_instructions() const {
-  size_t n = 0;
-  for (const TapeRun& run : runs_)
-    if (run.stride_a == TapeRun::kChain || run.stride_b == TapeRun::kChain)
-      n += static_cast<size_t>(run.end - run.begin - run.head);
-  return n;
-}
+size_t Tape::num_strided_instructions() const { return instructions(runs_, strided); }
+size_t Tape::num_chained_instructions() const { return instructions(runs_, chained); }
 
 TapeWorkspace Tape::make_workspace() const {
   TapeWorkspace ws;

@@ -47,7 +47,7 @@ struct TapeRun {
   std::int32_t head = 0;  // instructions [begin, begin + head) gathered before the rest
 };
 // Outputs [begin, end): the first `head` read registers outputs[k] (gathered); the others, from
-// s = begin + head, registers outputs[s] + k stride (0: one repeated), or outputs[k] (kGather).
+// s = begin + head, registers outputs[s] + k stride (0: one repeated). kGather: all are head.
 struct TapeOutputRun {
   static constexpr std::int32_t kGather = INT32_MIN;
   size_t begin, end;

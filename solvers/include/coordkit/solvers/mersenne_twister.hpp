@@ -6,6 +6,7 @@
 // analysis. Word i < 156 of the new block needs old words i, i + 1 and i + 156 only, which the
 // regeneration in order has not changed yet; from word 156 on the rest of the block is
 // regenerated at once, in the standard's order.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -38,8 +39,7 @@ class MersenneTwister64 {
         x_[p_] = twisted(p_, p_ + 1, p_ + kM);
         return temper(x_[p_++]);
       }
-      for (std::size_t i = kN - kM; i < kN - 1; ++i) x_[i] = twisted(i, i + 1, i + kM - kN);
-      x_[kN - 1] = twisted(kN - 1, 0, kM - 1);
+      twist_from(kN - kM);
       first_block_ = false;
     }
     if (p_ >= kN) regenerate();
@@ -64,10 +64,15 @@ class MersenneTwister64 {
     const std::uint64_t y = (x_[i] & kUpper) | (x_[j] & kLower);
     return x_[k] ^ (y >> 1) ^ ((y & 1) ? kA : 0);
   }
-  void regenerate() {
-    for (std::size_t i = 0; i < kN - kM; ++i) x_[i] = twisted(i, i + 1, i + kM);
-    for (std::size_t i = kN - kM; i < kN - 1; ++i) x_[i] = twisted(i, i + 1, i + kM - kN);
+  // Words [first, 312) of the new block, in the standard's order (the words before `first` new).
+  void twist_from(std::size_t first) {
+    for (std::size_t i = first; i < kN - kM; ++i) x_[i] = twisted(i, i + 1, i + kM);
+    for (std::size_t i = std::max(first, kN - kM); i < kN - 1; ++i)
+      x_[i] = twisted(i, i + 1, i + kM - kN);
     x_[kN - 1] = twisted(kN - 1, 0, kM - 1);
+  }
+  void regenerate() {
+    twist_from(0);
     p_ = 0;
   }
   static std::uint64_t temper(std::uint64_t z) {
