@@ -30,8 +30,17 @@ if(COORDKIT_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 if(COORDKIT_WITH_MPI AND MPI_CXX_FOUND)
-  target_link_libraries(coordkit_cli PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(coordkit_cli PRIVATE COORDKIT_WITH_MPI=1)
+  # The MPI calls in a module that the CLI opens only under a launcher (app/mpi_calls.hpp), next
+  # to the executable in the build tree and in LIBDIR/coordkit when installed.
+  add_library(coordkit_mpi MODULE mpi_module.cpp)
+  target_link_libraries(coordkit_mpi PRIVATE MPI::MPI_CXX coordkit_warnings)
+  set_target_properties(coordkit_mpi PROPERTIES CXX_VISIBILITY_PRESET hidden)
+  install(TARGETS coordkit_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/coordkit)
+  add_dependencies(coordkit_cli coordkit_mpi)
+  target_link_libraries(coordkit_cli PRIVATE ${CMAKE_DL_LIBS})
+  target_compile_definitions(coordkit_cli PRIVATE COORDKIT_WITH_MPI=1
+    COORDKIT_MPI_MODULE_NAME="$<TARGET_FILE_NAME:coordkit_mpi>"
+    COORDKIT_MPI_MODULE_INSTALLED="${CMAKE_INSTALL_FULL_LIBDIR}/coordkit/$<TARGET_FILE_NAME:coordkit_mpi>")
   set(COORDKIT_MPIEXEC ${MPIEXEC_EXECUTABLE} CACHE INTERNAL "the MPI launcher the tests use")
 else()
   message(STATUS "coordkit: no MPI (scripts/setup.sh installs libopenmpi-dev); one process")

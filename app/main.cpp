@@ -71,7 +71,13 @@ std::unique_ptr<coordkit::app::MpiProcessGroup> join_processes() {
 int main(int argc, char** argv) {
   using namespace coordkit::app;
   keep_freed_memory();
-  const auto group = join_processes();
+  std::unique_ptr<MpiProcessGroup> group;
+  try {
+    group = join_processes();
+  } catch (const std::exception& e) {  // MPI's module or MPI_Init under a launcher
+    std::cerr << "coordkit: " << e.what() << '\n';
+    return kFailure;
+  }
   // Prints an error and returns its exit code. Under mpirun an error that only some processes
   // meet (a write that fails on rank 0, say) would leave the others waiting in an exchange
   // forever, so any error ends the whole job. Rank 0 prints at once; another rank waits a second

@@ -8,7 +8,10 @@
 #include <stdexcept>
 
 #if COORDKIT_WITH_MPI
-#include <mpi.h>
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include "mpi_calls.hpp"
 #endif
 
 namespace coordkit::app {
@@ -46,29 +49,48 @@ std::string traffic_note() {
 
 #if COORDKIT_WITH_MPI
 
+namespace {
+// The MPI module (app/mpi_calls.hpp): next to the executable (a build tree, or a copy of both),
+// then where `make install` put it.
+const MpiCalls& load_mpi_module() {
+  std::string tried;
+  std::vector<std::string> paths;
+  char exe[4096];
+  if (const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1); n > 0) {
+    std::string dir(exe, static_cast<size_t>(n));
+    paths.push_back(dir.substr(0, dir.rfind('/') + 1) + COORDKIT_MPI_MODULE_NAME);
+  }
+  paths.push_back(COORDKIT_MPI_MODULE_INSTALLED);
+  for (const std::string& path : paths) {
+    if (void* module = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL)) {
+      using Entry = const MpiCalls* (*)();
+      if (auto entry = reinterpret_cast<Entry>(dlsym(module, "coordkit_mpi_calls")))
+        return *entry();
+      tried += "; " + path + ": no coordkit_mpi_calls";
+      continue;
+    }
+    const char* why = dlerror();
+    tried += "; " + std::string(why ? why : path);
+  }
+  throw std::runtime_error("started by an MPI launcher, but the MPI module could not be loaded" +
+                           tried);
+}
+}  // namespace
+
 std::unique_ptr<MpiProcessGroup> MpiProcessGroup::from_environment() {
   if (!launched_by_mpi()) return nullptr;
-  int provided = 0;
-  // Serialized: only one thread at a time calls MPI (the one that runs the search, after its
-  // worker threads have joined).
-  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
-  if (provided < MPI_THREAD_SERIALIZED) {
-    MPI_Finalize();
-    throw std::runtime_error("MPI does not support calls from a thread other than main");
-  }
+  const MpiCalls& mpi = load_mpi_module();
   int rank = 0, size = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  return std::unique_ptr<MpiProcessGroup>(new MpiProcessGroup(rank, size));
+  if (const char* error = mpi.init(&rank, &size)) throw std::runtime_error(error);
+  return std::unique_ptr<MpiProcessGroup>(new MpiProcessGroup(rank, size, &mpi));
 }
 
-MpiProcessGroup::~MpiProcessGroup() { MPI_Finalize(); }
+MpiProcessGroup::~MpiProcessGroup() { mpi_->finalize(); }
 
 std::vector<std::string> MpiProcessGroup::all_gather(const std::string& block) const {
   const auto begin = std::chrono::steady_clock::now();
-  std::uint64_t mine = block.size();
   std::vector<std::uint64_t> sizes(static_cast<size_t>(size_));
-  MPI_Allgather(&mine, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD);
+  mpi_->all_gather_u64(block.size(), sizes.data());
   std::vector<std::string> blocks(static_cast<size_t>(size_));
   // Each block broadcast from its owner, in pieces that fit MPI's int counts.
   constexpr std::uint64_t kPiece = 1u << 30;
@@ -77,7 +99,7 @@ std::vector<std::string> MpiProcessGroup::all_gather(const std::string& block) c
     b = r == rank_ ? block : std::string(sizes[static_cast<size_t>(r)], '\0');
     for (std::uint64_t at = 0; at < b.size(); at += kPiece) {
       const int n = static_cast<int>(std::min<std::uint64_t>(kPiece, b.size() - at));
-      MPI_Bcast(b.data() + at, n, MPI_CHAR, r, MPI_COMM_WORLD);
+      mpi_->broadcast(b.data() + at, n, r);
     }
     traffic_.bytes += static_cast<double>(b.size());
   }
@@ -88,7 +110,7 @@ std::vector<std::string> MpiProcessGroup::all_gather(const std::string& block) c
 }
 
 void MpiProcessGroup::abort(int exit_code) const {
-  MPI_Abort(MPI_COMM_WORLD, exit_code);
+  mpi_->abort(exit_code);
   std::abort();
 }
 

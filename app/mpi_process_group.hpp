@@ -2,8 +2,8 @@
 // The processes an MPI launcher started (mpirun, mpiexec, srun): the starts of a search are
 // shared between them (solvers/process_group.hpp) and rank 0 alone prints and writes. MPI is
 // initialised only when the environment shows such a launcher, so a plain `coordkit analyze`
-// never touches MPI; a build without MPI (COORDKIT_WITH_MPI off or no MPI found) runs as one
-// process.
+// never touches MPI: the MPI calls live in a module (app/mpi_calls.hpp) opened only then; a build
+// without MPI (COORDKIT_WITH_MPI off or no MPI found) runs as one process.
 #include <memory>
 #include <string>
 #include <vector>
@@ -11,6 +11,8 @@
 #include "coordkit/solvers/process_group.hpp"
 
 namespace coordkit::app {
+
+struct MpiCalls;
 
 class MpiProcessGroup : public solvers::ProcessGroup {
  public:
@@ -35,8 +37,9 @@ class MpiProcessGroup : public solvers::ProcessGroup {
   [[noreturn]] void abort(int exit_code) const;
 
  private:
-  MpiProcessGroup(int rank, int size) : rank_(rank), size_(size) {}
+  MpiProcessGroup(int rank, int size, const MpiCalls* mpi) : rank_(rank), size_(size), mpi_(mpi) {}
   int rank_ = 0, size_ = 1;
+  const MpiCalls* mpi_ = nullptr;  // the MPI module's calls (app/mpi_calls.hpp)
   mutable Traffic traffic_;
 };
 

@@ -19,5 +19,4 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/coordkitConfigVersion.cma
 install(FILES ${PROJECT_BINARY_DIR}/coordkitConfig.cmake
               ${PROJECT_BINARY_DIR}/coordkitConfigVersion.cmake
               ${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparse.cmake
-              ${PROJECT_SOURCE_DIR}/cmake/FindIpopt.cmake
   DESTINATION ${COORDKIT_CMAKE_DIR})

@@ -53,6 +53,18 @@ std::string temp_file(const std::string& name, const std::string& content) {
 
 }  // namespace
 
+// Ipopt and Open MPI are opened when used (solvers/src/ipopt_c_api.hpp, app/mpi_calls.hpp), not
+// loaded with every command: together they were half of the CLI's start-up. The loader's trace
+// lists what the executable needs.
+TEST(Cli, StartsWithoutLoadingIpoptOrOpenMpi) {
+  const CliRun r =
+      run_shell("env LD_TRACE_LOADED_OBJECTS=1 " + std::string(COORDKIT_CLI) + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("libstdc++"), std::string::npos) << r.out;  // the trace ran
+  for (const char* library : {"libipopt", "libdmumps", "libgfortran", "libmpi", "libopen-pal"})
+    EXPECT_EQ(r.out.find(library), std::string::npos) << library << " in\n" << r.out;
+}
+
 // Reports are streamed into their file: the bytes must be dump(2)'s and a newline, keys in the
 // order they were set (not sorted), and a file that cannot be written leaves nothing behind.
 TEST(Cli, StreamedJsonIsTheDumpedText) {

@@ -17,6 +17,29 @@ TEST(Ipopt, LeavesTheUncoordinatedOriginForTheCoordinatedCost) {
   ASSERT_TRUE(r.converged) << r.status;
   EXPECT_NEAR(r.cost, 0.886142, 1e-6);
   EXPECT_NEAR(r.x(0), -r.x(1), 1e-8);
+  EXPECT_EQ(r.status, "solve succeeded");
+  EXPECT_GT(r.iterations, 0);
+}
+
+// Ipopt is opened at its first use (solvers/src/ipopt_c_api.hpp): its statuses, iteration count
+// and last point come back through the C interface. Two iterations of the swap cannot solve it.
+TEST(Ipopt, StopsAtItsIterationLimitWithItsLastPoint) {
+  const auto g = coordkit::test::compile_data("robots/swap_2d.yaml");
+  const auto x0 = coordkit::test::random_point(g.num_variables(), 3, 0.1);
+  const Eigen::Map<const Eigen::VectorXd> start(x0.data(), static_cast<long>(x0.size()));
+  cs::JointSolveSettings few;
+  few.max_iterations = 2;
+  const auto r = cs::solve_joint_ipopt(g, start, few);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.status, "iteration limit");
+  EXPECT_EQ(r.iterations, 2);
+  ASSERT_EQ(r.x.size(), start.size());
+  EXPECT_GT((r.x - start).norm(), 0.0);  // it moved
+  EXPECT_EQ(r.multipliers.size(), static_cast<long>(g.num_constraints()));
+  // The full solve from the same start takes more iterations than the limit.
+  const auto full = cs::solve_joint_ipopt(g, start);
+  ASSERT_TRUE(full.converged) << full.status;
+  EXPECT_GT(full.iterations, 2);
 }
 
 TEST(Ipopt, JointProblemWithConstraintsIsFeasible) {

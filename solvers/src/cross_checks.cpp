@@ -2,13 +2,12 @@
 
 #include <nlopt.h>
 
-#include <IpIpoptApplication.hpp>
-#include <IpSolveStatistics.hpp>
-#include <IpTNLP.hpp>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
+
+#include "ipopt_c_api.hpp"
 
 namespace coordkit::solvers {
 
@@ -16,38 +15,42 @@ namespace {
 
 constexpr double kBig = 1e19;  // Ipopt's infinity
 
-std::string ipopt_status(Ipopt::SolverReturn s) {
+// Ipopt's outcome in words. IpoptSolve returns an application status; the algorithm ran (and
+// the solution arrays hold its last point) for every status from Maximum_CpuTime_Exceeded up and
+// for Invalid_Number_Detected, and stopped before it otherwise.
+bool ipopt_ran(ApplicationReturnStatus s) {
+  return s >= Maximum_CpuTime_Exceeded || s == Invalid_Number_Detected;
+}
+std::string ipopt_status(ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::SUCCESS:
+    case Solve_Succeeded:
       return "solve succeeded";
-    case Ipopt::MAXITER_EXCEEDED:
+    case Maximum_Iterations_Exceeded:
       return "iteration limit";
-    case Ipopt::STOP_AT_TINY_STEP:
+    case Search_Direction_Becomes_Too_Small:
       return "tiny step";
-    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+    case Solved_To_Acceptable_Level:
       return "acceptable point";
-    case Ipopt::LOCAL_INFEASIBILITY:
+    case Infeasible_Problem_Detected:
       return "locally infeasible";
-    case Ipopt::DIVERGING_ITERATES:
+    case Diverging_Iterates:
       return "diverging iterates";
-    case Ipopt::RESTORATION_FAILURE:
+    case Restoration_Failed:
       return "restoration failure";
-    case Ipopt::ERROR_IN_STEP_COMPUTATION:
+    case Error_In_Step_Computation:
       return "error in step computation";
-    case Ipopt::INVALID_NUMBER_DETECTED:
+    case Invalid_Number_Detected:
       return "invalid number";
     default:
       return "failed";
   }
 }
 
-// The joint problem as an Ipopt TNLP. Every callback catches everything: an exception must not
-// unwind through Ipopt.
-class JointTnlp final : public Ipopt::TNLP {
+// The joint problem behind Ipopt's C callbacks (their user data). Every callback catches
+// everything: an exception must not unwind through Ipopt.
+class JointProblem {
  public:
-  JointTnlp(const problems::CompiledGame& g, const Eigen::VectorXd& x0,
-            const std::vector<char>& fixed, JointSolve& out)
-      : g_(g), x0_(x0), fixed_(fixed), out_(out), ws_(g.make_workspace()) {
+  JointProblem(const problems::CompiledGame& g) : g_(g), ws_(g.make_workspace()) {
     f_.resize(g.num_objectives());
     c_.resize(g.num_constraints());
     grad_.resize(g.gradient_pattern().nnz());
@@ -58,99 +61,62 @@ class JointTnlp final : public Ipopt::TNLP {
     y_.resize(g.num_constraints());
   }
 
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
-                    IndexStyleEnum& style) override {
-    n = static_cast<Ipopt::Index>(g_.num_variables());
-    m = static_cast<Ipopt::Index>(g_.num_constraints());
-    nnz_jac = static_cast<Ipopt::Index>(g_.jacobian_pattern().nnz());
-    nnz_h = static_cast<Ipopt::Index>(g_.hessian_pattern().nnz());
-    style = C_STYLE;
-    return true;
-  }
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m,
-                       Ipopt::Number* gl, Ipopt::Number* gu) override {
-    for (Ipopt::Index i = 0; i < n; ++i) {
-      const auto& b = g_.variables()[static_cast<size_t>(i)].bounds;
-      xl[i] = std::isfinite(b.lower) ? b.lower : -kBig;
-      xu[i] = std::isfinite(b.upper) ? b.upper : kBig;
-      if (!fixed_.empty() && fixed_[static_cast<size_t>(i)]) xl[i] = xu[i] = x0_(i);
-    }
-    for (Ipopt::Index j = 0; j < m; ++j) {
-      gl[j] = 0.0;
-      gu[j] = g_.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality
-                  ? kBig
-                  : 0.0;
-    }
-    return true;
-  }
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool, Ipopt::Number*,
-                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
-    if (init_x)
-      for (Ipopt::Index i = 0; i < n; ++i) x[i] = x0_(i);
-    return true;
-  }
-  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj) override {
-    return guarded([&] {
-      values(x);
-      obj = g_.team_cost(f_);
+  static Bool eval_f(Index, Number* x, Bool, Number* obj, UserDataPtr self) {
+    return guarded(self, [&](JointProblem& p) {
+      p.values(x);
+      *obj = p.g_.team_cost(p.f_);
     });
   }
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad) override {
-    return guarded([&] {
-      first(x);
+  static Bool eval_grad_f(Index n, Number* x, Bool, Number* grad, UserDataPtr self) {
+    return guarded(self, [&](JointProblem& p) {
+      p.first(x);
       std::fill(grad, grad + n, 0.0);
-      const auto& p = g_.gradient_pattern();
-      const auto& w = g_.team_weights();
-      for (int k = 0; k < p.rows; ++k)
-        for (int e = p.row_start[static_cast<size_t>(k)];
-             e < p.row_start[static_cast<size_t>(k) + 1]; ++e)
-          grad[p.col[static_cast<size_t>(e)]] +=
-              w[static_cast<size_t>(k)] * grad_[static_cast<size_t>(e)];
+      const auto& pattern = p.g_.gradient_pattern();
+      const auto& w = p.g_.team_weights();
+      for (int k = 0; k < pattern.rows; ++k)
+        for (int e = pattern.row_start[static_cast<size_t>(k)];
+             e < pattern.row_start[static_cast<size_t>(k) + 1]; ++e)
+          grad[pattern.col[static_cast<size_t>(e)]] +=
+              w[static_cast<size_t>(k)] * p.grad_[static_cast<size_t>(e)];
     });
   }
-  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m,
-              Ipopt::Number* gv) override {
-    return guarded([&] {
-      values(x);
-      std::copy(c_.begin(), c_.begin() + m, gv);
+  static Bool eval_g(Index, Number* x, Bool, Index m, Number* gv, UserDataPtr self) {
+    return guarded(self, [&](JointProblem& p) {
+      p.values(x);
+      std::copy(p.c_.begin(), p.c_.begin() + m, gv);
     });
   }
-  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index,
-                  Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* v) override {
-    return guarded([&] {
-      if (!v) return triplets(g_.jacobian_pattern(), rows, cols);
-      first(x);
-      std::copy(jac_.begin(), jac_.end(), v);
+  static Bool eval_jac_g(Index, Number* x, Bool, Index, Index, Index* rows, Index* cols, Number* v,
+                         UserDataPtr self) {
+    return guarded(self, [&](JointProblem& p) {
+      if (!v) return triplets(p.g_.jacobian_pattern(), rows, cols);
+      p.first(x);
+      std::copy(p.jac_.begin(), p.jac_.end(), v);
     });
   }
-  bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number sigma, Ipopt::Index m,
-              const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows,
-              Ipopt::Index* cols, Ipopt::Number* v) override {
-    return guarded([&] {
-      if (!v) return triplets(g_.hessian_pattern(), rows, cols);
+  static Bool eval_h(Index, Number* x, Bool, Number sigma, Index m, Number* lambda, Bool, Index,
+                     Index* rows, Index* cols, Number* v, UserDataPtr self) {
+    return guarded(self, [&](JointProblem& p) {
+      if (!v) return triplets(p.g_.hessian_pattern(), rows, cols);
       // Ipopt's Lagrangian is sigma f + lambda'c; ours is w f - y'c, so y = -lambda.
-      std::copy(x, x + x_.size(), x_.begin());
-      for (size_t k = 0; k < w_.size(); ++k) w_[k] = sigma * g_.team_weights()[k];
-      for (Ipopt::Index j = 0; j < m; ++j) y_[static_cast<size_t>(j)] = -lambda[j];
-      g_.weighted_hessian(x_, w_, y_, hess_, ws_);
-      std::copy(hess_.begin(), hess_.end(), v);
+      std::copy(x, x + p.x_.size(), p.x_.begin());
+      for (size_t k = 0; k < p.w_.size(); ++k) p.w_[k] = sigma * p.g_.team_weights()[k];
+      for (Index j = 0; j < m; ++j) p.y_[static_cast<size_t>(j)] = -lambda[j];
+      p.g_.weighted_hessian(p.x_, p.w_, p.y_, p.hess_, p.ws_);
+      std::copy(p.hess_.begin(), p.hess_.end(), v);
     });
   }
-  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index m,
-                         const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number obj,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    out_.status = ipopt_status(status);
-    out_.converged = status == Ipopt::SUCCESS;
-    out_.diverging = status == Ipopt::DIVERGING_ITERATES;
-    out_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
-    out_.multipliers = -Eigen::Map<const Eigen::VectorXd>(lambda, m);
-    out_.cost = obj;
+  // Called once per iteration: the last count is the number of iterations.
+  static Bool count_iteration(Index, Index iteration, Number, Number, Number, Number, Number,
+                              Number, Number, Number, Index, UserDataPtr self) {
+    static_cast<JointProblem*>(self)->iterations_ = iteration;
+    return TRUE;
   }
+  int iterations() const { return iterations_; }
 
  private:
   // Row and column of every entry of a compressed-row pattern, in its order.
-  static void triplets(const problems::SparsePattern& p, Ipopt::Index* rows, Ipopt::Index* cols) {
+  static void triplets(const problems::SparsePattern& p, Index* rows, Index* cols) {
     for (int r = 0; r < p.rows; ++r)
       for (int e = p.row_start[static_cast<size_t>(r)]; e < p.row_start[static_cast<size_t>(r) + 1];
            ++e) {
@@ -159,29 +125,44 @@ class JointTnlp final : public Ipopt::TNLP {
       }
   }
   template <class F>
-  bool guarded(F&& f) {
+  static Bool guarded(UserDataPtr self, F&& f) {
     try {
-      f();
-      return true;
+      f(*static_cast<JointProblem*>(self));
+      return TRUE;
     } catch (...) {
-      return false;
+      return FALSE;
     }
   }
-  void values(const Ipopt::Number* x) {
+  void values(const Number* x) {
     std::copy(x, x + x_.size(), x_.begin());
     g_.evaluate(x_, f_, c_, ws_);
   }
-  void first(const Ipopt::Number* x) {
+  void first(const Number* x) {
     std::copy(x, x + x_.size(), x_.begin());
     g_.first_derivatives(x_, grad_, jac_, ws_);
   }
 
   const problems::CompiledGame& g_;
-  Eigen::VectorXd x0_;
-  const std::vector<char>& fixed_;
-  JointSolve& out_;
   problems::CompiledGame::Workspace ws_;
   std::vector<double> f_, c_, grad_, jac_, hess_, x_, w_, y_;
+  int iterations_ = 0;
+};
+
+// An IpoptProblem, freed on every path out.
+struct IpoptProblemOwner {
+  const detail::IpoptCApi& api;
+  IpoptProblem problem;
+  ~IpoptProblemOwner() {
+    if (problem) api.free_problem(problem);
+  }
+  // The C interface takes its keywords as char*: copies, so that nothing const is written.
+  void option(std::string key, std::string value) const {
+    api.add_str_option(problem, key.data(), value.data());
+  }
+  void option(std::string key, int value) const { api.add_int_option(problem, key.data(), value); }
+  void option(std::string key, double value) const {
+    api.add_num_option(problem, key.data(), value);
+  }
 };
 
 // ---- NLopt best response ------------------------------------------------------------------
@@ -307,27 +288,66 @@ JointSolve solve_joint_ipopt(const problems::CompiledGame& game, const Eigen::Ve
   // solve at a time (threads of a multistart take turns).
   static std::mutex one_at_a_time;
   const std::lock_guard<std::mutex> lock(one_at_a_time);
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", 0);
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetNumericValue("tol", s.tolerance);
-  app->Options()->SetIntegerValue("max_iter", s.max_iterations);
-  app->Options()->SetNumericValue("max_cpu_time", s.max_seconds);
-  app->Options()->SetNumericValue("bound_relax_factor", 0.0);
-  if (s.polish) {
-    app->Options()->SetNumericValue("bound_push", 1e-9);
-    app->Options()->SetNumericValue("bound_frac", 1e-9);
-    app->Options()->SetNumericValue("mu_init", 1e-6);
-  }
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
-    out.status = "ipopt initialisation failed";
+  const detail::IpoptCApi& api = detail::ipopt_c_api();
+  if (!api.error.empty()) {
+    out.status = api.error;
     return out;
   }
-  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new JointTnlp(game, x0, s.fixed, out);
-  const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
-  if (Ipopt::IsValid(app->Statistics())) out.iterations = app->Statistics()->IterationCount();
-  if (out.x.size() == 0)
+  const auto n = static_cast<Index>(game.num_variables());
+  const auto m = static_cast<Index>(game.num_constraints());
+  std::vector<Number> xl(static_cast<size_t>(n)), xu(static_cast<size_t>(n));
+  std::vector<Number> gl(static_cast<size_t>(m), 0.0), gu(static_cast<size_t>(m));
+  for (Index i = 0; i < n; ++i) {
+    const auto& b = game.variables()[static_cast<size_t>(i)].bounds;
+    xl[static_cast<size_t>(i)] = std::isfinite(b.lower) ? b.lower : -kBig;
+    xu[static_cast<size_t>(i)] = std::isfinite(b.upper) ? b.upper : kBig;
+    if (!s.fixed.empty() && s.fixed[static_cast<size_t>(i)])
+      xl[static_cast<size_t>(i)] = xu[static_cast<size_t>(i)] = x0(i);
+  }
+  for (Index j = 0; j < m; ++j)
+    gu[static_cast<size_t>(j)] =
+        game.constraints()[static_cast<size_t>(j)].kind == problems::ConstraintKind::Inequality
+            ? kBig
+            : 0.0;
+  const IpoptProblemOwner ipopt{
+      api,
+      api.create_problem(n, xl.data(), xu.data(), m, gl.data(), gu.data(),
+                         static_cast<Index>(game.jacobian_pattern().nnz()),
+                         static_cast<Index>(game.hessian_pattern().nnz()), 0, &JointProblem::eval_f,
+                         &JointProblem::eval_g, &JointProblem::eval_grad_f,
+                         &JointProblem::eval_jac_g, &JointProblem::eval_h)};
+  if (!ipopt.problem) {
+    out.status = "ipopt could not create the problem";
+    return out;
+  }
+  ipopt.option("print_level", 0);
+  ipopt.option("sb", std::string("yes"));
+  ipopt.option("tol", s.tolerance);
+  ipopt.option("max_iter", s.max_iterations);
+  ipopt.option("max_cpu_time", s.max_seconds);
+  ipopt.option("bound_relax_factor", 0.0);
+  if (s.polish) {
+    ipopt.option("bound_push", 1e-9);
+    ipopt.option("bound_frac", 1e-9);
+    ipopt.option("mu_init", 1e-6);
+  }
+  JointProblem problem(game);
+  api.set_intermediate_callback(ipopt.problem, &JointProblem::count_iteration);
+  std::vector<Number> x(x0.data(), x0.data() + x0.size()), lambda(static_cast<size_t>(m));
+  Number cost = 0.0;
+  const ApplicationReturnStatus st =
+      api.solve(ipopt.problem, x.data(), nullptr, &cost, lambda.data(), nullptr, nullptr, &problem);
+  out.iterations = problem.iterations();
+  if (!ipopt_ran(st)) {
     out.status = "ipopt failed (status " + std::to_string(static_cast<int>(st)) + ")";
+    return out;
+  }
+  out.status = ipopt_status(st);
+  out.converged = st == Solve_Succeeded;
+  out.diverging = st == Diverging_Iterates;
+  out.x = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+  out.multipliers = -Eigen::Map<const Eigen::VectorXd>(lambda.data(), m);
+  out.cost = cost;
   return out;
 }
 
