@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "price_report.hpp"
 
@@ -67,14 +68,14 @@ json equilibria_json(const problems::CompiledGame& game, const interval::Analysi
       }
       eqs.push_back(std::move(point));
     }
-    set["equilibria"] = eqs;
+    set["equilibria"] = std::move(eqs);
     set["members"] = s.members;
     set["excluded"] = s.excluded;
     set["fbar"] = s.excluded ? json(nullptr) : json(s.fbar);
     set["q"] = s.q;
     set["c"] = s.c;
     set["p"] = s.p;
-    sets.push_back(set);
+    sets.push_back(std::move(set));
   }
   json links = json::array();
   for (const auto& l : a.settings.coordination.links)
@@ -87,7 +88,7 @@ json equilibria_json(const problems::CompiledGame& game, const interval::Analysi
                             : json{{"stages", s.stages}};
       json names = json::array();
       for (int i : s.coalition) names.push_back(game.agents()[static_cast<size_t>(i)]);
-      set["coalition"] = names;
+      set["coalition"] = std::move(names);
       return set;
     });
   return {{"coalitions", interval::to_string(a.settings.equilibria.coalitions)},
@@ -99,8 +100,8 @@ json equilibria_json(const problems::CompiledGame& game, const interval::Analysi
           {"objective", e.objective},
           {"kkt_residual", e.kkt_residual},
           {"multiplier", e.multiplier},
-          {"price_of_communication", price},
-          {"sets", sets}};
+          {"price_of_communication", std::move(price)},
+          {"sets", std::move(sets)}};
 }
 
 std::vector<CoalitionMass> coalition_masses(const interval::Analysis& a) {

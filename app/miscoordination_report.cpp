@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace coordkit::app {
 
@@ -27,7 +28,7 @@ json miscoordination_json(const problems::CompiledGame& game, const interval::Mi
       {"tolerance", m.tolerance},
       {"profiles", m.profiles},
       {"sampled", m.sampled},
-      {"one_agent_out_of_step", pairs}};
+      {"one_agent_out_of_step", std::move(pairs)}};
 }
 
 std::string miscoordination_summary(const interval::Analysis& a) {

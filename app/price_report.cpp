@@ -1,6 +1,7 @@
 #include "price_report.hpp"
 
 #include <cstdio>
+#include <utility>
 
 namespace coordkit::app {
 
@@ -13,7 +14,7 @@ json price_json(const interval::PriceOfCommunication& price,
     json s = set_json(price.sets[k]);
     std::vector<double> p;
     for (const auto& at : price.p) p.push_back(at[k]);
-    s["p"] = p;
+    s["p"] = std::move(p);
     sets.push_back(std::move(s));
   }
   return {{"threshold", price.threshold},
@@ -24,7 +25,7 @@ json price_json(const interval::PriceOfCommunication& price,
           {"scales", price.scales},
           {"saving", price.saving},
           {"share", price.share},
-          {"sets", sets}};
+          {"sets", std::move(sets)}};
 }
 
 std::string price_summary(const interval::PriceOfCommunication& price, double cost_scale) {

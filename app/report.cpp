@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include "coordkit/classify/potential.hpp"
 #include "coordkit/solvers/kkt_residuals.hpp"
@@ -41,7 +42,7 @@ json landscape(const problems::CompiledGame& game, const interval::Analysis& a) 
       game.evaluate(x, f, c, ws);
       row.push_back(game.team_cost(f));
     }
-    values.push_back(row);
+    values.push_back(std::move(row));
   }
   const auto& v = game.variables();
   return {{"x", game.agents()[static_cast<size_t>(v[0].agent)] + "." + v[0].name},
@@ -49,7 +50,7 @@ json landscape(const problems::CompiledGame& game, const interval::Analysis& a) 
           {"x_range", {-half, half}},
           {"y_range", {-half, half}},
           {"points", points},
-          {"team_cost", values}};
+          {"team_cost", std::move(values)}};
 }
 
 json set_json(const std::vector<int>& stages, interval::Family f) {
@@ -83,12 +84,12 @@ json solution_json(const problems::CompiledGame& game, const interval::Analysis&
       per[info.name].push_back(x[static_cast<size_t>(v)]);  // ascending stages
       if (!direction.is_null()) dir[info.name].push_back(c.improving_direction(v));
     }
-    variables[game.agents()[i]] = per;
-    if (!direction.is_null()) direction[game.agents()[i]] = dir;
+    variables[game.agents()[i]] = std::move(per);
+    if (!direction.is_null()) direction[game.agents()[i]] = std::move(dir);
     json st = json::object();
     for (size_t k = 0; k < game.states().size(); ++k)
       if (game.states()[k].agent == static_cast<int>(i)) st[game.states()[k].name].push_back(z[k]);
-    states[game.agents()[i]] = st;
+    states[game.agents()[i]] = std::move(st);
   }
   for (size_t j = 0; j < game.num_constraints(); ++j)
     multipliers[game.constraints()[j].label] = s.z(n + static_cast<long>(j));
@@ -133,7 +134,7 @@ json solution_json(const problems::CompiledGame& game, const interval::Analysis&
     for (int i = 0; i < n; ++i) {
       json row = json::array();
       for (int j = 0; j < n; ++j) row.push_back(H(i, j));
-      hessian.push_back(row);
+      hessian.push_back(std::move(row));
     }
   }
   const auto& dims = a.solution_sets.local_dimension;
@@ -141,20 +142,20 @@ json solution_json(const problems::CompiledGame& game, const interval::Analysis&
   json out = {{"id", id},
               {"class", classify::to_string(c.verdict.solution_class)},
               {"team_cost", s.team_cost},
-              {"agent_costs", agent_costs},
+              {"agent_costs", std::move(agent_costs)},
               {"hits", s.hits},
               {"local_dimension", local_dimension >= 0 ? json(local_dimension) : json(nullptr)},
               {"origin", s.origin},
               {"first_start", s.first_start},
               {"mirrors", s.mirrors},
-              {"variables", variables},
-              {"states", states},
-              {"multipliers", multipliers},
+              {"variables", std::move(variables)},
+              {"states", std::move(states)},
+              {"multipliers", std::move(multipliers)},
               {"kkt", kkt_json},
               {"solve",
                {{"status", to_string(s.solve.status)},
                 {"natural_residual", s.solve.natural_residual},
-                {"residuals", residuals},
+                {"residuals", std::move(residuals)},
                 {"iterations", s.solve.iterations},
                 {"newton_steps", s.solve.newton_steps},
                 {"gradient_steps", s.solve.gradient_steps},
@@ -163,7 +164,7 @@ json solution_json(const problems::CompiledGame& game, const interval::Analysis&
               {"evidence",
                {{"threshold", c.verdict.threshold},
                 {"full_min_eigenvalue", c.verdict.full.min_eigenvalue},
-                {"agent_min_eigenvalues", agent_eigs},
+                {"agent_min_eigenvalues", std::move(agent_eigs)},
                 {"team_kkt",
                  {{"satisfied", c.team.satisfied},
                   {"residual", c.team.residual},
@@ -171,7 +172,7 @@ json solution_json(const problems::CompiledGame& game, const interval::Analysis&
                   {"equilibrium_multipliers", c.team.equilibrium_multipliers}}},
                 {"improving_direction",
                  {{"order", c.improving_order.empty() ? json(nullptr) : json(c.improving_order)},
-                  {"variables", direction}}},
+                  {"variables", std::move(direction)}}},
                 {"tested_on", c.on_subspace ? "critical cone" : "all directions"},
                 {"route", c.on_subspace ? classify::to_string(c.route) : "dense"},
                 {"exact", c.exact},
@@ -183,29 +184,30 @@ json solution_json(const problems::CompiledGame& game, const interval::Analysis&
                   {"bounds_strongly_active", c.active.bounds_strong.size()},
                   {"bounds_weakly_active", c.active.bounds_weak.size()},
                   {"degenerate", c.active.degenerate()}}}}},
-              {"maximal_coordinated_sets", maximal},
-              {"hessian", hessian}};
+              {"maximal_coordinated_sets", std::move(maximal)},
+              {"hessian", std::move(hessian)}};
   if (checks) {
     const auto& c = checks->solutions[id];
     json br = json::object();
     for (size_t i = 0; i < game.num_agents(); ++i)
       br[game.agents()[i]] = {{"largest_relative_improvement", c.best_response_improvement[i]},
                               {"status", c.best_response_status[i]}};
-    out["checks"] = {{"ipopt_from_perturbations",
-                      {{"verdict", c.ipopt_verdict},
-                       {"runs", c.ipopt_runs},
-                       {"recovered", c.ipopt_recovered},
-                       {"lower_cost", c.ipopt_lower_cost},
-                       {"elsewhere", c.ipopt_elsewhere},
-                       {"failed", c.ipopt_failed},
-                       {"best_cost", c.ipopt_best_cost}}},
-                     {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", br}}}};
+    out["checks"] = {
+        {"ipopt_from_perturbations",
+         {{"verdict", c.ipopt_verdict},
+          {"runs", c.ipopt_runs},
+          {"recovered", c.ipopt_recovered},
+          {"lower_cost", c.ipopt_lower_cost},
+          {"elsewhere", c.ipopt_elsewhere},
+          {"failed", c.ipopt_failed},
+          {"best_cost", c.ipopt_best_cost}}},
+        {"nash_best_responses", {{"verdict", c.nash_verdict}, {"agents", std::move(br)}}}};
   }
-  if (!game.geometry().empty()) out["continuous_collisions"] = collisions;
+  if (!game.geometry().empty()) out["continuous_collisions"] = std::move(collisions);
   if (const auto w = winding(game, z); !w.empty()) {
     json turns = json::object();
     for (const auto& [pair, n] : w) turns[pair] = n;
-    out["behaviour"] = {{"kind", behaviour_key(w)}, {"winding", turns}};
+    out["behaviour"] = {{"kind", behaviour_key(w)}, {"winding", std::move(turns)}};
   }
   return out;
 }
@@ -241,9 +243,9 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                   {"team_weights", game.team_weights()},
                   {"potential_game", potential_json(game)},
                   {"agents", game.agents()},
-                  {"parameters", params},
-                  {"variables", vars},
-                  {"constraints", cons}};
+                  {"parameters", std::move(params)},
+                  {"variables", std::move(vars)},
+                  {"constraints", std::move(cons)}};
   if (const json geometry = geometry_json(game); !geometry.is_null())
     r["problem"]["geometry"] = geometry;
   interval::RunSettings settings;
@@ -257,11 +259,11 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
   r["starts"] = {{"total", a.settings.multistart.starts},
                  {"converged", a.multistart.converged},
                  {"rescued_by_restart", a.multistart.rescued_by_restart},
-                 {"failed_by_status", failures},
+                 {"failed_by_status", std::move(failures)},
                  {"threads", a.multistart.threads_used},
                  {"ranks", a.multistart.ranks},
                  {"seconds", a.multistart.seconds},
-                 {"interchangeable_agents", pairs}};
+                 {"interchangeable_agents", std::move(pairs)}};
   if (a.multistart.first_infeasible_start >= 0) {
     const auto& t = a.multistart.first_infeasible;
     r["starts"]["infeasibility"] = {{"start", a.multistart.first_infeasible_start},
@@ -281,7 +283,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                        {"attempts", g.attempts},
                        {"seconds", g.seconds},
                        {"solution", g.solution >= 0 ? json(g.solution) : json(nullptr)}});
-    r["starts"]["given"] = given;
+    r["starts"]["given"] = std::move(given);
   }
   json curve = json::array();
   for (const auto& [starts, distinct] : a.multistart.discovery) curve.push_back({starts, distinct});
@@ -289,7 +291,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
   r["completeness"] = {{"good_turing", std::isfinite(gt) ? json(gt) : json(nullptr)},
                        {"warning", std::isfinite(gt) && gt > solvers::kGoodTuringWarning},
                        {"warning_threshold", solvers::kGoodTuringWarning},
-                       {"discovery_curve", curve},
+                       {"discovery_curve", std::move(curve)},
                        {"extra_rounds", a.multistart.rounds},
                        {"mirror_solutions_added", a.multistart.mirror_solutions_added},
                        {"newton_solves", static_cast<int>(a.multistart.solution_of_start.size()) +
@@ -312,11 +314,11 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
       });
   json sols = json::array();
   for (auto& e : entries) sols.push_back(std::move(e));
-  r["solutions"] = sols;
+  r["solutions"] = std::move(sols);
   json sets = json::array();
   for (const auto& set : a.solution_sets.sets)
     sets.push_back({{"dimension", set.dimension}, {"solutions", set.members}});
-  r["non_isolated_sets"] = sets;
+  r["non_isolated_sets"] = std::move(sets);
   if (n == 2) r["landscape"] = landscape(game, a);
   json intervals = json::array();
   for (const auto& I : a.intervals) {
@@ -334,9 +336,9 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
     e["q"] = I.q;
     e["c"] = I.c;
     e["p"] = I.p;
-    intervals.push_back(e);
+    intervals.push_back(std::move(e));
   }
-  r["intervals"] = intervals;
+  r["intervals"] = std::move(intervals);
   if (checks) {
     const auto& st = checks->starts;
     json missed = json::array();
@@ -359,7 +361,7 @@ json make_report(const problems::CompiledGame& game, const std::string& problem_
                      {"matched_coordinated", st.matched},
                      {"matched_not_coordinated", st.matched_not_coordinated},
                      {"not_equilibria", st.not_equilibria},
-                     {"missed_by_multistart", missed}}}};
+                     {"missed_by_multistart", std::move(missed)}}}};
   }
   r["coordination"] = {{"solved", a.coordination_solved},
                        {"objective", a.coordination_objective},
