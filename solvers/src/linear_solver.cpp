@@ -73,7 +73,9 @@ template <Eigen::Index LD>
       for (Eigen::Index c = 0; c < n; ++c) std::swap(a[c * LD + k], a[c * LD + p]);
     const double d = ck[k];
     for (Eigen::Index i = 0; i < LD; ++i) l[i] = i > k && i < n ? ck[i] / d : 0.0;
-    for (Eigen::Index i = k + 1; i < n; ++i) ck[i] = l[i];
+    // Over all LD rows with a blend, not rows k+1..n-1: GCC makes that variable-length copy a
+    // call to memcpy, 4 % of the T = 10 analysis.
+    for (Eigen::Index i = 0; i < LD; ++i) ck[i] = i > k && i < n ? l[i] : ck[i];
     for (Eigen::Index c = k + 1; c < n; ++c) {
       double* cc = a + c * LD;
       const double v = cc[k];
