@@ -34,14 +34,17 @@ class ProfileEvaluator {
     g_.evaluate(x_, f_, c_, ws_);
     MixedProfile p;
     p.team_cost = g_.team_cost(f_);
+    size_t worst = c_.size();
     for (size_t j = 0; j < c_.size(); ++j) {
       const bool ineq = g_.constraints()[j].kind == problems::ConstraintKind::Inequality;
       const double v = ineq ? std::max(0.0, -c_[j]) : std::abs(c_[j]);
       if (v > p.max_violation) {
         p.max_violation = v;
-        p.worst = g_.constraints()[j].label;
+        worst = j;
       }
     }
+    // The label once, not at every larger violation (23 000 profiles of the three robots).
+    if (worst < c_.size()) p.worst = g_.constraints()[worst].label;
     return p;
   }
 

@@ -117,7 +117,8 @@ void CompiledGame::state_trajectory(std::span<const double> x, std::span<double>
 void CompiledGame::follow_dynamics(std::span<double> x, Workspace& ws) const {
   require_size(x, num_variables(), "x");
   if (!rollout_ || rollout_slots_.empty()) return;
-  std::vector<double> rolled(rollout_slots_.size());
+  std::vector<double>& rolled = ws.rolled;
+  rolled.resize(rollout_slots_.size());
   rollout_->evaluate(x, rolled, ws.rollout);
   for (size_t k = 0; k < rolled.size(); ++k) x[static_cast<size_t>(rollout_slots_[k])] = rolled[k];
 }

@@ -74,6 +74,7 @@ class CompiledGame {
     friend class CompiledGame;
     TapeWorkspace values, derivatives, states, mcp, rollout;
     std::vector<double> weights, outputs;  // the Hessian's objective weights and multipliers
+    std::vector<double> rolled;            // follow_dynamics' states
   };
 
   Workspace make_workspace() const;
