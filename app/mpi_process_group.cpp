@@ -66,6 +66,7 @@ const MpiCalls& load_mpi_module() {
       using Entry = const MpiCalls* (*)();
       if (auto entry = reinterpret_cast<Entry>(dlsym(module, "coordkit_mpi_calls")))
         return *entry();
+      dlclose(module);
       tried += "; " + path + ": no coordkit_mpi_calls";
       continue;
     }

@@ -50,7 +50,7 @@ std::string ipopt_status(ApplicationReturnStatus s) {
 // everything: an exception must not unwind through Ipopt.
 class JointProblem {
  public:
-  JointProblem(const problems::CompiledGame& g) : g_(g), ws_(g.make_workspace()) {
+  explicit JointProblem(const problems::CompiledGame& g) : g_(g), ws_(g.make_workspace()) {
     f_.resize(g.num_objectives());
     c_.resize(g.num_constraints());
     grad_.resize(g.gradient_pattern().nnz());
