@@ -1,10 +1,10 @@
 // What a start costs: every problem given on the command line solved from its first N seeded
-// starts (one thread, the multistart's restart policy and solver set-up), with the time and
+// starts, or from all of the file's own starts when it asks for fewer (one thread, the multistart's restart policy and solver set-up), with the time and
 // iterations of each start, split into the starts that converged and those that failed. Prints one
 // JSON object per problem and line (scripts/bench.sh reads them, compares them with
 // bench/baseline.json and pairs two builds). The iterations are those of the attempt that gave the
 // result; attempt_iterations_per_start counts every attempt (the restarts' failed ones too).
-//   start_costs [--starts N] FILE...
+//   start_costs [--starts N] FILE...          (N defaults to 200)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
       // The file's seed and start distribution; the solver's defaults otherwise.
       const auto file_multistart = coordkit::interval::file_settings(game).analysis.multistart;
       coordkit::solvers::MultistartSettings s;
+      // At most the file's own count: ten drones asks for 20 starts at about 4 s each.
+      const int count = std::min(starts, file_multistart.starts);
       s.seed = file_multistart.seed;
       s.distribution = file_multistart.distribution;
       coordkit::solvers::GameMcp mcp(g);
@@ -64,7 +66,7 @@ int main(int argc, char** argv) {
           mcp, coordkit::solvers::random_start_settings(s.newton));
       std::vector<double> ok_time, failed_time, ok_iterations, failed_iterations;
       double all_iterations = 0;  // of every attempt (a restarted start's failed ones too)
-      for (int i = 0; i < starts; ++i) {
+      for (int i = 0; i < count; ++i) {
         const auto z0 = coordkit::solvers::start_point(g, s, i);
         const auto t0 = std::chrono::steady_clock::now();
         const auto r = solver.solve(z0);
@@ -82,10 +84,10 @@ int main(int argc, char** argv) {
           "\"median_seconds_failed\": %.6g, \"iterations_per_start\": %.4g, "
           "\"median_iterations_converged\": %.4g, \"median_iterations_failed\": %.4g, "
           "\"attempt_iterations_per_start\": %.4g, \"share_of_time_in_failures\": %.4f}\n",
-          file.substr(file.rfind('/') + 1).c_str(), g.num_variables(), starts, ok_time.size(),
-          total / starts, median(ok_time), median(failed_time),
-          (sum(ok_iterations) + sum(failed_iterations)) / starts, median(ok_iterations),
-          median(failed_iterations), all_iterations / starts,
+          file.substr(file.rfind('/') + 1).c_str(), g.num_variables(), count, ok_time.size(),
+          total / count, median(ok_time), median(failed_time),
+          (sum(ok_iterations) + sum(failed_iterations)) / count, median(ok_iterations),
+          median(failed_iterations), all_iterations / count,
           total > 0 ? sum(failed_time) / total : 0.0);
       std::fflush(stdout);
     } catch (const std::exception& e) {  // a file that does not load or solve: said, not a crash

@@ -3,22 +3,32 @@
 # time and iterations per start, failures and their share of the time, from bench/start_costs
 # (one thread, the multistart's restart policy, the file's seed), compared with the numbers
 # stored in bench/baseline.json (ratios now / baseline; the baseline names its commit).
-#   scripts/bench.sh [--starts N]                 measure and compare with the baseline
+#   scripts/bench.sh [--starts N]                 measure and compare with the baseline (each
+#                                                 problem from its first N starts, default 200, or
+#                                                 the file's own count when that is smaller: ten
+#                                                 drones' 20 starts take about 4 s each)
 #   scripts/bench.sh --update [--starts N]        measure and store as the new baseline
 #   scripts/bench.sh --problems "FILE..." ...      these problems only (default: the paper's two and
-#                                                 every data/robots file; with the doorway, four
-#                                                 and ten drones one of the three runs took over
-#                                                 7 minutes at 200 starts)
+#                                                 every data/robots file)
 #   scripts/bench.sh --paired OTHER_BUILD [--rounds R] [--starts N]
 #                                                 this build and OTHER_BUILD (a build directory of
 #                                                 another commit, configured with
 #                                                 -DCOORDKIT_BUILD_BENCH=ON) run alternately R
 #                                                 times (default 3): the median ratio per problem
+#   scripts/bench.sh --analyses OTHER_CHECKOUT [--rounds R] [--update]
+#                                                 the whole analyses of the fast-core issue (T = 10
+#                                                 with 2000 starts, T = 6, three robots, the swap at
+#                                                 T = 100; T = 10 on 1 and 2 threads) with this
+#                                                 build's CLI and OTHER_CHECKOUT/build/app/coordkit
+#                                                 (run in its checkout) alternately, R rounds
+#                                                 (default 11): speed-ups and whether the reports
+#                                                 agree (scripts/bench_analyses.py); --update stores
+#                                                 them in bench/analyses.json
 # The machine is shared: single runs differ by up to +-40 % here, so the plain mode takes the
 # median of three runs and only --paired (alternating builds) gives ratios worth quoting.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-starts=200 update=0 paired="" rounds=3 chosen=""
+starts=200 update=0 paired="" rounds="" chosen="" analyses=""
 while (($#)); do
   case "$1" in
     --starts) starts=$2; shift 2 ;;
@@ -26,6 +36,7 @@ while (($#)); do
     --paired) paired=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
     --problems) chosen=$2; shift 2 ;;
+    --analyses) analyses=$2; shift 2 ;;
     *) echo "bench.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -34,7 +45,16 @@ scripts/setup.sh >/dev/null
 BENCH_DIR=${COORDKIT_BENCH_DIR:-build-bench}
 cmake -S . -B "$BENCH_DIR" -DCMAKE_BUILD_TYPE=Release -DCOORDKIT_BUILD_BENCH=ON \
   -DCOORDKIT_BUILD_TESTS=OFF >/dev/null
+if [ -n "$analyses" ]; then
+  cmake --build "$BENCH_DIR" --target coordkit_cli -j "$(nproc)" >/dev/null
+  json=()
+  [ "$update" = 1 ] && json=(--json bench/analyses.json)
+  exec python3 scripts/bench_analyses.py --this "$BENCH_DIR/app/coordkit" --other "$analyses" \
+    --rounds "${rounds:-11}" --commit "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" \
+    "${json[@]}"
+fi
 cmake --build "$BENCH_DIR" --target start_costs -j "$(nproc)" >/dev/null
+rounds=${rounds:-3}
 if [ -n "$chosen" ]; then
   read -r -a problems <<<"$chosen"
 else
