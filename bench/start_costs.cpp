@@ -1,9 +1,10 @@
 // What a start costs: every problem given on the command line solved from its first N seeded
-// starts, or from all of the file's own starts when it asks for fewer (one thread, the multistart's restart policy and solver set-up), with the time and
-// iterations of each start, split into the starts that converged and those that failed. Prints one
-// JSON object per problem and line (scripts/bench.sh reads them, compares them with
-// bench/baseline.json and pairs two builds). The iterations are those of the attempt that gave the
-// result; attempt_iterations_per_start counts every attempt (the restarts' failed ones too).
+// starts, or from all of the file's own starts when it asks for fewer (one thread, the
+// multistart's restart policy and solver set-up), with the time and iterations of each start,
+// split into the starts that converged and those that failed. Prints one JSON object per problem
+// and line (scripts/bench.sh reads them, compares them with bench/baseline.json and pairs two
+// builds). The iterations are those of the attempt that gave the result;
+// attempt_iterations_per_start counts every attempt (the restarts' failed ones too).
 //   start_costs [--starts N] FILE...          (N defaults to 200)
 #include <algorithm>
 #include <chrono>
