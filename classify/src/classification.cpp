@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 
 #include "coordkit/classify/definiteness.hpp"
@@ -179,18 +180,17 @@ class ConeClassifier {
     }
   }
 
-  // First and second order in the directions of the stages S (sorted).
-  ConeDecision on_stages(const std::vector<int>& stages) {
-    const std::vector<int> moving = moving_with(g_, stages);
-    if (c_.team.satisfied) return decide(restrict_to(team_, moving));
-    // Not a team KKT point on the whole horizon: the team's multipliers on S are its own.
-    const TeamKkt t = team_kkt(g_, x_, y_, c_.active, moving, settings_.team_kkt);
-    if (!t.satisfied) {
-      ConeDecision d;
-      d.answer = ConeAnswer::NotPositiveDefinite;
-      return d;
+  // First and second order in the directions of the stages S (sorted). Kept per S: a maximal
+  // set's smallest eigenvalue is that of a test the sweep made (a third of the three robots'
+  // dense routes were such repeats).
+  const ConeDecision& on_stages(const std::vector<int>& stages) {
+    if (const auto known = on_stages_.find(stages); known != on_stages_.end()) {
+      if (known->second.decided) c_.route = known->second.decision.route;  // as decide() sets it
+      return known->second.decision;
     }
-    return decide(restrict_to(team_cone(t), moving));
+    bool decided = false;
+    ConeDecision d = decide_on_stages(stages, decided);
+    return on_stages_.emplace(stages, KnownDecision{std::move(d), decided}).first->second.decision;
   }
 
   // The sweep's test on the stages `st`: by the stage recursion where it applies (a contiguous
@@ -219,6 +219,22 @@ class ConeClassifier {
   }
 
  private:
+  // `decided`: the answer came from decide() (not from a failed first-order test).
+  ConeDecision decide_on_stages(const std::vector<int>& stages, bool& decided) {
+    const std::vector<int> moving = moving_with(g_, stages);
+    decided = true;
+    if (c_.team.satisfied) return decide(restrict_to(team_, moving));
+    // Not a team KKT point on the whole horizon: the team's multipliers on S are its own.
+    const TeamKkt t = team_kkt(g_, x_, y_, c_.active, moving, settings_.team_kkt);
+    if (!t.satisfied) {
+      decided = false;
+      ConeDecision d;
+      d.answer = ConeAnswer::NotPositiveDefinite;
+      return d;
+    }
+    return decide(restrict_to(team_cone(t), moving));
+  }
+
   // The number of variables that move with the controls of `stages` (sorted, unique).
   int moving_count(const std::vector<int>& stages) {
     if (controls_at_.empty()) {
@@ -299,6 +315,11 @@ class ConeClassifier {
   int states_ = 0;
   bool staged_tried_ = false;
   std::optional<StagedIntervalTest> necessary_, sufficient_;  // on null([A; B]) and null(A)
+  struct KnownDecision {
+    ConeDecision decision;
+    bool decided;
+  };
+  std::map<std::vector<int>, KnownDecision> on_stages_;  // by the stages S
 };
 
 void classify_on_cone(const problems::CompiledGame& game, std::span<const double> x,
