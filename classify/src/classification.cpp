@@ -165,7 +165,7 @@ class ConeClassifier {
 
   void classify() {
     auto& v = c_.verdict;
-    const ConeDecision joint = decide(team_);
+    const ConeDecision joint = decide(team_, true);
     v.full = evidence(joint);
     v.agents.clear();
     auto ws = g_.make_workspace();
@@ -292,8 +292,9 @@ class ConeClassifier {
     const auto rows = active_rows(g_, x_, active);
     return {team_hessian(g_, x_, t.multipliers), rows.A, rows.B};
   }
-  ConeDecision decide(const Cone& cone) {
-    auto d = decide_on_cone(cone, c_.verdict.threshold, settings_.cone);
+  // `direction`: the dense route's eigenvector too (the team's joint test only).
+  ConeDecision decide(const Cone& cone, bool direction = false) {
+    auto d = decide_on_cone(cone, c_.verdict.threshold, settings_.cone, direction);
     c_.route = d.route;
     ++c_.cone_tests;
     if (d.answer == ConeAnswer::Inconclusive) {

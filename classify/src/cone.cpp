@@ -139,7 +139,7 @@ Eigen::MatrixXd extreme_rays(const Eigen::MatrixXd& M, int cap) {
 // The dense route. Hs = H - tau I; Z spans null(A).
 class DenseRoute {
  public:
-  DenseRoute(const Cone& c, double tau) : tau_(tau) {
+  DenseRoute(const Cone& c, double tau, bool directions) : tau_(tau), directions_(directions) {
     Z_ = condensed_null_space_basis(c.A);
     // H is sparse: H Z costs nnz(H) columns-of-Z operations, not n^2.
     const Eigen::MatrixXd HZ = c.H * Z_;
@@ -195,7 +195,14 @@ class DenseRoute {
       t.min_eigenvalue = std::numeric_limits<double>::infinity();
       return t;
     }
-    const SymmetricEigen eig = symmetric_eigen(0.5 * (M + M.transpose()));
+    const Eigen::MatrixXd symmetric = 0.5 * (M + M.transpose());
+    if (!directions_) {
+      const double m = symmetric_eigenvalues(symmetric)(0);
+      t.positive_definite = m > 0;
+      t.min_eigenvalue = m + tau_;
+      return t;
+    }
+    const SymmetricEigen eig = symmetric_eigen(symmetric);
     const double m = eig.values(0);
     t.positive_definite = m > 0;
     t.min_eigenvalue = m + tau_;
@@ -203,6 +210,7 @@ class DenseRoute {
     return t;
   }
   double tau_;
+  bool directions_;
   Eigen::MatrixXd Z_, Hr_, Br_;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
   Eigen::Index k_ = 0;  // rank of Br
@@ -362,7 +370,7 @@ double penalty_delta(const SparseMatrix& H, const ConeSettings& s) {
   return s.regularization / std::max(1.0, rows);
 }
 
-ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s) {
+ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s, bool directions) {
   const Cone c{cone.H, unit_rows(cone.A), unit_rows(cone.B)};
   ConeDecision d;
   const auto n = static_cast<int>(c.H.rows());
@@ -374,7 +382,7 @@ ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s)
   std::optional<SparseRoute> sr;
   bool zero_pivot = false;
   if (dense) {
-    dr.emplace(c, tau);
+    dr.emplace(c, tau, directions);
     d.necessary = dr->necessary();
     d.sufficient = w == 0 ? d.necessary : dr->sufficient();
   } else {

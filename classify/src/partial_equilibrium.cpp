@@ -35,7 +35,7 @@ PartialEquilibriumVerdict classify_partial_equilibrium(const solvers::PartialGam
   PartialEquilibriumVerdict v;
   v.threshold = settings.second_order.relative_tolerance * std::max(1.0, spectral_radius(Hc));
   auto decide = [&](const Cone& cone) {
-    const ConeDecision d = decide_on_cone(cone, v.threshold, settings.cone);
+    const ConeDecision d = decide_on_cone(cone, v.threshold, settings.cone, false);
     if (d.answer == ConeAnswer::Inconclusive) {
       v.exact = false;
       if (v.inconclusive_reason.empty()) v.inconclusive_reason = d.reason;

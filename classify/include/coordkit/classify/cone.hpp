@@ -78,7 +78,11 @@ struct Cone {
 // (they no longer restrict anything).
 Cone restrict_to(const Cone& c, const std::vector<int>& keep);
 
-ConeDecision decide_on_cone(const Cone& c, double threshold, const ConeSettings& s = {});
+// `directions`: the dense route also gives each test's eigenvector (SubspaceTest::direction);
+// without it the eigenvalues alone are computed (the same values, to the bit, in a fraction of
+// the time: the classification needs the team's direction only).
+ConeDecision decide_on_cone(const Cone& c, double threshold, const ConeSettings& s = {},
+                            bool directions = true);
 
 // The sparse route's delta for H: `regularization` over max(1, H's largest absolute row sum).
 double penalty_delta(const SparseMatrix& H, const ConeSettings& s);
