@@ -227,6 +227,12 @@ class Solver {
     else
       build_newton_pattern();
     linear_ = make_linear_solver(dense_ ? LinearSolverKind::DenseLu : LinearSolverKind::Klu);
+    // A free component's Phi_i is -F_i, with the constant derivatives (0, -1) set here once.
+    Da_.setZero(n_);
+    Db_.setConstant(n_, -1.0);
+    Dm_.setZero(n_);
+    for (int i = 0; i < n_; ++i)
+      if (std::isfinite(l_(i)) || std::isfinite(u_(i))) bounded_.push_back(i);
   }
 
   SemismoothNewtonResult run(const Eigen::VectorXd& z0) {
@@ -550,22 +556,16 @@ class Solver {
     return std::exp(2.0 * std::min(log_m, 300.0));
   }
 
-  // Phi(z) for given F; returns 1/2 ||Phi||^2. Fills D_a, D_b when `derivatives`.
+  // Phi(z) for given F; returns 1/2 ||Phi||^2. Fills D_a, D_b when `derivatives` (the free
+  // components' are constant, set in the constructor).
   double phi_values(const Eigen::VectorXd& z, const Eigen::VectorXd& F, Eigen::VectorXd& out,
                     bool derivatives = false) {
-    out.resize(n_);
-    if (derivatives) {
-      Da_.resize(n_);
-      Db_.resize(n_);
-      Dm_.resize(n_);
-    }
-    for (int i = 0; i < n_; ++i) {
+    // -F everywhere (vectorised), then the bounded components.
+    out = -F;
+    for (const int i : bounded_) {
       const bool lo = std::isfinite(l_(i)), hi = std::isfinite(u_(i));
       double v, da = 0, db = 0, dm = 0;
-      if (!lo && !hi) {
-        v = -F(i);
-        db = -1;
-      } else if (lo && !hi) {
+      if (lo && !hi) {
         phi_(z(i) - l_(i), F(i), v, da, db);
         if (derivatives) dm = phi_.dmu(z(i) - l_(i), F(i));
       } else if (!lo && hi) {
@@ -701,6 +701,7 @@ class Solver {
   const Eigen::VectorXd& u_;
   int n_ = 0;
   Eigen::VectorXd z_, F_, Phi_, Da_, Db_, Dm_, r_, rhs_;
+  std::vector<int> bounded_;  // the components with a finite bound
   // The smoothing phase (mu itself is phi_.mu): mu_0 and the merit at the start.
   double mu_bar_ = 0.0, merit_ref_ = 0.0;
   bool smoothing_ = false;  // the phase runs (the settings ask for it, for this problem)
