@@ -314,11 +314,13 @@ TEST(CriticalCone, FixedVariableIsAnEqualityEvenWithZeroReducedGradient) {
 TEST(NullSpace, CondensedBasisSpansTheSameSubspaceAsTheQr) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> N;
-  auto check = [](const Eigen::MatrixXd& A, const char* what) {
+  auto check = [](const Eigen::MatrixXd& A, const char* what,
+                  const std::vector<char>& control = {}) {
     SCOPED_TRACE(what);
+    SCOPED_TRACE(control.empty() ? "controls not given" : "controls given");
     const Eigen::SparseMatrix<double> S = A.sparseView();
     const Eigen::MatrixXd Zq = cc::null_space_basis(A);
-    const Eigen::MatrixXd Zc = cc::condensed_null_space_basis(S);
+    const Eigen::MatrixXd Zc = cc::condensed_null_space_basis(S, 1e-10, 0.1, control);
     ASSERT_EQ(Zc.cols(), Zq.cols());
     const Eigen::Index k = Zc.cols();
     EXPECT_LT((Zc.transpose() * Zc - Eigen::MatrixXd::Identity(k, k)).lpNorm<Eigen::Infinity>(),
@@ -343,13 +345,31 @@ TEST(NullSpace, CondensedBasisSpansTheSameSubspaceAsTheQr) {
   A(2 * T, per + T + 2) = -1.0;
   A(2 * T + 1, 2 * T - 1) = 0.5;  // on both agents' last states
   A(2 * T + 1, per + 2 * T - 1) = 2.0;
-  check(A, "dynamics chain with active inequalities");
-  Eigen::MatrixXd dependent(A.rows() + 1, A.cols());
-  dependent << A, A.row(2 * T) + 2 * A.row(2 * T + 1);
-  check(dependent, "a dependent row");
-  Eigen::MatrixXd small = A;
-  small(0, 0) = 1e-3;  // a.u[1], a singleton column, with too small a pivot in its row
-  check(small, "a pivot below the threshold");
+  // The controls u: solved forward from them, every dynamics row gives its next state.
+  std::vector<char> control(static_cast<size_t>(2 * per), 0);
+  for (int a = 0; a < 2; ++a)
+    for (int t = 1; t <= T; ++t) control[static_cast<size_t>(a * per + t - 1)] = 1;
+  for (const auto& c : {std::vector<char>{}, control}) {
+    check(A, "dynamics chain with active inequalities", c);
+    Eigen::MatrixXd dependent(A.rows() + 1, A.cols());
+    dependent << A, A.row(2 * T) + 2 * A.row(2 * T + 1);
+    check(dependent, "a dependent row", c);
+    Eigen::MatrixXd small = A;
+    small(0, 0) = 1e-3;  // a.u[1], a singleton column, with too small a pivot in its row
+    check(small, "a pivot below the threshold", c);
+    Eigen::MatrixXd slow = A;
+    slow(2, T + 2) = 1e-3;  // a.z[4] in its dynamics row: too small a pivot to solve forward
+    check(slow, "a next state with too small a pivot", c);
+    // A bound on a control (a row with one entry) and a row that mixes a control and a state,
+    // a.u[2] + a.z[2] = 0 (a.z[2] follows a.u[1] forward): a control solved for from a row that
+    // reads a state solved forward from controls could make a cycle.
+    Eigen::MatrixXd mixed(A.rows() + 2, A.cols());
+    mixed << A, Eigen::RowVectorXd::Zero(A.cols()), Eigen::RowVectorXd::Zero(A.cols());
+    mixed(A.rows(), per + 3) = 1.0;  // b.u[4] = 0
+    mixed(A.rows() + 1, 1) = 1.0;    // a.u[2]
+    mixed(A.rows() + 1, T) = 1.0;    // + a.z[2]
+    check(mixed, "a bound on a control and a row mixing a control and a state", c);
+  }
   Eigen::MatrixXd dense(5, 9);
   for (int i = 0; i < dense.size(); ++i) dense(i) = N(rng);
   check(dense, "dense");

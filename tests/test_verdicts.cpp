@@ -266,6 +266,11 @@ TEST(Verdicts, ActivityDoesNotDependOnHowAConstraintIsScaled) {
     EXPECT_EQ(cls.verdict.solution_class, cc::SolutionClass::Uncoordinated) << c;
     EXPECT_NEAR(cls.verdict.full.min_eigenvalue, -0.8, 1e-12) << c;
     EXPECT_EQ(cls.improving_order, "second") << c;
+    // The eigenvector (1, -1) / sqrt(2) up to sign: unit infinity norm, the first of the largest
+    // entries positive (whichever sign the eigensolver returned).
+    ASSERT_EQ(cls.improving_direction.size(), 2) << c;
+    EXPECT_NEAR(cls.improving_direction(0), 1.0, 1e-12) << c;
+    EXPECT_NEAR(cls.improving_direction(1), -1.0, 1e-12) << c;
   }
 }
 

@@ -141,6 +141,16 @@ void set_class(ClassifiedSolution& c) {
   }
 }
 
+// An eigenvector of negative curvature is one only up to its sign: scaled to unit infinity norm
+// with its largest entry (the first of those equal to 1e-9) positive, so that the reported
+// direction does not depend on the basis the eigensolver was given.
+Eigen::VectorXd curvature_direction(const Eigen::VectorXd& v) {
+  const double top = v.lpNorm<Eigen::Infinity>();
+  Eigen::Index lead = 0;
+  while (std::abs(v(lead)) < (1 - 1e-9) * top) ++lead;
+  return (v(lead) < 0 ? -1.0 / top : 1.0 / top) * v;
+}
+
 void reject_all_sets(int T, Family family, ClassifiedSolution& c) {
   if (family == Family::Contiguous)
     c.contiguous_end.assign(static_cast<size_t>(T) + 1, 0);
@@ -174,8 +184,7 @@ class ConeClassifier {
     set_class(c_);
     if (v.solution_class == SolutionClass::Uncoordinated && c_.team.satisfied &&
         !joint.necessary.positive_definite && joint.necessary.direction.size() > 0) {
-      c_.improving_direction =
-          joint.necessary.direction / joint.necessary.direction.lpNorm<Eigen::Infinity>();
+      c_.improving_direction = curvature_direction(joint.necessary.direction);
       c_.improving_order = "second";
     }
   }
@@ -290,7 +299,7 @@ class ConeClassifier {
     const ActiveSet active = active_set(g_, x_, t.multipliers, t.dL, settings_.activity);
     if (&t == &c_.team) c_.team_active = active;
     const auto rows = active_rows(g_, x_, active);
-    return {team_hessian(g_, x_, t.multipliers), rows.A, rows.B};
+    return {team_hessian(g_, x_, t.multipliers), rows.A, rows.B, control_flags(g_)};
   }
   // `direction`: the dense route's eigenvector too (the team's joint test only).
   ConeDecision decide(const Cone& cone, bool direction = false) {
@@ -367,8 +376,8 @@ void classify_unconstrained(const problems::CompiledGame& game, std::span<const 
   set_class(c);
   if (c.verdict.solution_class == SolutionClass::Uncoordinated && c.team.satisfied &&
       H.rows() <= settings.cone.dense_limit) {
-    const Eigen::VectorXd d = symmetric_eigen(0.5 * (H + H.transpose())).vectors.col(0);
-    c.improving_direction = d / d.lpNorm<Eigen::Infinity>();
+    c.improving_direction =
+        curvature_direction(symmetric_eigen(0.5 * (H + H.transpose())).vectors.col(0));
     c.improving_order = "second";
   }
   if (!c.agents_pass()) return reject_all_sets(T, settings.family, c);

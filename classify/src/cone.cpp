@@ -140,7 +140,7 @@ Eigen::MatrixXd extreme_rays(const Eigen::MatrixXd& M, int cap) {
 class DenseRoute {
  public:
   DenseRoute(const Cone& c, double tau, bool directions) : tau_(tau), directions_(directions) {
-    Z_ = condensed_null_space_basis(c.A);
+    Z_ = condensed_null_space_basis(c.A, 1e-10, 0.1, c.control);
     // H is sparse: H Z costs nnz(H) columns-of-Z operations, not n^2.
     const Eigen::MatrixXd HZ = c.H * Z_;
     Hr_ = Z_.transpose() * HZ;
@@ -307,6 +307,8 @@ Cone restrict_to(const Cone& c, const std::vector<int>& keep) {
   r.H = select(c.H, map, m, &map, m, false);
   r.A = select(c.A, map, m, nullptr, 0, true);
   r.B = select(c.B, map, m, nullptr, 0, true);
+  if (!c.control.empty())
+    for (const int k : keep) r.control.push_back(c.control[static_cast<size_t>(k)]);
   return r;
 }
 
@@ -371,7 +373,7 @@ double penalty_delta(const SparseMatrix& H, const ConeSettings& s) {
 }
 
 ConeDecision decide_on_cone(const Cone& cone, double tau, const ConeSettings& s, bool directions) {
-  const Cone c{cone.H, unit_rows(cone.A), unit_rows(cone.B)};
+  const Cone c{cone.H, unit_rows(cone.A), unit_rows(cone.B), cone.control};
   ConeDecision d;
   const auto n = static_cast<int>(c.H.rows());
   const bool dense =

@@ -20,6 +20,14 @@ SparseMatrix sparse_hessian(const problems::CompiledGame& g, std::span<const dou
   return H;
 }
 
+std::vector<char> control_flags(const problems::CompiledGame& g) {
+  std::vector<char> control;
+  control.reserve(g.num_variables());
+  for (const auto& info : g.variables())
+    control.push_back(info.kind == problems::VariableInfo::Kind::Control);
+  return control;
+}
+
 Cone agent_cone(const problems::CompiledGame& g, int agent, std::span<const double> x,
                 std::span<const double> y, const ActiveSet& active,
                 problems::CompiledGame::Workspace& ws) {
@@ -31,7 +39,7 @@ Cone agent_cone(const problems::CompiledGame& g, int agent, std::span<const doub
   const auto rows = active_rows(g, x, active, own_constraints);
   std::vector<int> own = g.agent_variables(agent);
   std::sort(own.begin(), own.end());
-  return restrict_to({sparse_hessian(g, h), rows.A, rows.B}, own);
+  return restrict_to({sparse_hessian(g, h), rows.A, rows.B, control_flags(g)}, own);
 }
 
 }  // namespace coordkit::classify

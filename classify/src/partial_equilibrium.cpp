@@ -47,7 +47,7 @@ PartialEquilibriumVerdict classify_partial_equilibrium(const solvers::PartialGam
     v.coalition = {std::numeric_limits<double>::infinity(), true};  // no coalition: nothing to test
   } else {
     const auto rows = active_rows(g, x, active, mcp.coalition_constraints());
-    v.coalition = decide(restrict_to({Hc, rows.A, rows.B}, moving));
+    v.coalition = decide(restrict_to({Hc, rows.A, rows.B, control_flags(g)}, moving));
   }
   for (int i = 0; i < static_cast<int>(g.num_agents()); ++i)
     v.agents.push_back(decide(agent_cone(g, i, x, y, active, ws)));

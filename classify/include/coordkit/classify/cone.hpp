@@ -68,9 +68,12 @@ struct ConeDecision {
   bool positive_definite() const { return answer == ConeAnswer::PositiveDefinite; }
 };
 
-// H (n x n, both triangles), A and B (rows over the same n coordinates).
+// H (n x n, both triangles), A and B (rows over the same n coordinates). `control`, when not
+// empty, flags the coordinates that are controls (the dense route's null space of A then follows
+// the dynamics rows forward from them: null_space.hpp).
 struct Cone {
   SparseMatrix H, A, B;
+  std::vector<char> control = {};
 };
 
 // The directions that move only the coordinates in `keep` (sorted, unique): H's rows and columns
