@@ -223,18 +223,25 @@ Analysis run_analysis(const problems::CompiledGame& game, const AnalysisSettings
   a.multistart.ranks = solvers::process_count(settings.multistart.processes);
   if (settings.multistart.cancelled()) throw solvers::Cancelled();
   solve_given_starts(game, settings, a);
+  const int threads = solvers::usable_threads(settings.multistart.threads);
   {
-    const solvers::GameMcp mcp(game);
     std::vector<Eigen::VectorXd> points;
     for (const auto& sol : a.multistart.solutions) points.push_back(sol.z);
+    // Each point's local dimension (a sparse factorisation each) on the threads, one MCP each.
+    std::vector<int> dimensions(points.size());
+    solvers::parallel_for(
+        points.size(), threads, [&] { return solvers::GameMcp(game); },
+        [&](const solvers::GameMcp& mcp, size_t k) {
+          dimensions[k] = solvers::local_dimension(mcp, points[k]);
+        });
     a.solution_sets =
-        solvers::solution_sets(mcp, points, 10 * settings.multistart.newton.tolerance);
+        solvers::solution_sets(solvers::GameMcp(game), points,
+                               10 * settings.multistart.newton.tolerance, std::move(dimensions));
   }
   const int T = game.horizon();
   int inexact = 0, degenerate = 0;
   std::string reason;
   const classify::ClassificationSettings cls = settings.classification();
-  const int threads = solvers::usable_threads(settings.multistart.threads);
   a.classified = classify_all(game, a.multistart.solutions, cls, threads, settings.multistart);
   for (const auto& c : a.classified) {
     degenerate += c.active.degenerate() ? 1 : 0;

@@ -90,13 +90,18 @@ bool joined_by_solutions(const Mcp& mcp, const Eigen::VectorXd& a, const Eigen::
 }
 
 SolutionSets solution_sets(const Mcp& mcp, const std::vector<Eigen::VectorXd>& points,
-                           double tolerance) {
+                           double tolerance, std::vector<int> local_dimensions) {
   const size_t n = points.size();
   SolutionSets out;
-  out.local_dimension.resize(n);
+  if (local_dimensions.size() == n) {
+    out.local_dimension = std::move(local_dimensions);
+  } else {
+    out.local_dimension.resize(n);
+    for (size_t k = 0; k < n; ++k) out.local_dimension[k] = local_dimension(mcp, points[k]);
+  }
   std::vector<int> set_of(n), set_dimension(n);
   for (size_t k = 0; k < n; ++k) {
-    const int d = out.local_dimension[k] = local_dimension(mcp, points[k]);
+    const int d = out.local_dimension[k];
     set_of[k] = static_cast<int>(k);
     set_dimension[k] = d;
     for (size_t j = 0; j < k; ++j)

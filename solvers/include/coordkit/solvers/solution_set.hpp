@@ -37,7 +37,9 @@ struct SolutionSets {
   std::vector<int> local_dimension;  // per point (-1: too large to tell)
   std::vector<Set> sets;             // of positive dimension only
 };
+// `local_dimensions`, when given (one per point), are used instead of computing them here (the
+// analysis computes them on its threads).
 SolutionSets solution_sets(const Mcp& mcp, const std::vector<Eigen::VectorXd>& points,
-                           double tolerance);
+                           double tolerance, std::vector<int> local_dimensions = {});
 
 }  // namespace coordkit::solvers
