@@ -27,6 +27,7 @@
 # The machine is shared: single runs differ by up to +-40 % here, so the plain mode takes the
 # median of three runs and only --paired (alternating builds) gives ratios worth quoting.
 set -euo pipefail
+caller=$PWD  # relative OTHER_BUILD / OTHER_CHECKOUT paths are the caller's
 cd "$(dirname "$0")/.."
 starts=200 update=0 paired="" rounds="" chosen="" analyses=""
 while (($#)); do
@@ -39,6 +40,9 @@ while (($#)); do
     --analyses) analyses=$2; shift 2 ;;
     *) echo "bench.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
+done
+for dir in paired analyses; do
+  if [ -n "${!dir}" ] && [ "${!dir#/}" = "${!dir}" ]; then printf -v "$dir" '%s' "$caller/${!dir}"; fi
 done
 command -v python3 >/dev/null || { apt-get update -qq && apt-get install -y -qq python3; }
 scripts/setup.sh >/dev/null

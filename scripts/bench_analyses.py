@@ -13,6 +13,7 @@ shared, so only the paired ratios are worth quoting; --json stores them with the
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -32,14 +33,17 @@ THREADS = ["analyze", "data/paper/dynamic_T10.yaml", "--starts", "2000", "--thre
 
 def run(exe, args, cwd, out):
     """Wall and CPU seconds of one run, and its report (parsed)."""
-    start = time.perf_counter()
-    proc = subprocess.Popen([exe, *args, "--out", out], cwd=cwd, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    err = proc.stderr.read().decode(errors="replace")
-    proc.stderr.close()
-    if os.waitstatus_to_exitcode(status) != 0:
+    # stderr into a file, not a pipe: a pipe nobody reads while waiting could fill and block.
+    with tempfile.TemporaryFile() as err_file:
+        start = time.perf_counter()
+        proc = subprocess.Popen([exe, *args, "--out", out], cwd=cwd, stdout=subprocess.DEVNULL,
+                                stderr=err_file)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        proc.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
+        err_file.seek(0)
+        err = err_file.read().decode(errors="replace")
+    if proc.returncode != 0:
         sys.exit(f"bench_analyses: {exe} {' '.join(args)} failed in {cwd}:\n{err}")
     with open(os.path.join(out, "report.json")) as f:
         report = json.load(f)
@@ -59,7 +63,9 @@ def summary(report):
         "solutions": len(sols),
         "classes": {c: sum(1 for s in sols if s[1] == c) for c in sorted({s[1] for s in sols})},
         "found": sols,
-        "members": [len(i["members"]) for i in report["intervals"]],
+        # Each interval's members by their solutions' team costs (ids differ between builds).
+        "members": [sorted(report["solutions"][m]["team_cost"] for m in i["members"])
+                    for i in report["intervals"]],
         "p": [i["p"] for i in report["intervals"]],
     }
 
@@ -90,10 +96,13 @@ def agreement(a, b):
                 f"{b['classes']}; {a['solutions'] - len(only_a)} in both, the others found at most "
                 f"{max(only_a + only_b)} times")
     dp = max((abs(x - y) for x, y in zip(a["p"], b["p"])), default=0.0)
-    same = a["members"] == b["members"] and dp <= 1e-9
+    members = len(a["members"]) == len(b["members"]) and all(
+        len(x) == len(y) and all(abs(u - v) <= 1e-9 for u, v in zip(x, y))
+        for x, y in zip(a["members"], b["members"]))
+    same = members and len(a["p"]) == len(b["p"]) and dp <= 1e-9
     return (f"{'same' if same else 'DIFFERENT'}: {a['solutions']} solutions {a['classes']} "
             f"(classes, team costs to 1e-9, variables to 1e-6), interval members "
-            f"{'equal' if a['members'] == b['members'] else 'differ'}, p* within {dp:.1e}")
+            f"{'equal' if members else 'differ'}, p* within {dp:.1e}")
 
 
 def main():
@@ -112,6 +121,14 @@ def main():
     other_commit = subprocess.run(["git", "-C", a.other, "rev-parse", "--short", "HEAD"],
                                   capture_output=True, text=True).stdout.strip() or "unknown"
     tmp = tempfile.mkdtemp(prefix="bench_analyses.")
+    try:
+        measure(a, here, this, other, other_commit, tmp)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def measure(a, here, this, other, other_commit, tmp):
+    """The rounds, the table and the stored medians."""
     times = {name: {"this": [], "other": [], "this_cpu": [], "other_cpu": [], "ratio": [],
                     "cpu_ratio": []} for name, _ in COMMANDS}
     threads = {"1": [], "2": [], "ratio": [], "search_1": [], "search_2": [], "search_ratio": []}

@@ -142,8 +142,8 @@ void set_class(ClassifiedSolution& c) {
 }
 
 // An eigenvector of negative curvature is one only up to its sign: scaled to unit infinity norm
-// with its largest entry (the first of those equal to 1e-9) positive, so that the reported
-// direction does not depend on the basis the eigensolver was given.
+// with its largest entry positive (the first entry within 1e-9 of the largest magnitude), so that
+// the reported direction does not depend on the basis the eigensolver was given.
 Eigen::VectorXd curvature_direction(const Eigen::VectorXd& v) {
   const double top = v.lpNorm<Eigen::Infinity>();
   Eigen::Index lead = 0;
@@ -191,7 +191,8 @@ class ConeClassifier {
 
   // First and second order in the directions of the stages S (sorted). Kept per S: a maximal
   // set's smallest eigenvalue is that of a test the sweep made (a third of the three robots'
-  // dense routes were such repeats).
+  // dense routes were such repeats). The contiguous sweep makes at most 2T tests, so the keys
+  // hold O(T^2) stage numbers; the decisions keep no eigenvectors.
   const ConeDecision& on_stages(const std::vector<int>& stages) {
     if (const auto known = on_stages_.find(stages); known != on_stages_.end()) {
       if (known->second.decided) c_.route = known->second.decision.route;  // as decide() sets it

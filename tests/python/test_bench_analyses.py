@@ -63,3 +63,15 @@ def test_a_team_cost_moved_beyond_1e_9_is_a_difference(timed_t6):
     report["solutions"][0]["team_cost"] += 1e-7
     line = bench.agreement(bench.summary(timed_t6[2]), bench.summary(report))
     assert line.startswith("DIFFERENT") and "10 in both" in line
+
+
+def test_an_interval_with_other_members_of_the_same_count_is_a_difference(timed_t6):
+    report = copy.deepcopy(timed_t6[2])
+    members = report["intervals"][0]["members"]
+    outside = next(s["id"] for s in report["solutions"]
+                   if s["id"] not in members
+                   and all(abs(s["team_cost"] - report["solutions"][m]["team_cost"]) > 1e-6
+                           for m in members))
+    members[-1] = outside  # as many members, one of them another solution
+    line = bench.agreement(bench.summary(timed_t6[2]), bench.summary(report))
+    assert line.startswith("DIFFERENT") and "interval members differ" in line
