@@ -162,6 +162,13 @@ void reject_all_sets(int T, Family family, ClassifiedSolution& c) {
 // the directions of its own variables (its own Lagrangian and constraints), a set of stages S on
 // the directions that move the controls of S alone.
 class ConeClassifier {
+  // A decision on a set of stages; `decided`: it came from decide() (not from a failed first-order
+  // test), which sets the route.
+  struct KnownDecision {
+    ConeDecision decision;
+    bool decided;
+  };
+
  public:
   ConeClassifier(const problems::CompiledGame& g, std::span<const double> x,
                  std::span<const double> y, const ClassificationSettings& settings,
@@ -198,9 +205,7 @@ class ConeClassifier {
       if (known->second.decided) c_.route = known->second.decision.route;  // as decide() sets it
       return known->second.decision;
     }
-    bool decided = false;
-    ConeDecision d = decide_on_stages(stages, decided);
-    return on_stages_.emplace(stages, KnownDecision{std::move(d), decided}).first->second.decision;
+    return on_stages_.emplace(stages, decide_on_stages(stages)).first->second.decision;
   }
 
   // The sweep's test on the stages `st`: by the stage recursion where it applies (a contiguous
@@ -229,20 +234,17 @@ class ConeClassifier {
   }
 
  private:
-  // `decided`: the answer came from decide() (not from a failed first-order test).
-  ConeDecision decide_on_stages(const std::vector<int>& stages, bool& decided) {
+  KnownDecision decide_on_stages(const std::vector<int>& stages) {
     const std::vector<int> moving = moving_with(g_, stages);
-    decided = true;
-    if (c_.team.satisfied) return decide(restrict_to(team_, moving));
+    if (c_.team.satisfied) return {decide(restrict_to(team_, moving)), true};
     // Not a team KKT point on the whole horizon: the team's multipliers on S are its own.
     const TeamKkt t = team_kkt(g_, x_, y_, c_.active, moving, settings_.team_kkt);
     if (!t.satisfied) {
-      decided = false;
       ConeDecision d;
       d.answer = ConeAnswer::NotPositiveDefinite;
-      return d;
+      return {std::move(d), false};
     }
-    return decide(restrict_to(team_cone(t), moving));
+    return {decide(restrict_to(team_cone(t), moving)), true};
   }
 
   // The number of variables that move with the controls of `stages` (sorted, unique).
@@ -326,11 +328,7 @@ class ConeClassifier {
   int states_ = 0;
   bool staged_tried_ = false;
   std::optional<StagedIntervalTest> necessary_, sufficient_;  // on null([A; B]) and null(A)
-  struct KnownDecision {
-    ConeDecision decision;
-    bool decided;
-  };
-  std::map<std::vector<int>, KnownDecision> on_stages_;  // by the stages S
+  std::map<std::vector<int>, KnownDecision> on_stages_;       // by the stages S
 };
 
 void classify_on_cone(const problems::CompiledGame& game, std::span<const double> x,
